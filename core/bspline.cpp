@@ -1,0 +1,140 @@
+// MATH.md §1; paper §4.1 (the C2 member of the Mitchell-Netravali BC family, B=1, C=0).
+#include "core/bspline.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace homotex {
+
+BSplineWeights bspline_weights(double t)
+{
+    const double t2 = t * t, t3 = t2 * t, s = 1.0 - t;
+    BSplineWeights b;
+    b.w[0] = s * s * s / 6.0;
+    b.w[1] = (3 * t3 - 6 * t2 + 4) / 6.0;
+    b.w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6.0;
+    b.w[3] = t3 / 6.0;
+    b.d[0] = -s * s / 2.0;
+    b.d[1] = (3 * t2 - 4 * t) / 2.0;
+    b.d[2] = (-3 * t2 + 2 * t + 1) / 2.0;
+    b.d[3] = t2 / 2.0;
+    b.dd[0] = s;
+    b.dd[1] = 3 * t - 2;
+    b.dd[2] = 1 - 3 * t;
+    b.dd[3] = t;
+    return b;
+}
+
+Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
+
+namespace {
+// Cell index and fraction along one axis, and the 4 clamped sample indices.
+inline void locate(double u, int n, int idx[4], double& tau)
+{
+    const double fl = std::floor(u);
+    tau = u - fl;
+    const long base = long(fl) - 1;
+    for (int k = 0; k < 4; ++k) idx[k] = int(std::clamp<long>(base + k, 0, n - 1));
+}
+}  // namespace
+
+FieldSample Field::sample(const Vec3& x) const
+{
+    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
+    int ix[4], iy[4], iz[4];
+    double tx, ty, tz;
+    locate(u.x(), v_.nx, ix, tx);
+    locate(u.y(), v_.ny, iy, ty);
+    locate(u.z(), v_.nz, iz, tz);
+    const BSplineWeights bx = bspline_weights(tx), by = bspline_weights(ty), bz = bspline_weights(tz);
+    const float* d = v_.data.data();
+    const std::size_t sx = 1, sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
+
+    // Separable: reduce along x (value, d/dx, d2/dx2) for each of the 16 rows, then along y, then z.
+    double r = 0, rx = 0, ry = 0, rz = 0, rxx = 0, ryy = 0, rzz = 0, rxy = 0, rxz = 0, ryz = 0;
+    for (int c = 0; c < 4; ++c) {
+        double p = 0, px = 0, py = 0, pxx = 0, pyy = 0, pxy = 0;
+        for (int b = 0; b < 4; ++b) {
+            const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
+            const double v0 = row[ix[0] * sx], v1 = row[ix[1] * sx], v2 = row[ix[2] * sx], v3 = row[ix[3] * sx];
+            const double q = bx.w[0] * v0 + bx.w[1] * v1 + bx.w[2] * v2 + bx.w[3] * v3;
+            const double qx = bx.d[0] * v0 + bx.d[1] * v1 + bx.d[2] * v2 + bx.d[3] * v3;
+            const double qxx = bx.dd[0] * v0 + bx.dd[1] * v1 + bx.dd[2] * v2 + bx.dd[3] * v3;
+            p += by.w[b] * q;
+            px += by.w[b] * qx;
+            pxx += by.w[b] * qxx;
+            py += by.d[b] * q;
+            pxy += by.d[b] * qx;
+            pyy += by.dd[b] * q;
+        }
+        r += bz.w[c] * p;
+        rx += bz.w[c] * px;
+        ry += bz.w[c] * py;
+        rz += bz.d[c] * p;
+        rxx += bz.w[c] * pxx;
+        ryy += bz.w[c] * pyy;
+        rxy += bz.w[c] * pxy;
+        rxz += bz.d[c] * px;
+        ryz += bz.d[c] * py;
+        rzz += bz.dd[c] * p;
+    }
+    const Vec3& is = inv_spacing_;
+    FieldSample s;
+    s.value = r;
+    s.grad = Vec3(rx * is.x(), ry * is.y(), rz * is.z());
+    s.hess(0, 0) = rxx * is.x() * is.x();
+    s.hess(1, 1) = ryy * is.y() * is.y();
+    s.hess(2, 2) = rzz * is.z() * is.z();
+    s.hess(0, 1) = s.hess(1, 0) = rxy * is.x() * is.y();
+    s.hess(0, 2) = s.hess(2, 0) = rxz * is.x() * is.z();
+    s.hess(1, 2) = s.hess(2, 1) = ryz * is.y() * is.z();
+    return s;
+}
+
+double Field::value(const Vec3& x) const
+{
+    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
+    int ix[4], iy[4], iz[4];
+    double tx, ty, tz;
+    locate(u.x(), v_.nx, ix, tx);
+    locate(u.y(), v_.ny, iy, ty);
+    locate(u.z(), v_.nz, iz, tz);
+    const BSplineWeights bx = bspline_weights(tx), by = bspline_weights(ty), bz = bspline_weights(tz);
+    const float* d = v_.data.data();
+    const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
+    double r = 0;
+    for (int c = 0; c < 4; ++c) {
+        double p = 0;
+        for (int b = 0; b < 4; ++b) {
+            const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
+            p += by.w[b] * (bx.w[0] * row[ix[0]] + bx.w[1] * row[ix[1]] + bx.w[2] * row[ix[2]] + bx.w[3] * row[ix[3]]);
+        }
+        r += bz.w[c] * p;
+    }
+    return r;
+}
+
+Volume sample_field_at_voxels(const Volume& v)
+{
+    // Three separable passes of the [1 4 1]/6 filter, clamped at the edges.
+    Volume out = v;
+    std::vector<float> tmp(v.data.size());
+    const int n[3] = {v.nx, v.ny, v.nz};
+    const std::size_t stride[3] = {1, std::size_t(v.nx), std::size_t(v.nx) * std::size_t(v.ny)};
+    for (int axis = 0; axis < 3; ++axis) {
+        const std::vector<float>& src = out.data;
+        for (int k = 0; k < v.nz; ++k)
+            for (int j = 0; j < v.ny; ++j)
+                for (int i = 0; i < v.nx; ++i) {
+                    const std::size_t id = v.index(i, j, k);
+                    const int c = axis == 0 ? i : axis == 1 ? j : k;
+                    const std::size_t lo = c > 0 ? id - stride[axis] : id;
+                    const std::size_t hi = c < n[axis] - 1 ? id + stride[axis] : id;
+                    tmp[id] = float((double(src[lo]) + 4.0 * double(src[id]) + double(src[hi])) / 6.0);
+                }
+        out.data.swap(tmp);
+    }
+    return out;
+}
+
+}  // namespace homotex

@@ -1,0 +1,45 @@
+// The C2 cubic B-spline field over a Volume (MATH.md §1): value, gradient and Hessian in world
+// units from one pass over the 4x4x4 neighbourhood, samples clamped to the nearest edge sample
+// outside the grid.
+#pragma once
+
+#include "core/volume.h"
+
+namespace homotex {
+
+struct FieldSample {
+    double value = 0;
+    Vec3 grad = Vec3::Zero();   // world units: value per world unit
+    Mat3 hess = Mat3::Zero();   // symmetric, value per world unit squared
+};
+
+// Cubic B-spline weights for tau in [0,1) from sample 1 of a 4-sample run (MATH.md §1 table):
+// w[0..3], first derivatives d[0..3] and second derivatives dd[0..3] with respect to tau.
+struct BSplineWeights {
+    double w[4], d[4], dd[4];
+};
+BSplineWeights bspline_weights(double tau);
+
+// A view of a Volume as a continuous field. Holds a reference: the Volume must outlive it.
+class Field {
+public:
+    explicit Field(const Volume& v);
+
+    // Value, gradient and Hessian at world position x. Thread-safe (const, no state).
+    FieldSample sample(const Vec3& x) const;
+    // Value alone (cheaper; 64 multiply-adds).
+    double value(const Vec3& x) const;
+
+    const Volume& volume() const { return v_; }
+    double min_spacing() const { return v_.spacing.minCoeff(); }
+
+private:
+    const Volume& v_;
+    Vec3 inv_spacing_;
+};
+
+// The field's value at every sample position, (V[-1] + 4 V[0] + V[1]) / 6 along each axis with
+// edge clamping: the grid Marching Cubes runs on, so the mesh and the ray-caster see one surface.
+Volume sample_field_at_voxels(const Volume& v);
+
+}  // namespace homotex

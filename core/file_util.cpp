@@ -1,0 +1,51 @@
+#include "core/file_util.h"
+
+#include "core/error.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <system_error>
+#include <unistd.h>
+
+namespace homotex {
+
+bool ends_with_ci(const std::string& s, const std::string& suffix)
+{
+    if (suffix.size() > s.size()) return false;
+    return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(),
+                      [](char a, char b) { return std::tolower((unsigned char)a) == std::tolower((unsigned char)b); });
+}
+
+std::string temp_path_for(const std::string& target)
+{
+    static std::atomic<int> counter{0};
+    namespace fs = std::filesystem;
+    fs::path p(target);
+    std::string name = p.filename().string();
+    std::size_t dot = name.find('.');
+    std::string stem = dot == std::string::npos ? name : name.substr(0, dot);
+    std::string ext = dot == std::string::npos ? "" : name.substr(dot);
+    std::string tmp = "." + stem + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ext;
+    return (p.parent_path() / tmp).string();
+}
+
+void write_atomically(const std::string& target, const std::function<void(const std::string&)>& write)
+{
+    const std::string tmp = temp_path_for(target);
+    try {
+        write(tmp);
+    } catch (...) {
+        std::error_code ec;
+        std::filesystem::remove(tmp, ec);
+        throw;
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, target, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw InputError(target, "cannot write: " + ec.message());
+    }
+}
+
+}  // namespace homotex

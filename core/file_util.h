@@ -1,0 +1,21 @@
+// Atomic output files: write to a temporary name beside the target, rename when complete, so a
+// failed run never leaves a half-written output behind.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace homotex {
+
+// A temporary path in the same folder as `target`, keeping its extension(s) (".nii.gz" stays
+// ".nii.gz", because some writers choose the format by the name).
+std::string temp_path_for(const std::string& target);
+
+// Calls write(tmp) and renames tmp to target if it returns normally; removes tmp and rethrows if
+// it throws. Throws InputError naming target when the rename fails.
+void write_atomically(const std::string& target, const std::function<void(const std::string& tmp)>& write);
+
+bool ends_with_ci(const std::string& s, const std::string& suffix);
+
+}  // namespace homotex

@@ -1,0 +1,60 @@
+// The surface frame at a point of the level set (MATH.md §2): position P, unit outward normal N,
+// shape operator W (dN = W dP for tangent dP), and an orthonormal tangent pair with dN along each.
+#pragma once
+
+#include "core/bspline.h"
+
+#include <optional>
+
+namespace homotex {
+
+struct SurfaceFrame {
+    Vec3 P = Vec3::Zero();
+    Vec3 N = Vec3::UnitZ();
+    Mat3 W = Mat3::Zero();
+    Vec3 T1 = Vec3::UnitX(), T2 = Vec3::UnitY();   // tangents (orthonormal for volumes)
+    Vec3 dN1 = Vec3::Zero(), dN2 = Vec3::Zero();   // dN along T1 and T2
+};
+
+// Which side of the level set is the object: {f >= iso} (default) or {f <= iso}.
+enum class Inside { greater, less };
+
+struct ProjectOptions {
+    double tolerance = 1e-6;   // stop when |f - iso| < tolerance * |grad f| * min spacing
+    int max_steps = 20;
+    double max_distance = 0;   // world units a point may move in all; 0: 4 voxels (min spacing)
+};
+
+// Moves P onto {f = iso} by Newton steps along the gradient, P <- P - (f - iso) g / |g|^2
+// (MATH.md §2). Returns nothing when the gradient vanishes, the steps do not converge, or the
+// point would travel farther than max_distance.
+std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P, const ProjectOptions& opt = {});
+
+// An orthonormal tangent pair for unit normal N, chosen deterministically (T1 lies in the plane of N
+// and the coordinate axis least aligned with it). Any pair gives the same mapping (MATH.md §4).
+void tangent_basis(const Vec3& N, Vec3& T1, Vec3& T2);
+
+// The frame of the level set through P from a field sample there:
+// N = -s g/|g|, W = -s (I - N N^T) H / |g|, s = +1 for Inside::greater, -1 for Inside::less.
+// Requires |g| > 0.
+SurfaceFrame frame_from_sample(const Vec3& P, const FieldSample& s, Inside inside = Inside::greater);
+
+// Builds a frame from a parametric surface's derivatives at one point (MATH.md §2, patches):
+// N = Su x Sv / |Su x Sv|, with dN along Su and Sv given.
+SurfaceFrame frame_from_tangents(const Vec3& P, const Vec3& Su, const Vec3& Sv, const Vec3& Nu, const Vec3& Nv);
+
+}  // namespace homotex
+
+namespace homotex {
+
+// A level set {f = iso} of a field, with the side that is the object.
+struct LevelSet {
+    const Field& field;
+    double iso = 0;
+    Inside inside = Inside::greater;
+
+    // Projects X onto the level set and returns the frame there (nothing where projection fails).
+    std::optional<SurfaceFrame> frame_near(const Vec3& X, const ProjectOptions& opt = {}) const;
+};
+
+}  // namespace homotex

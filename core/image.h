@@ -1,0 +1,29 @@
+// Images that cross stages (patterns in, atlases out), and their I/O through OpenImageIO.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace homotex {
+
+// Float pixels, channels interleaved, row 0 at the top (as image files store them):
+// pixels[(y * width + x) * channels + c]. Values nominally in [0,1].
+struct Image {
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> pixels;
+
+    float* at(int x, int y) { return &pixels[(std::size_t(y) * width + x) * channels]; }
+    const float* at(int x, int y) const { return &pixels[(std::size_t(y) * width + x) * channels]; }
+};
+
+enum class PixelDepth { u8, u16, f32 };
+
+// Reads any format OpenImageIO reads (PNG, JPEG, TIFF, EXR, ...; 8-bit, 16-bit or float) into
+// float [0,1] (integer formats) or as stored (float formats). Throws InputError "PATH: problem".
+Image read_image(const std::string& path);
+
+// Writes by extension (.png, .jpg, .tif, .exr, ...) at the given depth (clamped to what the format
+// supports), through a temporary file renamed on success.
+void write_image(const std::string& path, const Image& img, PixelDepth depth = PixelDepth::u8);
+
+}  // namespace homotex

@@ -1,0 +1,46 @@
+// The whole pattern mapping as one function: a surface frame in, pattern coordinates and colour
+// out (MATH.md §3-6). Beside it the two baselines the project is compared against.
+#pragma once
+
+#include "core/box.h"
+#include "core/pattern.h"
+
+namespace homotex {
+
+enum class MappingKind {
+    homotopy,    // size-preserving pattern mapping (the paper)
+    envmap,      // the normal's hit on the box, one fixed tiling per wall: S = F * density, no R
+    triplanar,   // world-space projection along x, y and z, blended by |N_i|^sharpness
+};
+
+// Parses "homotopy", "envmap", "triplanar"; throws InputError naming `what` otherwise.
+MappingKind parse_mapping(const std::string& s, const std::string& what = "--mapping");
+const char* mapping_name(MappingKind k);
+
+struct MappingParams {
+    Box box;                    // world units; every evaluated point must lie inside
+    double density = 0.1;       // pattern instances per world unit (1 / pattern size); > 0
+    double eps = 1e-3;          // Jacobian clamp of MATH.md §4
+    MappingKind kind = MappingKind::homotopy;
+    double triplanar_sharpness = 4;   // blend exponent; larger = narrower blend zones
+};
+
+struct MapResult {
+    WallHit hit;            // for triplanar: the dominant axis, lambda 0
+    Vec2 S = Vec2::Zero();  // instance counts (envmap: the fixed ones; triplanar: 0)
+    Vec2 uv = Vec2::Zero(); // pattern coordinates (px, py) in [0,1]
+    bool clamped = false;
+};
+
+// Pattern coordinates at a surface frame. For triplanar, uv is the dominant projection's.
+MapResult map_frame(const SurfaceFrame& fr, const MappingParams& p);
+
+// Colour at a surface frame: the pattern at map_frame's uv, or for triplanar the blend of the
+// three projections.
+Color shade_frame(const SurfaceFrame& fr, const MappingParams& p, const Image& pattern);
+
+// Triplanar's per-axis coordinates: the mirrored tiling of world position times density, the same
+// 0..1..0 path the homotopy uses, so the pattern's bottom/left edges meet as on the box.
+Vec2 triplanar_uv(const Vec3& P, int axis, double density);
+
+}  // namespace homotex

@@ -1,0 +1,38 @@
+// The mapping's quality measures of MATH.md §7: area scale and anisotropy of the pattern on the
+// surface, from the Jacobian d(px,py)/ds over an orthonormal tangent frame.
+#pragma once
+
+#include "core/mapping.h"
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+namespace homotex {
+
+struct ScaleSample {
+    double area = 0;         // sqrt(s1 s2) / density; ideal 1
+    double anisotropy = 0;   // s1 / s2; ideal 1 (infinite where s2 = 0)
+};
+
+// Finds the surface frame nearest a point (a projection onto the surface).
+using FrameAt = std::function<std::optional<SurfaceFrame>(const Vec3&)>;
+
+// Central differences of the mapping's uv over steps of `step` world units along fr.T1 and fr.T2
+// (each end moved back onto the surface by frame_at). Nothing where a neighbour cannot be projected.
+std::optional<ScaleSample> measure_scale(const FrameAt& frame_at, const SurfaceFrame& fr, const MappingParams& p, double step);
+
+struct ScaleStats {
+    int count = 0;
+    double area_p5 = 0, area_median = 0, area_p95 = 0;
+    double aniso_median = 0, aniso_p95 = 0;
+};
+ScaleStats summarize(const std::vector<ScaleSample>& s);
+
+// p-th percentile (p in [0,100]) by linear interpolation between order statistics; v is reordered.
+double percentile(std::vector<double>& v, double p);
+
+// n points spread evenly over the unit sphere (the Fibonacci lattice), deterministic.
+std::vector<Vec3> fibonacci_sphere(int n);
+
+}  // namespace homotex

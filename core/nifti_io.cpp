@@ -1,0 +1,164 @@
+// NIfTI-1 and NIfTI-2 through nifticlib (libnifti2 reads both).
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/volume_io.h"
+
+#include <nifti2_io.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+namespace homotex::detail {
+
+struct NimDeleter {
+    void operator()(nifti_image* p) const { nifti_image_free(p); }
+};
+using NimPtr = std::unique_ptr<nifti_image, NimDeleter>;
+
+static bool voxel_type_of(int dt, VoxelType& t)
+{
+    switch (dt) {
+    case DT_UINT8: t = VoxelType::u8; return true;
+    case DT_INT8: t = VoxelType::i8; return true;
+    case DT_UINT16: t = VoxelType::u16; return true;
+    case DT_INT16: t = VoxelType::i16; return true;
+    case DT_UINT32: t = VoxelType::u32; return true;
+    case DT_INT32: t = VoxelType::i32; return true;
+    case DT_UINT64: t = VoxelType::u64; return true;
+    case DT_INT64: t = VoxelType::i64; return true;
+    case DT_FLOAT32: t = VoxelType::f32; return true;
+    case DT_FLOAT64: t = VoxelType::f64; return true;
+    default: return false;
+    }
+}
+
+static const char* units_name(int code)
+{
+    switch (code) {
+    case NIFTI_UNITS_METER: return "m";
+    case NIFTI_UNITS_MM: return "mm";
+    case NIFTI_UNITS_MICRON: return "um";
+    default: return "unknown";
+    }
+}
+
+static int units_code(const std::string& u)
+{
+    if (u == "m") return NIFTI_UNITS_METER;
+    if (u == "mm") return NIFTI_UNITS_MM;
+    if (u == "um") return NIFTI_UNITS_MICRON;
+    return NIFTI_UNITS_UNKNOWN;
+}
+
+Volume read_nifti(const std::string& path, const ReadOptions& opt)
+{
+    nifti_set_debug_level(0);
+    // Header first: every check that needs no data runs before any data is read.
+    NimPtr nim(nifti_image_read(path.c_str(), 0));
+    if (!nim) {
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(path, ec);
+        if (!ec && size < 348) throw InputError(path, "truncated: " + std::to_string(size) + " bytes, shorter than a NIfTI header (348)");
+        throw InputError(path, "not a readable NIfTI file (bad or truncated header)");
+    }
+    VoxelType type;
+    if (!voxel_type_of(nim->datatype, type))
+        throw InputError(path, std::string("unsupported datatype ") + nifti_datatype_string(nim->datatype) + " (code " +
+                                   std::to_string(nim->datatype) + "); homotex reads scalar integer and float volumes");
+    for (int d = 4; d <= 7; ++d)
+        if (nim->dim[0] >= d && nim->dim[d] > 1)
+            throw InputError(path, "has " + std::to_string(nim->dim[0]) + " dimensions (dim[" + std::to_string(d) + "] = " +
+                                       std::to_string(nim->dim[d]) + "); homotex reads single 3-D volumes");
+    const std::int64_t dims[3] = {nim->nx, nim->ny, nim->nz};
+    // pixdim is checked as stored: nifticlib silently replaces a zero spacing by 1 in its qform.
+    const Vec3 pixdim(nim->pixdim[1], nim->pixdim[2], nim->pixdim[3]);
+    check_header(path, dims, pixdim, opt);
+
+    // Orientation: sform if present, else qform, else pixdim alone. The matrix's columns are the
+    // i, j, k steps in scanner space; their lengths are the spacing, their directions `axes`.
+    Volume v;
+    v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
+    v.units = units_name(nim->xyz_units);
+    const nifti_dmat44* m = nim->sform_code > 0 ? &nim->sto_xyz : nim->qform_code > 0 ? &nim->qto_xyz : nullptr;
+    if (m) {
+        Mat3 M;
+        Vec3 offset;
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) M(r, c) = m->m[r][c];
+            offset[r] = m->m[r][3];
+        }
+        for (int c = 0; c < 3; ++c) {
+            v.spacing[c] = M.col(c).norm();
+            if (!(v.spacing[c] > 0)) throw InputError(path, "degenerate orientation matrix (a zero column)");
+            v.axes.col(c) = M.col(c) / v.spacing[c];
+        }
+        if (std::abs(v.axes.determinant()) < 1e-6) throw InputError(path, "degenerate orientation matrix (axes not independent)");
+        v.origin = v.axes.inverse() * offset;   // scanner = axes * world
+    } else {
+        v.spacing = pixdim;
+    }
+
+    if (nifti_image_load(nim.get()) < 0 || !nim->data) {
+        std::error_code ec;
+        const auto size = std::filesystem::file_size(path, ec);
+        const std::uint64_t need = std::uint64_t(nim->iname_offset) + std::uint64_t(nim->nvox) * std::uint64_t(nim->nbyper);
+        if (!ec && !ends_with_ci(path, ".gz") && size < need)
+            throw InputError(path, "truncated: " + std::to_string(size) + " bytes, the header promises " + std::to_string(need));
+        throw InputError(path, "truncated or unreadable voxel data (" + std::to_string(nim->nvox) + " voxels of " +
+                                   std::to_string(nim->nbyper) + " bytes expected)");
+    }
+    double slope = nim->scl_slope, inter = nim->scl_inter;
+    if (!std::isfinite(slope) || slope == 0.0) slope = 1.0, inter = 0.0;   // NIfTI: slope 0 means unscaled
+    if (!std::isfinite(inter)) inter = 0.0;
+    v.data.resize(v.size());
+    convert_samples(nim->data, type, v.size(), slope, inter, v.data.data());
+    return v;
+}
+
+}  // namespace homotex::detail
+
+namespace homotex {
+
+using detail::NimPtr;
+using detail::units_code;
+
+void write_nifti(const std::string& path, const Volume& v)
+{
+    nifti_set_debug_level(0);
+    if (!(ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz")))
+        throw InputError(path, "NIfTI output must end in .nii or .nii.gz");
+    write_atomically(path, [&](const std::string& tmp) {
+        const std::int64_t dims[8] = {3, v.nx, v.ny, v.nz, 1, 1, 1, 1};
+        NimPtr nim(nifti_make_new_nim(dims, DT_FLOAT32, 0));
+        if (!nim) throw InputError(path, "cannot create NIfTI image");
+        nim->pixdim[1] = nim->dx = v.spacing.x();
+        nim->pixdim[2] = nim->dy = v.spacing.y();
+        nim->pixdim[3] = nim->dz = v.spacing.z();
+        nim->xyz_units = units_code(v.units);
+        nifti_dmat44 m{};
+        const Vec3 offset = v.axes * v.origin;
+        for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) m.m[r][c] = v.axes(r, c) * v.spacing[c];
+            m.m[r][3] = offset[r];
+        }
+        m.m[3][3] = 1;
+        nim->sform_code = nim->qform_code = NIFTI_XFORM_SCANNER_ANAT;
+        nim->sto_xyz = m;
+        nim->qto_xyz = m;
+        nifti_dmat44_to_quatern(m, &nim->quatern_b, &nim->quatern_c, &nim->quatern_d, &nim->qoffset_x, &nim->qoffset_y,
+                                &nim->qoffset_z, nullptr, nullptr, nullptr, &nim->qfac);
+        nim->data = const_cast<float*>(v.data.data());   // written, not modified
+        if (nifti_set_filenames(nim.get(), tmp.c_str(), 0, 1) != 0) {
+            nim->data = nullptr;
+            throw InputError(path, "cannot name NIfTI output");
+        }
+        nifti_image_write(nim.get());
+        nim->data = nullptr;
+        std::error_code ec;
+        if (!std::filesystem::exists(tmp, ec) || std::filesystem::file_size(tmp, ec) < 348)
+            throw InputError(path, "cannot write NIfTI file");
+    });
+}
+
+}  // namespace homotex

@@ -1,0 +1,167 @@
+// NRRD (.nrrd, .nhdr with detached data; raw and gzip encodings) through teem's nrrd library.
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/volume_io.h"
+
+#include <teem/nrrd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+
+namespace homotex::detail {
+
+namespace {
+struct NrrdDeleter {
+    void operator()(Nrrd* p) const { nrrdNuke(p); }
+};
+struct NrrdNixer {   // frees the struct, not the data it wraps
+    void operator()(Nrrd* p) const { nrrdNix(p); }
+};
+struct NioDeleter {
+    void operator()(NrrdIoState* p) const { nrrdIoStateNix(p); }
+};
+
+// teem's error text is a stack of lines "[nrrd] function: message"; the deepest one says what
+// is wrong with the file.
+std::string teem_error()
+{
+    char* err = biffGetDone(NRRD);
+    std::string s = err ? err : "";
+    std::free(err);
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    std::size_t nl = s.rfind('\n');
+    std::string last = nl == std::string::npos ? s : s.substr(nl + 1);
+    std::size_t colon = last.find(": ");
+    if (last.rfind("[nrrd]", 0) == 0 && colon != std::string::npos) last = last.substr(colon + 2);
+    return last.empty() ? "unreadable NRRD file" : last;
+}
+
+bool voxel_type_of(int t, VoxelType& out)
+{
+    switch (t) {
+    case nrrdTypeChar: out = VoxelType::i8; return true;
+    case nrrdTypeUChar: out = VoxelType::u8; return true;
+    case nrrdTypeShort: out = VoxelType::i16; return true;
+    case nrrdTypeUShort: out = VoxelType::u16; return true;
+    case nrrdTypeInt: out = VoxelType::i32; return true;
+    case nrrdTypeUInt: out = VoxelType::u32; return true;
+    case nrrdTypeLLong: out = VoxelType::i64; return true;
+    case nrrdTypeULLong: out = VoxelType::u64; return true;
+    case nrrdTypeFloat: out = VoxelType::f32; return true;
+    case nrrdTypeDouble: out = VoxelType::f64; return true;
+    default: return false;
+    }
+}
+
+// The three spatial axes, the spacing and directions of each, the origin.
+struct NrrdGeometry {
+    unsigned first = 0;  // index of the first spatial axis (1 when axis 0 is a length-1 axis)
+    std::int64_t dims[3] = {0, 0, 0};
+    Vec3 spacing = Vec3::Ones();
+    Mat3 axes = Mat3::Identity();
+    Vec3 scanner_origin = Vec3::Zero();
+    std::string units = "unknown";
+};
+
+NrrdGeometry geometry(const std::string& path, const Nrrd* n)
+{
+    NrrdGeometry g;
+    if (n->dim == 4 && n->axis[0].size == 1) g.first = 1;
+    else if (n->dim != 3)
+        throw InputError(path, "has " + std::to_string(n->dim) + " axes; homotex reads single 3-D scalar volumes");
+    const unsigned sdim = n->spaceDim;
+    if (sdim != 0 && sdim != 3) throw InputError(path, "space dimension " + std::to_string(sdim) + " (expected 3)");
+    for (unsigned a = 0; a < 3; ++a) {
+        const NrrdAxisInfo& ax = n->axis[g.first + a];
+        g.dims[a] = std::int64_t(ax.size);
+        double sp = 1.0;
+        double vec[NRRD_SPACE_DIM_MAX];
+        const int status = nrrdSpacingCalculate(n, g.first + a, &sp, vec);
+        if (status == nrrdSpacingStatusDirection) {
+            g.axes.col(a) = Vec3(vec[0], vec[1], vec[2]);
+        } else if (status == nrrdSpacingStatusScalarNoSpace) {
+            // spacing as given (may be invalid: checked with the others)
+        } else if (status == nrrdSpacingStatusNone) {
+            sp = 1.0;   // no spacing in the file: unit samples
+        } else {
+            sp = ax.spacing;
+        }
+        // A negative "spacings" entry is reported as such, not folded into a flip.
+        if (status == nrrdSpacingStatusScalarNoSpace || status == nrrdSpacingStatusScalarWithSpace) sp = ax.spacing;
+        g.spacing[a] = sp;
+    }
+    if (sdim == 3) {
+        for (int r = 0; r < 3; ++r) g.scanner_origin[r] = std::isfinite(n->spaceOrigin[r]) ? n->spaceOrigin[r] : 0.0;
+        if (n->spaceUnits[0] && *n->spaceUnits[0]) g.units = n->spaceUnits[0];
+    } else {
+        for (unsigned a = 0; a < 3; ++a) {
+            const NrrdAxisInfo& ax = n->axis[g.first + a];
+            if (std::isfinite(ax.min)) g.scanner_origin[a] = ax.min;
+            if (ax.units && *ax.units) g.units = ax.units;
+        }
+    }
+    if (g.units == "millimeter" || g.units == "millimeters") g.units = "mm";
+    if (g.units == "meter" || g.units == "meters") g.units = "m";
+    if (g.units == "micron" || g.units == "microns" || g.units == "micrometer") g.units = "um";
+    return g;
+}
+}  // namespace
+
+Volume read_nrrd(const std::string& path, const ReadOptions& opt)
+{
+    // Header only, so the checks run before any data is read.
+    std::unique_ptr<Nrrd, NrrdDeleter> hdr(nrrdNew());
+    std::unique_ptr<NrrdIoState, NioDeleter> nio(nrrdIoStateNew());
+    nrrdIoStateSet(nio.get(), nrrdIoStateSkipData, AIR_TRUE);
+    if (nrrdLoad(hdr.get(), path.c_str(), nio.get())) throw InputError(path, "NRRD header: " + teem_error());
+    VoxelType type;
+    if (!voxel_type_of(hdr->type, type))
+        throw InputError(path, std::string("unsupported NRRD type ") + airEnumStr(nrrdType, hdr->type) + "; homotex reads scalar integer and float volumes");
+    NrrdGeometry g = geometry(path, hdr.get());
+    check_header(path, g.dims, g.spacing, opt);
+    if (std::abs(g.axes.determinant()) < 1e-6) throw InputError(path, "space directions are not independent");
+
+    std::unique_ptr<Nrrd, NrrdDeleter> n(nrrdNew());
+    if (nrrdLoad(n.get(), path.c_str(), nullptr)) throw InputError(path, "NRRD data: " + teem_error());
+
+    Volume v;
+    v.nx = int(g.dims[0]), v.ny = int(g.dims[1]), v.nz = int(g.dims[2]);
+    v.spacing = g.spacing;
+    v.axes = g.axes;
+    v.origin = g.axes.inverse() * g.scanner_origin;
+    v.units = g.units;
+    v.data.resize(v.size());
+    convert_samples(n->data, type, v.size(), 1.0, 0.0, v.data.data());
+    return v;
+}
+
+}  // namespace homotex::detail
+
+namespace homotex {
+
+void write_nrrd(const std::string& path, const Volume& v, bool gzip)
+{
+    if (!ends_with_ci(path, ".nrrd")) throw InputError(path, "NRRD output must end in .nrrd");
+    write_atomically(path, [&](const std::string& tmp) {
+        std::unique_ptr<Nrrd, detail::NrrdNixer> n(nrrdNew());
+        if (nrrdWrap_va(n.get(), const_cast<float*>(v.data.data()), nrrdTypeFloat, 3, size_t(v.nx), size_t(v.ny), size_t(v.nz)))
+            throw InputError(path, "NRRD: " + detail::teem_error());
+        nrrdSpaceDimensionSet(n.get(), 3);
+        const Vec3 o = v.axes * v.origin;
+        const double origin[3] = {o.x(), o.y(), o.z()};
+        nrrdSpaceOriginSet(n.get(), origin);
+        for (int a = 0; a < 3; ++a) {
+            const Vec3 d = v.axes.col(a) * v.spacing[a];
+            for (int r = 0; r < 3; ++r) n->axis[a].spaceDirection[r] = d[r];
+            n->axis[a].kind = nrrdKindSpace;
+        }
+        for (int a = 0; a < 3; ++a) n->spaceUnits[a] = airStrdup(v.units.c_str());
+        std::unique_ptr<NrrdIoState, detail::NioDeleter> nio(nrrdIoStateNew());
+        nio->encoding = gzip ? nrrdEncodingGzip : nrrdEncodingRaw;
+        const int rc = nrrdSave(tmp.c_str(), n.get(), nio.get());
+        if (rc) throw InputError(path, "NRRD: " + detail::teem_error());
+    });
+}
+
+}  // namespace homotex

@@ -1,0 +1,112 @@
+// MATH.md §6: the pattern image's orientation (py up) and its edge-compatibility condition.
+#include "core/pattern.h"
+
+#include "core/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace homotex {
+
+namespace {
+Color expand(const float* p, int channels)
+{
+    switch (channels) {
+    case 1: return {p[0], p[0], p[0], 1.f};
+    case 2: return {p[0], p[0], p[0], p[1]};
+    case 3: return {p[0], p[1], p[2], 1.f};
+    default: return {p[0], p[1], p[2], p[3]};
+    }
+}
+
+// Bilinear sample of channel data at continuous pixel coordinates (x from the left, y from the top,
+// pixel centres at integers), into `out` (img.channels values).
+void sample_raw(const Image& img, double x, double y, float* out)
+{
+    x = std::clamp(x, 0.0, double(img.width - 1));
+    y = std::clamp(y, 0.0, double(img.height - 1));
+    const int x0 = std::min(int(x), img.width - 1), y0 = std::min(int(y), img.height - 1);
+    const int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
+    const float fx = float(x - x0), fy = float(y - y0);
+    const float *a = img.at(x0, y0), *b = img.at(x1, y0), *c = img.at(x0, y1), *d = img.at(x1, y1);
+    for (int k = 0; k < img.channels; ++k)
+        out[k] = (a[k] * (1 - fx) + b[k] * fx) * (1 - fy) + (c[k] * (1 - fx) + d[k] * fx) * fy;
+}
+
+// The image at pattern coordinates (h, 0) (bottom row) and (0, h) (left column).
+void bottom_at(const Image& img, double h, float* out) { sample_raw(img, h * (img.width - 1), img.height - 1, out); }
+void left_at(const Image& img, double h, float* out) { sample_raw(img, 0, (1 - h) * (img.height - 1), out); }
+}  // namespace
+
+Color sample_pattern(const Image& img, double px, double py)
+{
+    HOMOTEX_CHECK(img.width > 0 && img.height > 0, "empty pattern");
+    HOMOTEX_CHECK(img.channels >= 1 && img.channels <= 4, "pattern channels " + std::to_string(img.channels));
+    float v[4];
+    const int ch = img.channels;
+    sample_raw(img, std::clamp(px, 0.0, 1.0) * (img.width - 1), (1.0 - std::clamp(py, 0.0, 1.0)) * (img.height - 1), v);
+    return expand(v, ch);
+}
+
+EdgeMismatch edge_mismatch(const Image& img)
+{
+    EdgeMismatch m;
+    const int n = std::max(img.width, img.height);
+    m.samples = n;
+    std::vector<double> diffs;
+    diffs.reserve(std::size_t(n) * img.channels);
+    std::vector<float> a(img.channels), b(img.channels);
+    for (int s = 0; s < n; ++s) {
+        const double h = n > 1 ? double(s) / (n - 1) : 0.0;
+        bottom_at(img, h, a.data());
+        left_at(img, h, b.data());
+        for (int k = 0; k < img.channels; ++k) diffs.push_back(std::abs(double(a[k]) - double(b[k])));
+    }
+    if (diffs.empty()) return m;
+    double sum = 0;
+    for (double d : diffs) sum += d, m.max = std::max(m.max, d);
+    m.mean = sum / double(diffs.size());
+    std::size_t k = std::size_t(std::floor(0.99 * double(diffs.size() - 1)));
+    std::nth_element(diffs.begin(), diffs.begin() + std::ptrdiff_t(k), diffs.end());
+    m.p99 = diffs[k];
+    return m;
+}
+
+Image reconcile_edges(const Image& src, int band)
+{
+    if (band <= 0) band = std::max(2, int(std::lround(0.03 * std::min(src.width, src.height))));
+    const int C = src.channels, W = src.width, H = src.height;
+    Image out = src;
+    std::vector<float> a(C), b(C);
+
+    // Pass 1: the bottom band. Row r pixels from the bottom get (1 - r/band) of (m(h) - bottom(h)).
+    for (int x = 0; x < W; ++x) {
+        const double h = W > 1 ? double(x) / (W - 1) : 0.0;
+        bottom_at(src, h, a.data());
+        left_at(src, h, b.data());
+        for (int r = 0; r < std::min(band, H); ++r) {
+            const float f = 1.f - float(r) / float(band);
+            float* p = out.at(x, H - 1 - r);
+            for (int k = 0; k < C; ++k) p[k] += f * (0.5f * (a[k] + b[k]) - a[k]);
+        }
+    }
+    // Pass 2: the left band, against the image after pass 1, so both edges end at m(h) exactly
+    // (the corner pixel, shared by both edges, is m(0) after pass 1 and needs no change).
+    const Image mid = out;
+    for (int y = 0; y < H; ++y) {
+        const double h = H > 1 ? 1.0 - double(y) / (H - 1) : 0.0;
+        bottom_at(src, h, a.data());
+        left_at(src, h, b.data());
+        const float* cur = mid.at(0, y);
+        for (int c = 0; c < std::min(band, W); ++c) {
+            const float f = 1.f - float(c) / float(band);
+            float* p = out.at(c, y);
+            for (int k = 0; k < C; ++k) p[k] += f * (0.5f * (a[k] + b[k]) - cur[k]);
+        }
+    }
+    return out;
+}
+
+}  // namespace homotex

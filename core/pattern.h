@@ -1,0 +1,34 @@
+// Pattern images under the mapping's conventions (MATH.md §6): sampling, and the edge condition
+// I(h, 0) = I(0, h) that makes the box's edges seamless.
+#pragma once
+
+#include "core/image.h"
+
+#include <array>
+
+namespace homotex {
+
+using Color = std::array<float, 4>;   // RGBA; images with fewer channels are expanded on sampling
+
+// Bilinear sample at pattern coordinates (px, py) in [0,1]^2 (clamped). px = 0 is the centre of the
+// left pixel column and 1 the right one; py = 0 the centre of the bottom row and 1 the top row, so
+// image pixel (x, y_from_top) sits at px = x / (W-1), py = 1 - y / (H-1). Grey images give r=g=b,
+// missing alpha is 1.
+Color sample_pattern(const Image& img, double px, double py);
+
+// How far an image is from I(h,0) = I(0,h), compared at max(W, H) points h along both edges.
+struct EdgeMismatch {
+    double max = 0;    // largest channel difference, in image units (1 = full range)
+    double mean = 0;   // mean over points and channels
+    double p99 = 0;
+    int samples = 0;
+};
+EdgeMismatch edge_mismatch(const Image& img);
+
+// Makes the bottom row and left column agree: both are moved to their mean m(h), and the change is
+// faded linearly to zero over `band` pixels into the image (default: 3% of the smaller side, at
+// least 2), so the interior is untouched. Afterwards edge_mismatch is zero for square images and at
+// the level of resampling between the two edges' pixel grids otherwise.
+Image reconcile_edges(const Image& img, int band = 0);
+
+}  // namespace homotex

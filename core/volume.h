@@ -1,0 +1,55 @@
+// The dense scalar grid every stage reads. Plain data: no behaviour beyond indexing.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace homotex {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+
+// Sample (i,j,k) sits at world position origin + (i,j,k) .* spacing (MATH.md §1) and is stored at
+// data[i + nx*(j + ny*k)]. World units are the file's (`units`, usually "mm").
+struct Volume {
+    int nx = 0, ny = 0, nz = 0;
+    Vec3 origin = Vec3::Zero();
+    Vec3 spacing = Vec3::Ones();   // world units per sample step, every component > 0
+    std::string units = "mm";     // "mm", "m", "um" or "unknown"
+    // Directions of the grid's i, j, k axes in the scanner's frame (columns, unit length). The
+    // project computes in the grid-aligned world frame above; this is kept so that export can put
+    // the scanner's superior axis up. Identity when the file has no orientation.
+    Mat3 axes = Mat3::Identity();
+    std::vector<float> data;
+
+    std::size_t size() const { return std::size_t(nx) * std::size_t(ny) * std::size_t(nz); }
+    std::size_t index(int i, int j, int k) const
+    {
+        return std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * std::size_t(k));
+    }
+    float at(int i, int j, int k) const { return data[index(i, j, k)]; }
+    Vec3 position(int i, int j, int k) const
+    {
+        return origin + Vec3(i, j, k).cwiseProduct(spacing);
+    }
+    // World-space corners of the sample grid.
+    Vec3 lo() const { return origin; }
+    Vec3 hi() const { return position(nx - 1, ny - 1, nz - 1); }
+};
+
+// Value range and percentiles of a volume's samples (for `info` and for iso suggestions).
+struct VolumeStats {
+    float min = 0, max = 0;
+    double mean = 0;
+    std::vector<std::pair<double, float>> percentiles;  // (percent, value), percent in [0,100]
+    float suggested_iso = 0;  // threshold between background and object (Otsu on the histogram)
+};
+
+// Exact percentiles (nth_element) at the listed percents, min, max, mean, and an Otsu threshold
+// over a 1024-bin histogram as the suggested iso value for the outer surface.
+VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents = {1, 5, 25, 50, 75, 95, 99});
+
+}  // namespace homotex

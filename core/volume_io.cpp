@@ -1,0 +1,195 @@
+// Volume reading: format dispatch, the checks every format shares, sample conversion, raw files.
+#include "core/volume_io.h"
+
+#include "core/error.h"
+#include "core/file_util.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace homotex {
+
+namespace {
+std::size_t type_size(VoxelType t)
+{
+    switch (t) {
+    case VoxelType::u8: case VoxelType::i8: return 1;
+    case VoxelType::u16: case VoxelType::i16: return 2;
+    case VoxelType::u32: case VoxelType::i32: case VoxelType::f32: return 4;
+    case VoxelType::u64: case VoxelType::i64: case VoxelType::f64: return 8;
+    }
+    return 1;
+}
+
+template <class T>
+void convert_typed(const void* src, std::size_t n, double slope, double inter, float* dst)
+{
+    const T* s = static_cast<const T*>(src);
+    if (slope == 1.0 && inter == 0.0) {
+        for (std::size_t i = 0; i < n; ++i) dst[i] = float(s[i]);
+    } else {
+        for (std::size_t i = 0; i < n; ++i) dst[i] = float(slope * double(s[i]) + inter);
+    }
+}
+
+std::string dims_text(const std::int64_t d[3])
+{
+    return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
+}
+}  // namespace
+
+VoxelType parse_voxel_type(const std::string& s, const std::string& what)
+{
+    static const std::pair<const char*, VoxelType> names[] = {
+        {"u8", VoxelType::u8},    {"uint8", VoxelType::u8},     {"i8", VoxelType::i8},    {"int8", VoxelType::i8},
+        {"u16", VoxelType::u16},  {"uint16", VoxelType::u16},   {"i16", VoxelType::i16},  {"int16", VoxelType::i16},
+        {"u32", VoxelType::u32},  {"uint32", VoxelType::u32},   {"i32", VoxelType::i32},  {"int32", VoxelType::i32},
+        {"u64", VoxelType::u64},  {"uint64", VoxelType::u64},   {"i64", VoxelType::i64},  {"int64", VoxelType::i64},
+        {"f32", VoxelType::f32},  {"float32", VoxelType::f32},  {"float", VoxelType::f32},
+        {"f64", VoxelType::f64},  {"float64", VoxelType::f64},  {"double", VoxelType::f64}};
+    for (auto& [n, t] : names)
+        if (s == n) return t;
+    throw InputError(what, "unknown voxel type '" + s + "' (use uint8, int8, uint16, int16, uint32, int32, uint64, int64, float32 or float64)");
+}
+
+const char* voxel_type_name(VoxelType t)
+{
+    switch (t) {
+    case VoxelType::u8: return "uint8";
+    case VoxelType::i8: return "int8";
+    case VoxelType::u16: return "uint16";
+    case VoxelType::i16: return "int16";
+    case VoxelType::u32: return "uint32";
+    case VoxelType::i32: return "int32";
+    case VoxelType::u64: return "uint64";
+    case VoxelType::i64: return "int64";
+    case VoxelType::f32: return "float32";
+    case VoxelType::f64: return "float64";
+    }
+    return "?";
+}
+
+namespace detail {
+
+void convert_samples(const void* src, VoxelType t, std::size_t n, double slope, double inter, float* dst)
+{
+    switch (t) {
+    case VoxelType::u8: convert_typed<std::uint8_t>(src, n, slope, inter, dst); break;
+    case VoxelType::i8: convert_typed<std::int8_t>(src, n, slope, inter, dst); break;
+    case VoxelType::u16: convert_typed<std::uint16_t>(src, n, slope, inter, dst); break;
+    case VoxelType::i16: convert_typed<std::int16_t>(src, n, slope, inter, dst); break;
+    case VoxelType::u32: convert_typed<std::uint32_t>(src, n, slope, inter, dst); break;
+    case VoxelType::i32: convert_typed<std::int32_t>(src, n, slope, inter, dst); break;
+    case VoxelType::u64: convert_typed<std::uint64_t>(src, n, slope, inter, dst); break;
+    case VoxelType::i64: convert_typed<std::int64_t>(src, n, slope, inter, dst); break;
+    case VoxelType::f32: convert_typed<float>(src, n, slope, inter, dst); break;
+    case VoxelType::f64: convert_typed<double>(src, n, slope, inter, dst); break;
+    }
+}
+
+void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt)
+{
+    for (int a = 0; a < 3; ++a)
+        if (dims[a] < 2)
+            throw InputError(path, "dims " + dims_text(dims) + ": a volume needs at least 2 samples on every axis");
+    const double voxels = double(dims[0]) * double(dims[1]) * double(dims[2]);
+    if (voxels > double(opt.max_voxels)) {
+        std::ostringstream s;
+        s << "dims " << dims_text(dims) << " (" << voxels << " voxels) exceed the limit of " << opt.max_voxels
+          << " voxels (--max-voxels)";
+        throw InputError(path, s.str());
+    }
+    for (int a = 0; a < 3; ++a) {
+        if (!std::isfinite(spacing[a]) || spacing[a] <= 0) {
+            std::ostringstream s;
+            s << "spacing along " << "xyz"[a] << " is " << spacing[a] << "; spacing must be positive";
+            throw InputError(path, (spacing[a] == 0 ? "zero " : "invalid ") + s.str());
+        }
+    }
+}
+
+void check_finite(const std::string& path, const Volume& v)
+{
+    std::size_t bad = 0, first = 0;
+    for (std::size_t i = 0; i < v.data.size(); ++i)
+        if (!std::isfinite(v.data[i])) {
+            if (bad == 0) first = i;
+            ++bad;
+        }
+    if (bad) {
+        const std::size_t i = first % v.nx, j = (first / v.nx) % v.ny, k = first / (std::size_t(v.nx) * v.ny);
+        std::ostringstream s;
+        s << bad << " voxel" << (bad > 1 ? "s are" : " is") << " NaN or Inf (first at voxel " << i << "," << j << ","
+          << k << "); fix the data or mask them before use";
+        throw InputError(path, s.str());
+    }
+}
+
+Volume read_raw(const std::string& path, const RawLayout& L, const ReadOptions& opt)
+{
+    const std::int64_t dims[3] = {L.dims[0], L.dims[1], L.dims[2]};
+    check_header(path, dims, L.spacing, opt);
+    std::error_code ec;
+    const auto fsize = std::filesystem::file_size(path, ec);
+    if (ec) throw InputError(path, "cannot read: " + ec.message());
+    const std::size_t n = std::size_t(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]);
+    const std::uint64_t need = L.header_bytes + n * type_size(L.type);
+    std::ostringstream layout;
+    layout << dims_text(dims) << " " << voxel_type_name(L.type) << " after " << L.header_bytes << " header bytes";
+    if (fsize < need)
+        throw InputError(path, "truncated: " + std::to_string(fsize) + " bytes, " + layout.str() + " needs " + std::to_string(need));
+    if (fsize > need)
+        throw InputError(path, "size mismatch: " + std::to_string(fsize) + " bytes, " + layout.str() + " needs exactly " +
+                                   std::to_string(need) + " (check --raw-dims, --raw-type and --raw-header)");
+
+    std::vector<unsigned char> bytes(n * type_size(L.type));
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(std::streamoff(L.header_bytes));
+    in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
+    if (!in) throw InputError(path, "read failed after " + std::to_string(in.gcount()) + " bytes");
+    const bool host_big = std::endian::native == std::endian::big;
+    const std::size_t ts = type_size(L.type);
+    if (ts > 1 && L.big_endian != host_big)
+        for (std::size_t i = 0; i < n; ++i) std::reverse(bytes.begin() + i * ts, bytes.begin() + (i + 1) * ts);
+
+    Volume v;
+    v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
+    v.spacing = L.spacing;
+    v.units = "unknown";
+    v.data.resize(n);
+    convert_samples(bytes.data(), L.type, n, 1.0, 0.0, v.data.data());
+    return v;
+}
+
+}  // namespace detail
+
+Volume read_volume(const std::string& path, const ReadOptions& opt)
+{
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
+    if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a volume file");
+    {
+        std::ifstream probe(path, std::ios::binary);
+        if (!probe) throw InputError(path, "cannot open for reading");
+    }
+    Volume v;
+    if (opt.raw) {
+        v = detail::read_raw(path, *opt.raw, opt);
+    } else if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") ||
+               ends_with_ci(path, ".hdr.gz")) {
+        v = detail::read_nifti(path, opt);
+    } else if (ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr")) {
+        v = detail::read_nrrd(path, opt);
+    } else {
+        throw InputError(path, "unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd or .nhdr; for raw data give --raw-dims and --raw-type)");
+    }
+    detail::check_finite(path, v);
+    return v;
+}
+
+}  // namespace homotex

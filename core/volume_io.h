@@ -1,0 +1,59 @@
+// Reading and writing volumes: NIfTI-1/2 (.nii, .nii.gz, .hdr/.img) through nifticlib, NRRD
+// (.nrrd, .nhdr; raw and gzip encodings) through teem, and headerless raw files.
+//
+// Every reader either returns a complete, valid Volume or throws InputError with one line
+// "PATH: problem". Valid means: 3-D, every spacing finite and > 0, at most max_voxels samples, and
+// every sample finite (NaN/Inf voxels are reported, never used). Values are converted to float
+// after applying the file's scaling (NIfTI scl_slope/scl_inter).
+#pragma once
+
+#include "core/volume.h"
+
+#include <cstdint>
+#include <string>
+
+namespace homotex {
+
+enum class VoxelType { u8, i8, u16, i16, u32, i32, u64, i64, f32, f64 };
+
+// Layout of a headerless raw file: samples x-fastest, header_bytes skipped at the start.
+struct RawLayout {
+    int dims[3] = {0, 0, 0};
+    Vec3 spacing = Vec3::Ones();       // world units per sample
+    VoxelType type = VoxelType::u8;
+    bool big_endian = false;
+    std::uint64_t header_bytes = 0;
+};
+
+struct ReadOptions {
+    std::uint64_t max_voxels = std::uint64_t(1) << 30;  // refuse larger grids (4 GiB as float)
+    const RawLayout* raw = nullptr;                     // set: read the file as raw, whatever its name
+};
+
+Volume read_volume(const std::string& path, const ReadOptions& opt = {});
+
+// Parses "u8", "uint8", "int16", "float32", "f64", ... Throws InputError naming `what` on failure.
+VoxelType parse_voxel_type(const std::string& s, const std::string& what = "--raw-type");
+const char* voxel_type_name(VoxelType t);
+
+// Writes float32 NIfTI-1 (.nii or .nii.gz by the name), origin as qform and sform, units from
+// v.units. Written to a temporary name beside `path` and renamed when complete.
+void write_nifti(const std::string& path, const Volume& v);
+
+// Writes a float NRRD (.nrrd), raw or gzip encoded, with space origin and directions. Used by tests
+// and by users converting data; same atomic-rename rule.
+void write_nrrd(const std::string& path, const Volume& v, bool gzip);
+
+namespace detail {
+// Checks shared by all readers: dims, spacing, voxel limit (before data is read).
+void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt);
+// Throws if any sample is NaN or Inf, naming the count and the first voxel.
+void check_finite(const std::string& path, const Volume& v);
+Volume read_nifti(const std::string& path, const ReadOptions& opt);
+Volume read_nrrd(const std::string& path, const ReadOptions& opt);
+Volume read_raw(const std::string& path, const RawLayout& layout, const ReadOptions& opt);
+// Converts n samples of type t (native byte order) to float with y = slope * x + inter.
+void convert_samples(const void* src, VoxelType t, std::size_t n, double slope, double inter, float* dst);
+}  // namespace detail
+
+}  // namespace homotex

@@ -1,0 +1,1 @@
+# The export stage: built out by its own issue (see README.md).

@@ -1,0 +1,1 @@
+# The extract stage: built out by its own issue (see README.md).

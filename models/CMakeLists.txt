@@ -1,0 +1,1 @@
+# generators: see models/CMakeLists.txt

@@ -1,0 +1,1 @@
+# The render stage: built out by its own issue (see README.md).
