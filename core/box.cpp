@@ -73,7 +73,7 @@ WallRatios wall_ratios(const Box& box, const WallHit& h, const SurfaceFrame& fr,
     for (int k = 0; k < 2; ++k) {
         const double na = adj.col(k).norm();   // |adj(J) e_k|
         const double den = std::max(std::abs(det), eps * na);
-        if (std::abs(det) < eps * na) r.clamped = true;
+        if (std::abs(det) <= eps * na) r.clamped = true;
         const double Dlen = den > 0 ? na / den : 1.0 / eps;   // |D_k| = |J^-1 e_k| (orthonormal T)
         r.R[k] = 1.0 / Dlen;
         r.S[k] = F[k == 0 ? h.a : h.b] * density * Dlen;

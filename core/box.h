@@ -4,7 +4,7 @@
 
 #include "core/frame.h"
 
-#include <Eigen/Core>
+#include <Eigen/Dense>
 #include <string>
 
 namespace homotex {

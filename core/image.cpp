@@ -20,7 +20,7 @@ std::string one_line(std::string s)
 }
 }  // namespace
 
-Image read_image(const std::string& path)
+Image read_image(const std::string& path, PixelDepth* stored_depth)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
@@ -37,6 +37,10 @@ Image read_image(const std::string& path)
     if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
         throw InputError(path, "cannot read image data: " + one_line(in->geterror()));
     in->close();
+    if (stored_depth) {
+        const OIIO::TypeDesc f = spec.format;
+        *stored_depth = f.is_floating_point() ? PixelDepth::f32 : f.size() <= 1 ? PixelDepth::u8 : PixelDepth::u16;
+    }
     return img;
 }
 

@@ -1,7 +1,7 @@
 // The dense scalar grid every stage reads. Plain data: no behaviour beyond indexing.
 #pragma once
 
-#include <Eigen/Core>
+#include <Eigen/Dense>
 #include <cstddef>
 #include <cstdint>
 #include <string>

@@ -1,0 +1,55 @@
+// homotex models NAME -o FILE [--size N] [--seed S]
+#include "cli/commands.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "models/patterns.h"
+#include "models/volumes.h"
+
+#include <cstdio>
+
+namespace homotex::cli {
+
+namespace {
+struct ModelArgs {
+    std::string name, out;
+    int size = 0;
+    std::uint64_t seed = 1;
+};
+}  // namespace
+
+void add_models(CLI::App& app)
+{
+    auto a = std::make_shared<ModelArgs>();
+    CLI::App* sub = app.add_subcommand("models", "Write a generated volume (ball torus genus2 dipole noise) or pattern (checker ramp skin)");
+    sub->add_option("name", a->name, "ball, torus, genus2, dipole, noise, checker, ramp or skin")->required();
+    sub->add_option("-o,--output", a->out, "Output: .nii/.nii.gz/.nrrd for volumes, an image (.png, .tif, .exr) for patterns")->required();
+    sub->add_option("--size", a->size, "Samples per axis (volumes; default 101, noise 64) or pixels per side (patterns; default 512)");
+    sub->add_option("--seed", a->seed, "Seed for noise and skin")->capture_default_str();
+    sub->callback([a] {
+        models::VolumeModel vm;
+        const bool is_volume = a->name == "ball" || a->name == "torus" || a->name == "genus2" || a->name == "dipole" || a->name == "noise";
+        if (is_volume) {
+            const int n = a->size ? a->size : a->name == "noise" ? 64 : 101;
+            if (n < 8 || n > 1024) throw InputError("--size", "volumes take 8 to 1024 samples per axis, got " + std::to_string(n));
+            models::make_volume_model(a->name, n, a->seed, vm);
+            if (ends_with_ci(a->out, ".nrrd")) write_nrrd(a->out, vm.volume, true);
+            else if (ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz")) write_nifti(a->out, vm.volume);
+            else throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
+            std::printf("%s: %s; %d^3 samples at 1 mm; iso %g\n", a->out.c_str(), vm.description.c_str(), n, vm.iso);
+            return;
+        }
+        const int n = a->size ? a->size : 512;
+        if (n < 4 || n > 16384) throw InputError("--size", "patterns take 4 to 16384 pixels per side, got " + std::to_string(n));
+        Image img;
+        PixelDepth depth = PixelDepth::u8;
+        if (a->name == "checker") img = models::checker(n);
+        else if (a->name == "ramp") img = models::ramp(n), depth = PixelDepth::u16;
+        else if (a->name == "skin") img = models::skin(n, a->seed);
+        else throw InputError(a->name, "unknown model (use ball, torus, genus2, dipole, noise, checker, ramp or skin)");
+        if (ends_with_ci(a->out, ".exr")) depth = PixelDepth::f32;
+        write_image(a->out, img, depth);
+        std::printf("%s: %s pattern, %dx%d\n", a->out.c_str(), a->name.c_str(), n, n);
+    });
+}
+
+}  // namespace homotex::cli

@@ -1,0 +1,33 @@
+// The `homotex` subcommands. Each add_* registers its subcommand and options on the app; the
+// command runs from the callback and throws InputError on bad input (main prints it, exits 1).
+#pragma once
+
+#include "core/volume_io.h"
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+
+namespace homotex::cli {
+
+// Options every command that reads a volume shares: raw layout and the size limit.
+struct VolumeInput {
+    std::string path;
+    std::string raw_dims, raw_type = "uint8", raw_spacing = "1,1,1", raw_endian = "little";
+    std::uint64_t raw_header = 0;
+    std::uint64_t max_voxels = std::uint64_t(1) << 30;
+
+    void add_options(CLI::App* app);
+    Volume read() const;
+};
+
+void add_info(CLI::App& app);
+void add_models(CLI::App& app);
+void add_pattern(CLI::App& app);
+void add_probe(CLI::App& app);
+
+// Parses "a,b,c" (or "a b c") into exactly n doubles; throws InputError naming `what`.
+std::vector<double> parse_list(const std::string& s, std::size_t n, const std::string& what);
+
+}  // namespace homotex::cli

@@ -1,0 +1,55 @@
+#include "cli/commands.h"
+#include "core/error.h"
+
+#include <sstream>
+
+namespace homotex::cli {
+
+std::vector<double> parse_list(const std::string& s, std::size_t n, const std::string& what)
+{
+    std::string t = s;
+    for (char& c : t)
+        if (c == ',' || c == 'x') c = ' ';
+    std::istringstream in(t);
+    std::vector<double> v;
+    double x;
+    while (in >> x) v.push_back(x);
+    if (!in.eof() || v.size() != n)
+        throw InputError(what, "expected " + std::to_string(n) + " numbers separated by commas, got '" + s + "'");
+    return v;
+}
+
+void VolumeInput::add_options(CLI::App* app)
+{
+    app->add_option("volume", path, "Volume file: .nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw with --raw-dims")->required();
+    app->add_option("--raw-dims", raw_dims, "Read VOLUME as headerless raw data with these dims, NX,NY,NZ");
+    app->add_option("--raw-type", raw_type, "Raw voxel type: uint8 int8 uint16 int16 uint32 int32 uint64 int64 float32 float64")->capture_default_str();
+    app->add_option("--raw-spacing", raw_spacing, "Raw sample spacing SX,SY,SZ in world units")->capture_default_str();
+    app->add_option("--raw-endian", raw_endian, "Raw byte order: little or big")->capture_default_str();
+    app->add_option("--raw-header", raw_header, "Raw header bytes to skip")->capture_default_str();
+    app->add_option("--max-voxels", max_voxels, "Refuse volumes with more samples than this")->capture_default_str();
+}
+
+Volume VolumeInput::read() const
+{
+    ReadOptions opt;
+    opt.max_voxels = max_voxels;
+    RawLayout raw;
+    if (!raw_dims.empty()) {
+        const auto d = parse_list(raw_dims, 3, "--raw-dims");
+        for (int a = 0; a < 3; ++a) {
+            if (d[a] != double(int(d[a]))) throw InputError("--raw-dims", "dims must be whole numbers, got '" + raw_dims + "'");
+            raw.dims[a] = int(d[a]);
+        }
+        const auto sp = parse_list(raw_spacing, 3, "--raw-spacing");
+        raw.spacing = Vec3(sp[0], sp[1], sp[2]);
+        raw.type = parse_voxel_type(raw_type);
+        if (raw_endian != "little" && raw_endian != "big") throw InputError("--raw-endian", "use little or big, got '" + raw_endian + "'");
+        raw.big_endian = raw_endian == "big";
+        raw.header_bytes = raw_header;
+        opt.raw = &raw;
+    }
+    return read_volume(path, opt);
+}
+
+}  // namespace homotex::cli

@@ -1,0 +1,24 @@
+// Procedural pattern images (row 0 at the top, as files store them; pattern y runs up).
+#pragma once
+
+#include "core/image.h"
+
+#include <cstdint>
+
+namespace homotex::models {
+
+// Black and white squares, `cells` per side, the bottom-left cell white. Satisfies the edge
+// condition I(h,0) = I(0,h) exactly (MATH.md §6).
+Image checker(int n = 512, int cells = 8);
+
+// The coordinate ramp for measuring the mapping: red = pattern x (0 at the left pixel centre, 1 at
+// the right), green = pattern y (0 at the bottom row, 1 at the top), blue 0. Bilinear sampling
+// returns (px, py) exactly. Write it 16-bit. It deliberately does not satisfy the edge condition.
+Image ramp(int n = 512);
+
+// A skin-like RGB pattern: a warm base tone with low-frequency mottling, a network of fine creases
+// (distance to Voronoi cell borders) and small dark pores, seeded and deterministic; then
+// edge-reconciled so it meets itself along the box edges.
+Image skin(int n = 512, std::uint64_t seed = 7);
+
+}  // namespace homotex::models

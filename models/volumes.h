@@ -1,0 +1,52 @@
+// Volumes with known answers, for tests, benchmarks and demos. Each is a grid of n samples per axis
+// at 1 mm spacing, origin 0 (world domain [0, n-1] mm on every axis), float values.
+#pragma once
+
+#include "core/volume.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace homotex::models {
+
+struct VolumeModel {
+    Volume volume;
+    double iso = 0;            // the iso value of the intended surface
+    std::string description;   // one line: what the surface is, with its dimensions
+};
+
+// Signed distance to a sphere of radius 0.3 (n-1) centred in the grid, positive inside; iso 0.
+// At n = 101: radius 30 in a 100 mm domain (the ball of MATH.md §7).
+VolumeModel ball(int n = 101);
+// Signed distance to a torus about z through the centre: major radius 0.25 (n-1), minor 0.1 (n-1).
+VolumeModel torus(int n = 101);
+// Union (max) of two tori side by side along x, whose tubes overlap in one region: genus 2.
+// Major radius 0.17 (n-1), minor 0.065 (n-1), centres 2R + r apart.
+VolumeModel genus2(int n = 101);
+// Electric potential of charges +q at c + a z and -q at c - a z, a = 0.15 (n-1), q = a (so the
+// potential is dimensionless), clamped to [-10, 10]; iso 0.5 is the lobe around the positive charge.
+VolumeModel dipole(int n = 101);
+// White noise: independent integers 0..255 from a seeded generator (splitmix64), so any integer
+// iso equals many voxel values. iso: the median, 127.5 rounded down to 127.
+VolumeModel noise(int n = 64, std::uint64_t seed = 1);
+
+// The names above, in order, and a lookup by name (false when unknown).
+const std::vector<std::string>& volume_model_names();
+bool make_volume_model(const std::string& name, int n, std::uint64_t seed, VolumeModel& out);
+
+// Deterministic 64-bit generator used by the models (same numbers on every platform).
+struct SplitMix64 {
+    std::uint64_t state;
+    explicit SplitMix64(std::uint64_t seed) : state(seed) {}
+    std::uint64_t next()
+    {
+        std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return double(next() >> 11) * 0x1.0p-53; }   // [0, 1)
+};
+
+}  // namespace homotex::models

@@ -1,0 +1,123 @@
+// MATH.md §1: the C2 cubic B-spline field.
+#include "core/bspline.h"
+#include "models/volumes.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace homotex;
+
+namespace {
+Volume make_volume(int nx, int ny, int nz, Vec3 spacing, Vec3 origin, double (*f)(const Vec3&))
+{
+    Volume v;
+    v.nx = nx, v.ny = ny, v.nz = nz;
+    v.spacing = spacing;
+    v.origin = origin;
+    v.data.resize(v.size());
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) v.data[v.index(i, j, k)] = float(f(v.position(i, j, k)));
+    return v;
+}
+double linear(const Vec3& x) { return 2.0 + 0.5 * x.x() - 0.25 * x.y() + 0.125 * x.z(); }
+double smooth(const Vec3& x) { return std::sin(0.3 * x.x()) * std::cos(0.2 * x.y()) + 0.1 * x.z() * x.x() - 0.05 * x.y() * x.y(); }
+}  // namespace
+
+TEST_CASE("B-spline weights sum to 1 and their derivatives to 0", "[bspline]")
+{
+    for (double t = 0; t < 1; t += 0.0625) {
+        const BSplineWeights b = bspline_weights(t);
+        CHECK(b.w[0] + b.w[1] + b.w[2] + b.w[3] == Approx(1.0).margin(1e-15));
+        CHECK(b.d[0] + b.d[1] + b.d[2] + b.d[3] == Approx(0.0).margin(1e-15));
+        CHECK(b.dd[0] + b.dd[1] + b.dd[2] + b.dd[3] == Approx(0.0).margin(1e-15));
+        // First moment: the weights reproduce linear functions (sum (k-1) w_k = t).
+        CHECK(-b.w[0] + b.w[2] + 2 * b.w[3] == Approx(t).margin(1e-15));
+        for (int k = 0; k < 4; ++k) CHECK(b.w[k] >= 0);
+    }
+    // At a sample the spline is (1, 4, 1) / 6.
+    const BSplineWeights b0 = bspline_weights(0);
+    CHECK(b0.w[0] == Approx(1.0 / 6));
+    CHECK(b0.w[1] == Approx(4.0 / 6));
+    CHECK(b0.w[2] == Approx(1.0 / 6));
+    CHECK(b0.w[3] == 0);
+}
+
+TEST_CASE("linear fields are reproduced exactly with exact gradient and zero Hessian", "[bspline]")
+{
+    // Anisotropic spacing and an offset origin, so world units are exercised.
+    const Volume v = make_volume(12, 10, 9, Vec3(0.7, 1.3, 2.1), Vec3(-3, 5, 1), linear);
+    const Field f(v);
+    for (double a = 0.13; a < 1; a += 0.17) {
+        // Stay two samples from the edge: the clamp breaks linearity there, by design.
+        const Vec3 x = v.origin + Vec3(2 + 7 * a, 2 + 5 * (1 - a), 2 + 4 * a * a).cwiseProduct(v.spacing);
+        const FieldSample s = f.sample(x);
+        CHECK(s.value == Approx(linear(x)).margin(1e-5));
+        CHECK(f.value(x) == Approx(s.value).margin(1e-12));
+        CHECK(s.grad.x() == Approx(0.5).margin(1e-5));
+        CHECK(s.grad.y() == Approx(-0.25).margin(1e-5));
+        CHECK(s.grad.z() == Approx(0.125).margin(1e-5));
+        CHECK(s.hess.cwiseAbs().maxCoeff() < 1e-5);
+    }
+}
+
+TEST_CASE("gradient and Hessian agree with central differences of the value", "[bspline]")
+{
+    const Volume v = make_volume(20, 18, 16, Vec3(1.0, 0.8, 1.25), Vec3(0.5, -1, 2), smooth);
+    const Field f(v);
+    const double h = 1e-4;
+    for (double a = 0.05; a < 1; a += 0.11) {
+        const Vec3 x = v.origin + Vec3(3 + 13 * a, 3 + 11 * a * a, 3 + 9 * (1 - a)).cwiseProduct(v.spacing);
+        const FieldSample s = f.sample(x);
+        for (int i = 0; i < 3; ++i) {
+            const Vec3 e = Vec3::Unit(i) * h;
+            CHECK(s.grad[i] == Approx((f.value(x + e) - f.value(x - e)) / (2 * h)).margin(1e-6));
+            const FieldSample sp = f.sample(x + e), sm = f.sample(x - e);
+            for (int j = 0; j < 3; ++j) CHECK(s.hess(i, j) == Approx((sp.grad[j] - sm.grad[j]) / (2 * h)).margin(1e-5));
+        }
+        CHECK((s.hess - s.hess.transpose()).norm() < 1e-12);
+    }
+}
+
+TEST_CASE("value, gradient and Hessian are continuous across cell boundaries", "[bspline]")
+{
+    // White noise: the hardest case, every neighbourhood differs.
+    const Volume v = models::noise(12, 99).volume;
+    const Field f(v);
+    const double d = 1e-9;
+    double worst_v = 0, worst_g = 0, worst_h = 0;
+    for (int axis = 0; axis < 3; ++axis)
+        for (int c = 2; c < 10; ++c) {
+            Vec3 x(4.37, 5.61, 6.23);
+            x[axis] = c;   // a cell boundary on this axis (origin 0, spacing 1)
+            const Vec3 e = Vec3::Unit(axis) * d;
+            const FieldSample a = f.sample(x - e), b = f.sample(x + e);
+            worst_v = std::max(worst_v, std::abs(a.value - b.value));
+            worst_g = std::max(worst_g, (a.grad - b.grad).norm());
+            worst_h = std::max(worst_h, (a.hess - b.hess).norm());
+        }
+    // Values are O(100) and Hessian entries O(100): jumps must be at the level of the step.
+    CHECK(worst_v < 1e-5);
+    CHECK(worst_g < 1e-5);
+    CHECK(worst_h < 1e-4);
+    // The third derivative jumps (the Hessian is only C0): a check that the test can see a jump.
+    const Vec3 x(5, 5.5, 5.5);
+    const Vec3 e(1e-3, 0, 0);
+    const double left = (f.sample(x - e).hess(0, 0) - f.sample(x - 2 * e).hess(0, 0)) / 1e-3;
+    const double right = (f.sample(x + 2 * e).hess(0, 0) - f.sample(x + e).hess(0, 0)) / 1e-3;
+    CHECK(std::abs(left - right) > 1.0);
+}
+
+TEST_CASE("the field at the samples is (V[-1] + 4V[0] + V[1]) / 6 per axis, clamped at the edges", "[bspline]")
+{
+    const Volume v = models::noise(9, 5).volume;
+    const Field f(v);
+    const Volume g = sample_field_at_voxels(v);
+    for (int k = 0; k < v.nz; ++k)
+        for (int j = 0; j < v.ny; ++j)
+            for (int i = 0; i < v.nx; ++i) CHECK(g.at(i, j, k) == Approx(f.value(v.position(i, j, k))).margin(1e-4));
+    // Outside the grid the samples are clamped: the field is constant beyond the last sample
+    // along a line through a corner region.
+    CHECK(f.value(Vec3(-5, 4, 4)) == Approx(f.value(Vec3(-1, 4, 4))).margin(1e-9));
+}

@@ -1,0 +1,155 @@
+// MATH.md §3-7 composed: the mapping on a ball, through the analytic frame and through the volume
+// path, and the statistics of §7 for the method and its two baselines.
+#include "core/mapping.h"
+#include "core/mapping_analysis.h"
+#include "core/surface_box.h"
+#include "models/patterns.h"
+#include "models/volumes.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace homotex;
+
+namespace {
+const Vec3 kC(50, 50, 50);
+
+// The analytic ball of radius r about kC: the frame nearest any point.
+FrameAt analytic_ball(double r)
+{
+    return [r](const Vec3& X) -> std::optional<SurfaceFrame> {
+        const Vec3 N = (X - kC).normalized();
+        SurfaceFrame fr;
+        fr.P = kC + r * N;
+        fr.N = N;
+        fr.W = (Mat3::Identity() - N * N.transpose()) / r;
+        tangent_basis(N, fr.T1, fr.T2);
+        fr.dN1 = fr.W * fr.T1;
+        fr.dN2 = fr.W * fr.T2;
+        return fr;
+    };
+}
+
+ScaleStats stats_over_ball(const FrameAt& at, MappingKind kind, double size, int n = 6000)
+{
+    MappingParams p;
+    p.box = Box{Vec3(0, 0, 0), Vec3(100, 100, 100)};
+    p.density = 1 / size;
+    p.kind = kind;
+    std::vector<ScaleSample> s;
+    for (const Vec3& d : fibonacci_sphere(n)) {
+        const std::optional<SurfaceFrame> fr = at(kC + 30 * d);
+        REQUIRE(fr);
+        if (auto m = measure_scale(at, *fr, p, 1e-3 * size)) s.push_back(*m);
+    }
+    return summarize(s);
+}
+
+void print(const char* what, const ScaleStats& s)
+{
+    std::printf("%-28s area p5 %.3f median %.3f p95 %.3f | anisotropy median %.3f p95 %.3f (n=%d)\n", what, s.area_p5, s.area_median,
+                s.area_p95, s.aniso_median, s.aniso_p95, s.count);
+}
+}  // namespace
+
+// MATH.md §7's table (an independent implementation; 2 decimals): size, area p5/median/p95,
+// anisotropy median/p95. Tolerances: 0.01 on area (rounding and sampling), 0.01 on the anisotropy
+// median and 0.03 on its p95 (a tail statistic over a different point set).
+struct Row {
+    double size, p5, med, p95, an_med, an_p95;
+};
+const Row kTable[] = {{5, 0.89, 1.02, 1.13, 1.21, 1.60}, {2, 0.97, 1.01, 1.09, 1.12, 1.51}, {1, 0.98, 1.00, 1.05, 1.11, 1.47}};
+
+void check_row(const Row& r, const ScaleStats& s)
+{
+    CHECK(s.count > 5900);
+    CHECK(s.area_p5 == Approx(r.p5).margin(0.01));
+    CHECK(s.area_median == Approx(r.med).margin(0.01));
+    CHECK(s.area_p95 == Approx(r.p95).margin(0.01));
+    CHECK(s.aniso_median == Approx(r.an_med).margin(0.01));
+    CHECK(s.aniso_p95 == Approx(r.an_p95).margin(0.03));
+}
+
+TEST_CASE("MATH.md §7 ball statistics, analytic frame", "[mapping][stats]")
+{
+    for (const Row& r : kTable) {
+        const ScaleStats s = stats_over_ball(analytic_ball(30), MappingKind::homotopy, r.size);
+        print(("analytic, size " + std::to_string(r.size)).c_str(), s);
+        check_row(r, s);
+    }
+}
+
+TEST_CASE("MATH.md §7 ball statistics through the volume path; the baselines do worse", "[mapping][stats]")
+{
+    const models::VolumeModel m = models::ball(101);
+    const Field f(m.volume);
+    const LevelSet ls{f, m.iso};
+    const FrameAt at = [&](const Vec3& X) { return ls.frame_near(X); };
+    ScaleStats five;
+    for (const Row& r : kTable) {
+        const ScaleStats s = stats_over_ball(at, MappingKind::homotopy, r.size);
+        print(("volume, size " + std::to_string(r.size)).c_str(), s);
+        check_row(r, s);
+        if (r.size == 5) five = s;
+    }
+    const ScaleStats env = stats_over_ball(at, MappingKind::envmap, 5);
+    const ScaleStats tri = stats_over_ball(at, MappingKind::triplanar, 5);
+    print("envmap, size 5", env);
+    print("triplanar, size 5", tri);
+    // Environment mapping ignores R: the pattern is the wall's size, not the requested one, and
+    // its scale spreads far wider than the method's.
+    CHECK(env.area_median > 1.5);
+    CHECK(std::log(env.area_p95 / env.area_p5) > 2 * std::log(five.area_p95 / five.area_p5));
+    // Triplanar is world-scale only where a face looks straight down an axis: it shrinks elsewhere.
+    CHECK(tri.area_median < 0.95);
+    CHECK(tri.area_p95 - tri.area_p5 > 0.15);
+    CHECK(std::abs(five.area_median - 1) < std::abs(tri.area_median - 1));
+}
+
+TEST_CASE("the volume path agrees with the analytic ball, point by point", "[mapping]")
+{
+    const models::VolumeModel m = models::ball(101);
+    const Field f(m.volume);
+    const LevelSet ls{f, m.iso};
+    MappingParams p;
+    p.box = Box{Vec3(0, 0, 0), Vec3(100, 100, 100)};
+    p.density = 0.2;
+    const FrameAt ana = analytic_ball(29.9889);
+    int compared = 0;
+    for (const Vec3& d : fibonacci_sphere(2000)) {
+        const std::optional<SurfaceFrame> v = ls.frame_near(kC + 30 * d);
+        REQUIRE(v);
+        const SurfaceFrame a = *ana(v->P);
+        const MapResult mv = map_frame(*v, p), ma = map_frame(a, p);
+        if (wall_name(mv.hit) != wall_name(ma.hit)) continue;   // on a box edge the walls may differ
+        CHECK((mv.S - ma.S).norm() < 2e-3 * ma.S.norm());
+        CHECK((mv.hit.w - ma.hit.w).norm() < 1e-4);
+        ++compared;
+    }
+    CHECK(compared > 1990);
+}
+
+TEST_CASE("shade_frame samples the pattern at map_frame's uv; triplanar blends three projections", "[mapping]")
+{
+    const Image ramp = models::ramp(256);
+    MappingParams p;
+    p.box = Box{Vec3(0, 0, 0), Vec3(100, 100, 100)};
+    p.density = 0.2;
+    const FrameAt ana = analytic_ball(30);
+    for (const Vec3& d : fibonacci_sphere(50)) {
+        const SurfaceFrame fr = *ana(kC + d);
+        const MapResult m = map_frame(fr, p);
+        const Color c = shade_frame(fr, p, ramp);
+        CHECK(c[0] == Approx(m.uv[0]).margin(1e-5));
+        CHECK(c[1] == Approx(m.uv[1]).margin(1e-5));
+    }
+    p.kind = MappingKind::triplanar;
+    p.triplanar_sharpness = 1;
+    const SurfaceFrame fr = *ana(kC + Vec3(1, 1, 1));   // equal weights on all three axes
+    const Color c = shade_frame(fr, p, ramp);
+    double r = 0;
+    for (int axis = 0; axis < 3; ++axis) r += triplanar_uv(fr.P, axis, p.density)[0] / 3;
+    CHECK(c[0] == Approx(r).margin(1e-5));
+}

@@ -1,0 +1,60 @@
+#include "test_util.h"
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace homotex::test {
+
+TempDir::TempDir(const std::string& tag)
+{
+    static std::atomic<int> n{0};
+    path = std::filesystem::temp_directory_path() / ("homotex_test_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+}
+
+TempDir::~TempDir()
+{
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+}
+
+std::size_t TempDir::count() const
+{
+    std::size_t c = 0;
+    for (auto& e : std::filesystem::directory_iterator(path)) (void)e, ++c;
+    return c;
+}
+
+namespace {
+std::string slurp(const std::filesystem::path& p)
+{
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+}  // namespace
+
+RunResult run_homotex(const std::string& args, const std::string& stdin_text)
+{
+    TempDir io("run");
+    const std::string in = io.file("stdin"), out = io.file("stdout"), err = io.file("stderr");
+    {
+        std::ofstream f(in, std::ios::binary);
+        f << stdin_text;
+    }
+    const std::string cmd = std::string("'") + HOMOTEX_EXE + "' " + args + " <'" + in + "' >'" + out + "' 2>'" + err + "'";
+    const int status = std::system(cmd.c_str());
+    RunResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+}  // namespace homotex::test
