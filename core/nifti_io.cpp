@@ -6,8 +6,10 @@
 #include <nifti2_io.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 namespace homotex::detail {
 
@@ -51,6 +53,24 @@ static int units_code(const std::string& u)
     return NIFTI_UNITS_UNKNOWN;
 }
 
+// pixdim[1..3] exactly as the file's header has them (nifti_read_header swaps to native order).
+static Vec3 stored_pixdim(const std::string& path)
+{
+    int version = 0;
+    void* h = nifti_read_header(path.c_str(), &version, 0);
+    if (!h) throw InputError(path, "not a readable NIfTI file (bad or truncated header)");
+    Vec3 p;
+    if (version == 2) {
+        const auto* n2 = static_cast<const nifti_2_header*>(h);
+        p = Vec3(n2->pixdim[1], n2->pixdim[2], n2->pixdim[3]);
+    } else {
+        const auto* n1 = static_cast<const nifti_1_header*>(h);
+        p = Vec3(n1->pixdim[1], n1->pixdim[2], n1->pixdim[3]);
+    }
+    std::free(h);
+    return p;
+}
+
 Volume read_nifti(const std::string& path, const ReadOptions& opt)
 {
     nifti_set_debug_level(0);
@@ -71,8 +91,8 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
             throw InputError(path, "has " + std::to_string(nim->dim[0]) + " dimensions (dim[" + std::to_string(d) + "] = " +
                                        std::to_string(nim->dim[d]) + "); homotex reads single 3-D volumes");
     const std::int64_t dims[3] = {nim->nx, nim->ny, nim->nz};
-    // pixdim is checked as stored: nifticlib silently replaces a zero spacing by 1 in its qform.
-    const Vec3 pixdim(nim->pixdim[1], nim->pixdim[2], nim->pixdim[3]);
+    // pixdim is checked as stored in the file: nifticlib replaces a zero spacing by 1 on reading.
+    const Vec3 pixdim = stored_pixdim(path);
     check_header(path, dims, pixdim, opt);
 
     // Orientation: sform if present, else qform, else pixdim alone. The matrix's columns are the
@@ -99,20 +119,26 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
         v.spacing = pixdim;
     }
 
-    if (nifti_image_load(nim.get()) < 0 || !nim->data) {
-        std::error_code ec;
-        const auto size = std::filesystem::file_size(path, ec);
-        const std::uint64_t need = std::uint64_t(nim->iname_offset) + std::uint64_t(nim->nvox) * std::uint64_t(nim->nbyper);
-        if (!ec && !ends_with_ci(path, ".gz") && size < need)
-            throw InputError(path, "truncated: " + std::to_string(size) + " bytes, the header promises " + std::to_string(need));
-        throw InputError(path, "truncated or unreadable voxel data (" + std::to_string(nim->nvox) + " voxels of " +
-                                   std::to_string(nim->nbyper) + " bytes expected)");
+    // The samples are read here, not by nifti_image_load: nifticlib silently replaces NaN and Inf
+    // floats by 0, and homotex reports them instead (check_finite).
+    const std::uint64_t bytes = std::uint64_t(nim->nvox) * std::uint64_t(nim->nbyper);
+    std::vector<unsigned char> raw(bytes);
+    {
+        znzFile fp = znzopen(nim->iname, "rb", nifti_is_gzfile(nim->iname));
+        if (znz_isnull(fp)) throw InputError(path, std::string("cannot open voxel data ") + nim->iname);
+        std::uint64_t got = 0;
+        if (znzseek(fp, znz_off_t(nim->iname_offset), SEEK_SET) >= 0) got = znzread(raw.data(), 1, bytes, fp);
+        znzclose(fp);
+        if (got < bytes)
+            throw InputError(path, "truncated: voxel data has " + std::to_string(got) + " of " + std::to_string(bytes) + " bytes (" +
+                                       std::to_string(nim->nvox) + " voxels of " + std::to_string(nim->nbyper) + " bytes)");
     }
+    if (nim->nbyper > 1 && nim->byteorder != nifti_short_order()) nifti_swap_Nbytes(nim->nvox, nim->nbyper, raw.data());
     double slope = nim->scl_slope, inter = nim->scl_inter;
     if (!std::isfinite(slope) || slope == 0.0) slope = 1.0, inter = 0.0;   // NIfTI: slope 0 means unscaled
     if (!std::isfinite(inter)) inter = 0.0;
     v.data.resize(v.size());
-    convert_samples(nim->data, type, v.size(), slope, inter, v.data.data());
+    convert_samples(raw.data(), type, v.size(), slope, inter, v.data.data());
     return v;
 }
 
@@ -156,7 +182,7 @@ void write_nifti(const std::string& path, const Volume& v)
         nifti_image_write(nim.get());
         nim->data = nullptr;
         std::error_code ec;
-        if (!std::filesystem::exists(tmp, ec) || std::filesystem::file_size(tmp, ec) < 348)
+        if (!std::filesystem::exists(tmp, ec) || std::filesystem::file_size(tmp, ec) == 0)
             throw InputError(path, "cannot write NIfTI file");
     });
 }

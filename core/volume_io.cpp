@@ -105,11 +105,11 @@ void check_header(const std::string& path, const std::int64_t dims[3], const Vec
         throw InputError(path, s.str());
     }
     for (int a = 0; a < 3; ++a) {
-        if (!std::isfinite(spacing[a]) || spacing[a] <= 0) {
-            std::ostringstream s;
-            s << "spacing along " << "xyz"[a] << " is " << spacing[a] << "; spacing must be positive";
-            throw InputError(path, (spacing[a] == 0 ? "zero " : "invalid ") + s.str());
-        }
+        if (std::isfinite(spacing[a]) && spacing[a] > 0) continue;
+        const char* kind = spacing[a] == 0 ? "zero" : spacing[a] < 0 ? "negative" : "invalid";
+        std::ostringstream s;
+        s << kind << " spacing along " << "xyz"[a] << " (" << spacing[a] << "); spacing must be positive";
+        throw InputError(path, s.str());
     }
 }
 

@@ -1,1 +1,269 @@
+// core/volume_io: each reader on good files, and on each kind of bad file (one line naming it).
+#include "core/error.h"
+#include "core/volume_io.h"
+#include "models/volumes.h"
+#include "test_util.h"
+
+#include <nifti2_io.h>
+
 #include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+using namespace homotex;
+
+namespace {
+Volume small_volume()
+{
+    Volume v;
+    v.nx = 5, v.ny = 4, v.nz = 3;
+    v.spacing = Vec3(0.5, 0.75, 2.0);
+    v.origin = Vec3(-10, 20, 3.5);
+    v.units = "mm";
+    v.data.resize(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) v.data[i] = float(i) * 1.5f - 7.f;
+    return v;
+}
+
+std::string read_bytes(const std::string& p)
+{
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+void write_bytes(const std::string& p, const std::string& b)
+{
+    std::ofstream out(p, std::ios::binary);
+    out << b;
+}
+template <class T>
+void patch(std::string& bytes, std::size_t offset, T value)
+{
+    std::memcpy(&bytes[offset], &value, sizeof(T));
+}
+
+void check_same(const Volume& a, const Volume& b)
+{
+    REQUIRE(a.nx == b.nx);
+    REQUIRE(a.ny == b.ny);
+    REQUIRE(a.nz == b.nz);
+    CHECK((a.spacing - b.spacing).norm() < 1e-6);
+    CHECK((a.origin - b.origin).norm() < 1e-5);
+    CHECK(a.units == b.units);
+    CHECK(a.data == b.data);
+}
+
+// A NIfTI file of the given datatype written by nifticlib itself, values 0..n-1, scaled.
+void write_typed_nifti(const std::string& path, int datatype, double slope, double inter, int version = 1)
+{
+    const std::int64_t dims[8] = {3, 4, 3, 2, 1, 1, 1, 1};
+    nifti_image* nim = nifti_make_new_nim(dims, datatype, 1);
+    REQUIRE(nim);
+    for (std::int64_t i = 0; i < nim->nvox; ++i) {
+        switch (datatype) {
+        case DT_UINT8: static_cast<std::uint8_t*>(nim->data)[i] = std::uint8_t(i); break;
+        case DT_INT8: static_cast<std::int8_t*>(nim->data)[i] = std::int8_t(-i); break;
+        case DT_INT16: static_cast<std::int16_t*>(nim->data)[i] = std::int16_t(-100 * i); break;
+        case DT_UINT16: static_cast<std::uint16_t*>(nim->data)[i] = std::uint16_t(1000 * i); break;
+        case DT_INT32: static_cast<std::int32_t*>(nim->data)[i] = std::int32_t(-70000 * i); break;
+        case DT_UINT32: static_cast<std::uint32_t*>(nim->data)[i] = std::uint32_t(70000 * i); break;
+        case DT_INT64: static_cast<std::int64_t*>(nim->data)[i] = -i; break;
+        case DT_UINT64: static_cast<std::uint64_t*>(nim->data)[i] = std::uint64_t(i); break;
+        case DT_FLOAT32: static_cast<float*>(nim->data)[i] = float(i) * 0.25f; break;
+        case DT_FLOAT64: static_cast<double*>(nim->data)[i] = double(i) * 0.125; break;
+        default: break;
+        }
+    }
+    nim->scl_slope = slope;
+    nim->scl_inter = inter;
+    nim->pixdim[1] = nim->dx = 1.5;
+    nim->pixdim[2] = nim->dy = 2.5;
+    nim->pixdim[3] = nim->dz = 3.5;
+    nim->xyz_units = NIFTI_UNITS_METER;
+    nim->qform_code = 0;   // no orientation: spacing from pixdim, origin 0
+    nim->sform_code = 0;
+    nim->nifti_type = version == 2 ? NIFTI_FTYPE_NIFTI2_1 : NIFTI_FTYPE_NIFTI1_1;
+    REQUIRE(nifti_set_filenames(nim, path.c_str(), 0, 1) == 0);
+    nifti_image_write(nim);
+    nifti_image_free(nim);
+}
+
+double expected_value(int datatype, std::int64_t i)
+{
+    switch (datatype) {
+    case DT_UINT8: return double(i);
+    case DT_INT8: return -double(i);
+    case DT_INT16: return -100.0 * i;
+    case DT_UINT16: return 1000.0 * i;
+    case DT_INT32: return -70000.0 * i;
+    case DT_UINT32: return 70000.0 * i;
+    case DT_INT64: return -double(i);
+    case DT_UINT64: return double(i);
+    case DT_FLOAT32: return 0.25 * i;
+    case DT_FLOAT64: return 0.125 * i;
+    }
+    return 0;
+}
+}  // namespace
+
+TEST_CASE("NIfTI round trip: .nii and .nii.gz keep dims, spacing, origin, units and samples", "[io]")
+{
+    test::TempDir dir("nii");
+    const Volume v = small_volume();
+    for (const char* name : {"v.nii", "v.nii.gz"}) {
+        write_nifti(dir.file(name), v);
+        check_same(read_volume(dir.file(name)), v);
+    }
+    CHECK(dir.count() == 2);   // no temporary files left
+}
+
+TEST_CASE("NIfTI: every common datatype, scl_slope/scl_inter, pixdim, units, NIfTI-2", "[io]")
+{
+    test::TempDir dir("types");
+    for (int dt : {DT_UINT8, DT_INT8, DT_INT16, DT_UINT16, DT_INT32, DT_UINT32, DT_INT64, DT_UINT64, DT_FLOAT32, DT_FLOAT64}) {
+        for (int version : {1, 2}) {
+            const std::string p = dir.file(std::to_string(dt) + "_v" + std::to_string(version) + ".nii");
+            const double slope = dt == DT_FLOAT32 ? 0.0 : 2.0, inter = dt == DT_FLOAT32 ? 0.0 : -3.0;   // slope 0: unscaled
+            write_typed_nifti(p, dt, slope, inter, version);
+            INFO(nifti_datatype_string(dt) << " NIfTI-" << version);
+            const Volume v = read_volume(p);
+            CHECK(v.nx == 4);
+            CHECK(v.ny == 3);
+            CHECK(v.nz == 2);
+            CHECK((v.spacing - Vec3(1.5, 2.5, 3.5)).norm() < 1e-6);
+            CHECK(v.units == "m");
+            for (std::int64_t i = 0; i < 24; ++i) {
+                const double x = expected_value(dt, i);
+                CHECK(v.data[std::size_t(i)] == Approx(slope == 0 ? x : slope * x + inter));
+            }
+        }
+    }
+}
+
+TEST_CASE("NRRD round trip: raw and gzip encodings; detached headers; big-endian shorts", "[io]")
+{
+    test::TempDir dir("nrrd");
+    const Volume v = small_volume();
+    write_nrrd(dir.file("raw.nrrd"), v, false);
+    write_nrrd(dir.file("gz.nrrd"), v, true);
+    check_same(read_volume(dir.file("raw.nrrd")), v);
+    check_same(read_volume(dir.file("gz.nrrd")), v);
+    // A detached header (.nhdr) with per-axis spacings and big-endian signed shorts.
+    std::string data;
+    for (int i = 0; i < 24; ++i) {
+        const std::int16_t x = std::int16_t(i * 300 - 2000);
+        data.push_back(char((std::uint16_t(x) >> 8) & 0xff));
+        data.push_back(char(std::uint16_t(x) & 0xff));
+    }
+    write_bytes(dir.file("d.raw"), data);
+    write_bytes(dir.file("d.nhdr"), "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 3 2\nspacings: 0.5 0.25 2\n"
+                                    "axis mins: 1 2 3\nendian: big\nencoding: raw\ndata file: d.raw\n\n");
+    const Volume d = read_volume(dir.file("d.nhdr"));
+    CHECK(d.nx == 4);
+    CHECK((d.spacing - Vec3(0.5, 0.25, 2)).norm() < 1e-12);
+    CHECK((d.origin - Vec3(1, 2, 3)).norm() < 1e-12);
+    for (int i = 0; i < 24; ++i) CHECK(d.data[std::size_t(i)] == float(i * 300 - 2000));
+}
+
+TEST_CASE("raw files: dims, type, spacing and byte order as given", "[io]")
+{
+    test::TempDir dir("raw");
+    std::string le, be;
+    for (int i = 0; i < 2 * 3 * 4; ++i) {
+        const std::uint16_t x = std::uint16_t(i * 1000 + 7);
+        le.push_back(char(x & 0xff)), le.push_back(char(x >> 8));
+        be.push_back(char(x >> 8)), be.push_back(char(x & 0xff));
+    }
+    std::string with_header = "HDR!";
+    with_header += le;
+    write_bytes(dir.file("le.raw"), with_header);
+    write_bytes(dir.file("be.raw"), be);
+    RawLayout L;
+    L.dims[0] = 2, L.dims[1] = 3, L.dims[2] = 4;
+    L.type = VoxelType::u16;
+    L.spacing = Vec3(1, 2, 3);
+    L.header_bytes = 4;
+    ReadOptions opt;
+    opt.raw = &L;
+    const Volume a = read_volume(dir.file("le.raw"), opt);
+    L.header_bytes = 0;
+    L.big_endian = true;
+    const Volume b = read_volume(dir.file("be.raw"), opt);
+    for (int i = 0; i < 24; ++i) {
+        CHECK(a.data[std::size_t(i)] == float(i * 1000 + 7));
+        CHECK(b.data[std::size_t(i)] == float(i * 1000 + 7));
+    }
+    CHECK(a.spacing == Vec3(1, 2, 3));
+    CHECK(a.at(1, 2, 3) == float(23 * 1000 + 7));   // x fastest
+    L.dims[2] = 5;
+    CHECK_THROWS_WITH(read_volume(dir.file("be.raw"), opt),
+                      dir.file("be.raw") + ": truncated: 48 bytes, 2x3x5 uint16 after 0 header bytes needs 60");
+    L.dims[2] = 3;
+    CHECK_THROWS_WITH(read_volume(dir.file("be.raw"), opt), Catch::StartsWith(dir.file("be.raw") + ": size mismatch: 48 bytes"));
+    CHECK_THROWS_WITH(parse_voxel_type("complex"), Catch::StartsWith("--raw-type: unknown voxel type 'complex'"));
+}
+
+TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
+{
+    test::TempDir dir("bad");
+    const Volume v = small_volume();
+    write_nifti(dir.file("good.nii"), v);
+    const std::string good = read_bytes(dir.file("good.nii"));
+    write_bytes(dir.file("volume.xyz"), good);
+    auto variant = [&](const std::string& name, const std::function<void(std::string&)>& edit) {
+        std::string b = good;
+        edit(b);
+        write_bytes(dir.file(name), b);
+        return dir.file(name);
+    };
+    struct Case {
+        std::string path, message;
+    };
+    const std::vector<Case> cases = {
+        {dir.file("missing.nii"), ": no such file"},
+        {dir.file("volume.xyz"), ": unknown volume format"},
+        {variant("short.nii", [](std::string& b) { b.resize(100); }), ": truncated: 100 bytes, shorter than a NIfTI header (348)"},
+        {variant("cut.nii", [](std::string& b) { b.resize(b.size() - 40); }), ": truncated: "},
+        {variant("complex.nii", [](std::string& b) { patch<std::int16_t>(b, 70, DT_COMPLEX64), patch<std::int16_t>(b, 72, 64); }),
+         ": unsupported datatype COMPLEX64"},
+        {variant("zero.nii", [](std::string& b) { patch<float>(b, 80, 0.f); }), ": zero spacing along x (0); spacing must be positive"},
+        {variant("negative.nii", [](std::string& b) { patch<float>(b, 84, -1.f); }), ": negative spacing along y (-1); spacing must be positive"},
+        {variant("huge.nii", [](std::string& b) { patch<std::int16_t>(b, 42, 30000), patch<std::int16_t>(b, 44, 30000), patch<std::int16_t>(b, 46, 30000); }),
+         ": dims 30000x30000x30000 (2.7e+13 voxels) exceed the limit of 1073741824 voxels (--max-voxels)"},
+        {variant("flat.nii", [](std::string& b) { patch<std::int16_t>(b, 46, 1); }), ": dims 5x4x1: a volume needs at least 2 samples on every axis"},
+        {variant("time.nii", [](std::string& b) { patch<std::int16_t>(b, 40, 4), patch<std::int16_t>(b, 48, 3); }), ": has 4 dimensions (dim[4] = 3)"},
+        {variant("nan.nii", [](std::string& b) {
+             const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+             patch<float>(b, 352 + 4 * 7, nan), patch<float>(b, 352 + 4 * 9, inf);
+         }),
+         ": 2 voxels are NaN or Inf (first at voxel 2,1,0); fix the data or mask them before use"},
+    };
+    for (const Case& c : cases) {
+        INFO(c.path);
+        try {
+            read_volume(c.path);
+            FAIL("no error");
+        } catch (const InputError& e) {
+            const std::string m = e.what();
+            CHECK(m.rfind(c.path + c.message, 0) == 0);
+            CHECK(m.find('\n') == std::string::npos);
+        }
+    }
+    // NRRD: a truncated data file, a zero spacing, an unsupported type, a missing detached file.
+    write_bytes(dir.file("cut.raw"), std::string(10, '\0'));
+    write_bytes(dir.file("cut.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
+    CHECK_THROWS_WITH(read_volume(dir.file("cut.nhdr")), Catch::StartsWith(dir.file("cut.nhdr") + ": NRRD data: "));
+    write_bytes(dir.file("zero.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nspacings: 1 0 1\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
+    // teem refuses a zero spacing itself; a negative one is legal NRRD and refused by homotex.
+    CHECK_THROWS_WITH(read_volume(dir.file("zero.nhdr")), dir.file("zero.nhdr") + ": NRRD header: axis 1 spacing (0) invalid");
+    write_bytes(dir.file("neg.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nspacings: 1 1 -2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
+    CHECK_THROWS_WITH(read_volume(dir.file("neg.nhdr")), dir.file("neg.nhdr") + ": negative spacing along z (-2); spacing must be positive");
+    write_bytes(dir.file("block.nhdr"), "NRRD0004\ntype: block\nblock size: 3\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
+    CHECK_THROWS_WITH(read_volume(dir.file("block.nhdr")), Catch::StartsWith(dir.file("block.nhdr") + ": unsupported NRRD type block"));
+    write_bytes(dir.file("nodata.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: absent.raw\n\n");
+    CHECK_THROWS_WITH(read_volume(dir.file("nodata.nhdr")), Catch::StartsWith(dir.file("nodata.nhdr") + ": NRRD header: couldn't open"));
+    write_bytes(dir.file("twod.nrrd"), "NRRD0004\ntype: float\ndimension: 2\nsizes: 4 3\nendian: little\nencoding: raw\n\n" + std::string(48, '\0'));
+    CHECK_THROWS_WITH(read_volume(dir.file("twod.nrrd")), dir.file("twod.nrrd") + ": has 2 axes; homotex reads single 3-D scalar volumes");
+}
