@@ -6,24 +6,52 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <fcntl.h>
 #include <filesystem>
+#include <unistd.h>
 
 namespace homotex {
 
 namespace {
-std::string one_line(std::string s)
+// The first line of an OpenImageIO error (it stacks one line per layer; the first says what).
+std::string one_line(const std::string& s)
 {
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-    while (!s.empty() && s.back() == ' ') s.pop_back();
-    return s;
+    std::string t = s.substr(0, s.find_first_of("\r\n"));
+    while (!t.empty() && t.back() == ' ') t.pop_back();
+    return t.empty() ? "unknown error" : t;
 }
+
+// libpng prints its own "libpng error: ..." lines to stderr before OpenImageIO reports the same
+// error; silence fd 2 while a file is decoded so the user sees homotex's one line only.
+class QuietStderr {
+public:
+    QuietStderr()
+    {
+        std::fflush(stderr);
+        saved_ = ::dup(2);
+        const int null = ::open("/dev/null", O_WRONLY);
+        if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+        if (null >= 0) ::close(null);
+    }
+    ~QuietStderr()
+    {
+        std::fflush(stderr);
+        if (saved_ >= 0) ::dup2(saved_, 2), ::close(saved_);
+    }
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+
+private:
+    int saved_ = -1;
+};
 }  // namespace
 
 Image read_image(const std::string& path, PixelDepth* stored_depth)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
+    QuietStderr quiet;
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw InputError(path, "cannot read image: " + one_line(OIIO::geterror()));
     const OIIO::ImageSpec& spec = in->spec();

@@ -123,7 +123,11 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt)
     if (std::abs(g.axes.determinant()) < 1e-6) throw InputError(path, "space directions are not independent");
 
     std::unique_ptr<Nrrd, NrrdDeleter> n(nrrdNew());
-    if (nrrdLoad(n.get(), path.c_str(), nullptr)) throw InputError(path, "NRRD data: " + teem_error());
+    if (nrrdLoad(n.get(), path.c_str(), nullptr)) {
+        const std::string e = teem_error();
+        const bool short_read = e.find("got only") != std::string::npos || e.find("hit EOF") != std::string::npos;
+        throw InputError(path, std::string(short_read ? "truncated: " : "") + "NRRD data: " + e);
+    }
 
     Volume v;
     v.nx = int(g.dims[0]), v.ny = int(g.dims[1]), v.nz = int(g.dims[2]);

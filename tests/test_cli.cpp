@@ -1,1 +1,200 @@
+// The homotex program end to end: the probe against the analytic ball, info on the MRI head, and
+// bad input (one line, non-zero exit, no output file).
+#include "core/box.h"
+#include "core/homotopy.h"
+#include "core/mapping_analysis.h"
+#include "test_util.h"
+
+#include <nlohmann/json.hpp>
+
 #include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace homotex;
+using homotex::test::run_homotex;
+using homotex::test::TempDir;
+
+namespace {
+std::vector<nlohmann::ordered_json> json_lines(const std::string& out)
+{
+    std::vector<nlohmann::ordered_json> v;
+    std::istringstream in(out);
+    std::string line;
+    while (std::getline(in, line)) v.push_back(nlohmann::ordered_json::parse(line));
+    return v;
+}
+
+int count_lines(const std::string& s)
+{
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+// The analytic mapping of a ball centred at c: N radial, W = (I - NN^T)/r at the point P.
+Vec2 analytic_uv(const Vec3& P, const Vec3& c, const Box& box, double density, WallHit& hit, Vec2& S)
+{
+    const double r = (P - c).norm();
+    SurfaceFrame fr;
+    fr.P = P;
+    fr.N = (P - c) / r;
+    fr.W = (Mat3::Identity() - fr.N * fr.N.transpose()) / r;
+    tangent_basis(fr.N, fr.T1, fr.T2);
+    fr.dN1 = fr.W * fr.T1;
+    fr.dN2 = fr.W * fr.T2;
+    hit = wall_hit(box, P, fr.N);
+    S = wall_ratios(box, hit, fr, density).S;
+    return Vec2(homotopy(hit.w[0], S[0]), homotopy(hit.w[1], S[1]));
+}
+
+// Distance (in w) from w to the nearest turning point of h(., S), where h is not differentiable.
+double distance_to_turn(double w, double S)
+{
+    double K = 1;
+    if (homotopy_level(S, &K) == 0) return std::abs(w - 0.5);
+    const double Su = S / K, t = (Su - 1) / 2, a = 1 / Su, b = a * (1 + t);
+    const double x = w * K, k = std::floor(x);
+    double u = x - k;
+    if (std::fmod(k, 2.0) == 1.0) u = 1 - u;
+    return std::min({u, 1 - u, std::abs(u - a), std::abs(u - b)}) / K;
+}
+}  // namespace
+
+TEST_CASE("probe on a written ball agrees with the analytic ball mapping to 2e-3 in uv", "[cli]")
+{
+    TempDir dir("probe");
+    const std::string ball = dir.file("ball.nii.gz");
+    REQUIRE(run_homotex("models ball -o '" + ball + "'").exit_code == 0);
+    std::string points;
+    const std::vector<Vec3> dirs = fibonacci_sphere(400);
+    for (const Vec3& d : dirs) {
+        const Vec3 X = Vec3(50, 50, 50) + 33.0 * d;   // 3 mm outside: probe projects them
+        points += std::to_string(X.x()) + " " + std::to_string(X.y()) + " " + std::to_string(X.z()) + "\n";
+    }
+    for (const double size : {5.0, 2.0}) {
+        for (const bool given_box : {true, false}) {
+            const std::string args = "probe '" + ball + "' --iso 0 --pattern-size " + std::to_string(size) + (given_box ? " --box 0,0,0,100,100,100" : "");
+            const auto r = run_homotex(args, points);
+            REQUIRE(r.exit_code == 0);
+            Box box{Vec3(0, 0, 0), Vec3(100, 100, 100)};
+            if (!given_box) {
+                // stderr: "box x0,y0,z0,x1,y1,z1 (level-set bounds grown by one voxel)"
+                REQUIRE(r.err.rfind("box ", 0) == 0);
+                std::string nums = r.err.substr(4, r.err.find(' ', 4) - 4);
+                for (char& ch : nums) ch = ch == ',' ? ' ' : ch;
+                std::istringstream in(nums);
+                in >> box.lo.x() >> box.lo.y() >> box.lo.z() >> box.hi.x() >> box.hi.y() >> box.hi.z();
+                CHECK(box.lo.x() == Approx(50 - 29.989 - 1).margin(2e-3));
+                CHECK(box.hi.z() == Approx(50 + 29.989 + 1).margin(2e-3));
+            }
+            const auto rows = json_lines(r.out);
+            REQUIRE(rows.size() == dirs.size());
+            int compared = 0;
+            double worst = 0;
+            for (const auto& j : rows) {
+                REQUIRE(j.contains("uv"));
+                const Vec3 P(j["p"][0], j["p"][1], j["p"][2]);
+                WallHit hit;
+                Vec2 S;
+                const Vec2 uv = analytic_uv(P, Vec3(50, 50, 50), box, 1 / size, hit, S);
+                CHECK(j["wall"].get<std::string>().size() == 2);
+                if (j["wall"] != wall_name(hit)) continue;   // on a box edge the walls may differ
+                // Away from turning points, where a tiny shift of w flips the direction of h.
+                if (distance_to_turn(hit.w[0], S[0]) < 1e-3 || distance_to_turn(hit.w[1], S[1]) < 1e-3) continue;
+                const Vec2 got(j["uv"][0], j["uv"][1]);
+                worst = std::max(worst, (got - uv).cwiseAbs().maxCoeff());
+                ++compared;
+            }
+            INFO("size " << size << (given_box ? " --box" : " default box") << ": worst " << worst << " over " << compared);
+            CHECK(compared > 320);
+            CHECK(worst < 2e-3);
+        }
+    }
+}
+
+TEST_CASE("probe prints the documented keys and reports points it cannot map", "[cli]")
+{
+    TempDir dir("keys");
+    const std::string ball = dir.file("ball.nii");
+    REQUIRE(run_homotex("models ball --size 41 -o '" + ball + "'").exit_code == 0);
+    const auto r = run_homotex("probe '" + ball + "' --iso 0 --pattern-size 4 --box 5,5,5,35,35,35", "32 20 20\n# a comment\n\n20 20 20\n");
+    REQUIRE(r.exit_code == 0);
+    const auto rows = json_lines(r.out);
+    REQUIRE(rows.size() == 2);
+    std::vector<std::string> keys;
+    for (auto it = rows[0].begin(); it != rows[0].end(); ++it) keys.push_back(it.key());
+    CHECK(keys == std::vector<std::string>{"p", "n", "wall", "w", "S", "uv"});
+    CHECK(rows[0]["wall"] == "+x");
+    CHECK(rows[1].contains("error"));   // the centre of the ball: the gradient vanishes
+    for (const char* mapping : {"envmap", "triplanar"}) {
+        const auto m = run_homotex("probe '" + ball + "' --iso 0 --pattern-size 4 --mapping " + mapping, "32 20 20\n");
+        CHECK(m.exit_code == 0);
+        CHECK(json_lines(m.out).size() == 1);
+    }
+}
+
+TEST_CASE("info on the MRI head", "[cli][mri]")
+{
+    const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz";
+    if (!std::filesystem::exists(head)) FAIL("mricron-data is not installed (scripts/setup installs it)");
+    const auto r = run_homotex("info '" + head + "'");
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.out.find("dims         181 x 217 x 181 (7109137 voxels)") != std::string::npos);
+    CHECK(r.out.find("spacing      1 x 1 x 1") != std::string::npos);
+    CHECK(r.out.find("range        0 .. 254") != std::string::npos);
+    CHECK(r.out.find("suggested iso") != std::string::npos);
+}
+
+TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file", "[cli]")
+{
+    TempDir dir("badcli");
+    const std::string ball = dir.file("ball.nii"), junk = dir.file("junk.png");
+    REQUIRE(run_homotex("models ball --size 21 -o '" + ball + "'").exit_code == 0);
+    {
+        std::ofstream(junk) << "not an image";
+        std::ofstream(dir.file("junk.nii")) << "not a volume";
+    }
+    const std::string out = dir.file("out.png");
+    struct Case {
+        std::string args, stdin_text, expect;   // expect: the start of stderr after "homotex: "
+    };
+    const std::vector<Case> cases = {
+        {"info '" + dir.file("nope.nii") + "'", "", dir.file("nope.nii") + ": no such file"},
+        {"info '" + dir.file("junk.nii") + "'", "", dir.file("junk.nii") + ": truncated: 12 bytes"},
+        {"info '" + ball + "' --raw-dims 2,2", "", "--raw-dims: expected 3 numbers"},
+        {"info '" + ball + "' --raw-dims 40,40,40", "", ball + ": truncated: "},
+        {"info '" + ball + "' --raw-dims 30,30,30", "", ball + ": size mismatch: "},
+        {"info '" + ball + "' --max-voxels 1000", "", ball + ": dims 21x21x21 (9261 voxels) exceed the limit of 1000 voxels"},
+        {"pattern fix '" + junk + "' -o '" + out + "'", "", junk + ": cannot read image"},
+        {"pattern check '" + dir.file("none.png") + "'", "", dir.file("none.png") + ": no such file"},
+        {"models ball --size 3 -o '" + dir.file("small.nii") + "'", "", "--size: volumes take 8 to 1024 samples per axis"},
+        {"models ball -o '" + dir.file("ball.txt") + "'", "", dir.file("ball.txt") + ": volume models are written as .nii"},
+        {"models teapot -o '" + out + "'", "", "teapot: unknown model"},
+        {"models skin -o '" + dir.file("sub/dir/skin.png") + "'", "", dir.file("sub/dir/skin.png") + ": cannot write"},
+        {"probe '" + ball + "' --iso 99 --pattern-size 5", "", ball + ": iso 99 is outside the data range"},
+        {"probe '" + ball + "' --iso 0 --pattern-size 0", "", "--pattern-size: must be positive"},
+        {"probe '" + ball + "' --iso 0 --pattern-size 5 --mapping uv", "", "--mapping: unknown mapping 'uv'"},
+        {"probe '" + ball + "' --iso 0 --pattern-size 5 --box 1,2,3", "", "--box: expected 6 numbers"},
+        {"probe '" + ball + "' --iso 0 --pattern-size 5 --box 0,0,0,-1,5,5", "", "--box: needs x1 > x0"},
+        {"probe '" + ball + "' --iso 0 --pattern-size 5 --box 0,0,0,20,20,20", "1 2\n", "stdin line 1: expected three numbers"},
+    };
+    const std::size_t files_before = dir.count();
+    for (const Case& c : cases) {
+        const auto r = run_homotex(c.args, c.stdin_text);
+        INFO(c.args << "\nstderr: " << r.err);
+        CHECK(r.exit_code != 0);
+        CHECK(r.err.rfind("homotex: " + c.expect, 0) == 0);
+        CHECK(count_lines(r.err) == 1);
+        CHECK(dir.count() == files_before);   // nothing written, no temporary left behind
+    }
+    // The edge-condition check fails (exit 3) on the ramp, which is not edge-compatible.
+    REQUIRE(run_homotex("models ramp --size 64 -o '" + dir.file("ramp.png") + "'").exit_code == 0);
+    const auto chk = run_homotex("pattern check '" + dir.file("ramp.png") + "'");
+    CHECK(chk.exit_code == 3);
+    CHECK(chk.out.find("max 1.0000 (255.0/255)") != std::string::npos);
+    REQUIRE(run_homotex("pattern fix '" + dir.file("ramp.png") + "' -o '" + dir.file("fixed.png") + "'").exit_code == 0);
+    CHECK(run_homotex("pattern check '" + dir.file("fixed.png") + "'").exit_code == 0);
+}
