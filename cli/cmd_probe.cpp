@@ -59,9 +59,9 @@ void add_probe(CLI::App& app)
             if (!((p.box.hi.array() > p.box.lo.array()).all())) throw InputError("--box", "needs x1 > x0, y1 > y0 and z1 > z0");
         } else {
             p.box = surface_box(ls, a->in.path).box;
+            std::fprintf(stderr, "box %g,%g,%g,%g,%g,%g (level-set bounds grown by one voxel)\n", p.box.lo.x(), p.box.lo.y(), p.box.lo.z(),
+                         p.box.hi.x(), p.box.hi.y(), p.box.hi.z());
         }
-        std::fprintf(stderr, "box %g,%g,%g,%g,%g,%g%s\n", p.box.lo.x(), p.box.lo.y(), p.box.lo.z(), p.box.hi.x(), p.box.hi.y(), p.box.hi.z(),
-                     a->box.empty() ? " (level-set bounds grown by one voxel)" : "");
 
         // Points may start far from the surface: allow the walk to cross the whole grid.
         ProjectOptions po;

@@ -254,7 +254,7 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
     // NRRD: a truncated data file, a zero spacing, an unsupported type, a missing detached file.
     write_bytes(dir.file("cut.raw"), std::string(10, '\0'));
     write_bytes(dir.file("cut.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
-    CHECK_THROWS_WITH(read_volume(dir.file("cut.nhdr")), Catch::StartsWith(dir.file("cut.nhdr") + ": NRRD data: "));
+    CHECK_THROWS_WITH(read_volume(dir.file("cut.nhdr")), Catch::StartsWith(dir.file("cut.nhdr") + ": truncated: NRRD data: fread got only 2"));
     write_bytes(dir.file("zero.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nspacings: 1 0 1\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
     // teem refuses a zero spacing itself; a negative one is legal NRRD and refused by homotex.
     CHECK_THROWS_WITH(read_volume(dir.file("zero.nhdr")), dir.file("zero.nhdr") + ": NRRD header: axis 1 spacing (0) invalid");
