@@ -53,6 +53,7 @@ add_subdirectory(export)
 add_subdirectory(render)
 add_subdirectory(models)
 add_subdirectory(cli)
+add_subdirectory(bench)
 
 if(HOMOTEX_BUILD_TESTS)
   enable_testing()

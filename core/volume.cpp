@@ -5,6 +5,70 @@
 
 namespace homotex {
 
+namespace {
+// Otsu's threshold over a 1024-bin histogram of the values above `exclude_at_or_below`: the split
+// that maximises the between-class variance. Returns lo when there is nothing to split.
+float otsu_threshold(const std::vector<float>& data, float lo, float hi, float exclude_at_or_below)
+{
+    constexpr int bins = 1024;
+    if (!(hi > lo)) return lo;
+    std::vector<double> hist(bins, 0.0);
+    const double scale = bins / (double(hi) - double(lo));
+    for (float x : data)
+        if (x > exclude_at_or_below) hist[std::min(bins - 1, int((double(x) - lo) * scale))] += 1;
+    double total = 0, sum_all = 0;
+    for (int b = 0; b < bins; ++b) total += hist[b], sum_all += b * hist[b];
+    double w0 = 0, sum0 = 0, best = -1;
+    int best_b = 0;
+    for (int b = 0; b < bins - 1; ++b) {
+        w0 += hist[b];
+        sum0 += b * hist[b];
+        const double w1 = total - w0;
+        if (w0 == 0 || w1 == 0) continue;
+        const double m0 = sum0 / w0, m1 = (sum_all - sum0) / w1;
+        const double between = w0 * w1 * (m0 - m1) * (m0 - m1);
+        if (between > best) best = between, best_b = b;
+    }
+    return float(lo + (best_b + 1) / scale);
+}
+
+// Rays from every second sample of the six faces walk inwards until the value first reaches the
+// tissue level; on each, the steepest step before that point is the edge between background and
+// object, and its mid value is that ray's estimate. The median over rays is the outer surface's iso.
+float outer_surface_iso(const Volume& v, float tissue, float fallback)
+{
+    std::vector<double> edges;
+    const int n[3] = {v.nx, v.ny, v.nz};
+    for (int axis = 0; axis < 3; ++axis) {
+        const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+        for (int dir = 0; dir < 2; ++dir)
+            for (int a = 0; a < n[u]; a += 2)
+                for (int b = 0; b < n[w]; b += 2) {
+                    int p[3];
+                    p[u] = a, p[w] = b;
+                    double prev = 0, best_step = 0, edge = 0;
+                    bool reached = false;
+                    for (int t = 0; t < n[axis]; ++t) {
+                        p[axis] = dir == 0 ? t : n[axis] - 1 - t;
+                        const double x = v.at(p[0], p[1], p[2]);
+                        if (t == 0 && x >= tissue) break;   // the object touches the border here
+                        if (t > 0 && x - prev > best_step) best_step = x - prev, edge = 0.5 * (x + prev);
+                        if (x >= tissue) {
+                            reached = true;
+                            break;
+                        }
+                        prev = x;
+                    }
+                    if (reached && best_step > 0) edges.push_back(edge);
+                }
+    }
+    if (edges.empty()) return fallback;
+    auto mid = edges.begin() + std::ptrdiff_t(edges.size() / 2);
+    std::nth_element(edges.begin(), mid, edges.end());
+    return float(*mid);
+}
+}  // namespace
+
 VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
 {
     VolumeStats s;
@@ -13,7 +77,8 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
     s.min = *mn;
     s.max = *mx;
     double sum = 0;
-    for (float x : v.data) sum += x;
+    std::size_t at_min = 0;
+    for (float x : v.data) sum += x, at_min += x == s.min;
     s.mean = sum / double(v.data.size());
 
     std::vector<float> sorted = v.data;
@@ -23,28 +88,12 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
         s.percentiles.emplace_back(p, sorted[k]);
     }
 
-    // Otsu's threshold: the split of the histogram that maximises the between-class variance.
-    constexpr int bins = 1024;
-    s.suggested_iso = s.min;
-    if (s.max > s.min) {
-        std::vector<double> hist(bins, 0.0);
-        const double scale = bins / (double(s.max) - double(s.min));
-        for (float x : v.data) hist[std::min(bins - 1, int((double(x) - s.min) * scale))] += 1;
-        double total = double(v.data.size()), sum_all = 0;
-        for (int b = 0; b < bins; ++b) sum_all += b * hist[b];
-        double w0 = 0, sum0 = 0, best = -1;
-        int best_b = 0;
-        for (int b = 0; b < bins - 1; ++b) {
-            w0 += hist[b];
-            sum0 += b * hist[b];
-            double w1 = total - w0;
-            if (w0 == 0 || w1 == 0) continue;
-            double m0 = sum0 / w0, m1 = (sum_all - sum0) / w1;
-            double between = w0 * w1 * (m0 - m1) * (m0 - m1);
-            if (between > best) best = between, best_b = b;
-        }
-        s.suggested_iso = float(s.min + (best_b + 1) / scale);
-    }
+    s.otsu = otsu_threshold(v.data, s.min, s.max, s.min - 1.0f);
+    // A background of one exact value (zero-filled scans) would dominate the histogram and pull
+    // Otsu's split to it: the tissue level is then Otsu's split of the other values.
+    const bool flat_background = double(at_min) > 0.2 * double(v.data.size());
+    const float tissue = flat_background ? otsu_threshold(v.data, s.min, s.max, s.min) : s.otsu;
+    s.suggested_iso = outer_surface_iso(v, tissue, s.otsu);
     return s;
 }
 

@@ -45,11 +45,15 @@ struct VolumeStats {
     float min = 0, max = 0;
     double mean = 0;
     std::vector<std::pair<double, float>> percentiles;  // (percent, value), percent in [0,100]
-    float suggested_iso = 0;  // threshold between background and object (Otsu on the histogram)
+    float otsu = 0;           // Otsu's threshold over a 1024-bin histogram
+    // Suggested iso for the outer surface: the median, over rays walking in from the six faces,
+    // of the mid value of the steepest step before the ray first reaches tissue (Otsu's level of
+    // the values other than a flat background). Otsu's value when no ray reaches tissue.
+    float suggested_iso = 0;
 };
 
-// Exact percentiles (nth_element) at the listed percents, min, max, mean, and an Otsu threshold
-// over a 1024-bin histogram as the suggested iso value for the outer surface.
+// Exact percentiles (nth_element) at the listed percents, min, max, mean, Otsu's threshold and a
+// suggested iso value for the outer surface.
 VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents = {1, 5, 25, 50, 75, 95, 99});
 
 }  // namespace homotex

@@ -145,7 +145,7 @@ TEST_CASE("info on the MRI head", "[cli][mri]")
     CHECK(r.out.find("dims         181 x 217 x 181 (7109137 voxels)") != std::string::npos);
     CHECK(r.out.find("spacing      1 x 1 x 1") != std::string::npos);
     CHECK(r.out.find("range        0 .. 254") != std::string::npos);
-    CHECK(r.out.find("suggested iso") != std::string::npos);
+    CHECK(r.out.find("suggested iso 35 ") != std::string::npos);   // the skin (models/README.md)
 }
 
 TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file", "[cli]")
