@@ -1,0 +1,291 @@
+// Marching Cubes (Lorensen and Cline 1987) with the asymptotic decider on faces (Nielson and
+// Hamann 1991), counted, prefix-summed and filled per z slab so that the output is deterministic.
+// The grid is the B-spline field sampled at the voxels (MATH.md §1), vertices then projected onto
+// the continuous level set (MATH.md §2).
+#include "extract/marching_cubes.h"
+
+#include "core/bspline.h"
+#include "core/error.h"
+#include "extract/mc_tables.h"
+
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numeric>
+
+namespace homotex {
+
+namespace {
+constexpr std::uint32_t kNone = 0xffffffffu;
+constexpr std::uint32_t kCenterFlag = 0x80000000u;
+
+// Values relative to iso, sign-flipped so that inside is x >= 0, on a grid padded by one sample
+// on every side when requested (pad samples are -1: outside).
+struct Grid {
+    int N[3];   // padded dims
+    int pad;    // 1 or 0
+    std::vector<float> x;
+    std::size_t sy, sz;
+    std::size_t id(int p, int q, int r) const { return std::size_t(p) + std::size_t(q) * sy + std::size_t(r) * sz; }
+    bool is_pad(int p, int q, int r) const
+    {
+        return pad && (p == 0 || q == 0 || r == 0 || p == N[0] - 1 || q == N[1] - 1 || r == N[2] - 1);
+    }
+};
+
+Grid make_grid(const Volume& v, const MarchingCubesOptions& opt)
+{
+    const Volume g = sample_field_at_voxels(v);
+    Grid G;
+    G.pad = opt.pad ? 1 : 0;
+    G.N[0] = v.nx + 2 * G.pad, G.N[1] = v.ny + 2 * G.pad, G.N[2] = v.nz + 2 * G.pad;
+    G.sy = std::size_t(G.N[0]);
+    G.sz = std::size_t(G.N[0]) * std::size_t(G.N[1]);
+    G.x.assign(G.sz * std::size_t(G.N[2]), -1.0f);
+    const float sign = opt.inside == Inside::greater ? 1.f : -1.f;
+    const double iso = opt.iso;
+    tbb::parallel_for(0, v.nz, [&](int k) {
+        for (int j = 0; j < v.ny; ++j)
+            for (int i = 0; i < v.nx; ++i) {
+                // In double, so values within float rounding of iso compare exactly as documented.
+                const double rel = sign * (double(g.at(i, j, k)) - iso);
+                G.x[G.id(i + G.pad, j + G.pad, k + G.pad)] = rel >= 0 ? std::max(float(rel), 0.0f) : std::min(float(rel), -1e-30f);
+            }
+    });
+    return G;
+}
+
+inline bool in(float x) { return x >= 0; }
+
+// Crossing edges of plane r, in the canonical order: for q, for p: the x edge, the y edge, the z edge
+// (to plane r + 1) at (p, q). ids: 3 entries per grid point of the plane (kNone where no crossing).
+std::uint32_t number_plane(const Grid& G, int r, std::uint32_t base, std::uint32_t* ids)
+{
+    std::uint32_t n = base;
+    const int N0 = G.N[0], N1 = G.N[1], N2 = G.N[2];
+    for (int q = 0; q < N1; ++q)
+        for (int p = 0; p < N0; ++p) {
+            const bool a = in(G.x[G.id(p, q, r)]);
+            std::uint32_t* o = ids ? ids + 3 * (std::size_t(q) * N0 + p) : nullptr;
+            const bool ex = p + 1 < N0 && in(G.x[G.id(p + 1, q, r)]) != a;
+            const bool ey = q + 1 < N1 && in(G.x[G.id(p, q + 1, r)]) != a;
+            const bool ez = r + 1 < N2 && in(G.x[G.id(p, q, r + 1)]) != a;
+            if (o) o[0] = ex ? n : kNone;
+            n += ex;
+            if (o) o[1] = ey ? n : kNone;
+            n += ey;
+            if (o) o[2] = ez ? n : kNone;
+            n += ez;
+        }
+    return n - base;
+}
+}  // namespace
+
+Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCubesStats* stats)
+{
+    const auto& T = mc::tables();
+    const Grid G = make_grid(v, opt);
+    const int N0 = G.N[0], N1 = G.N[1], N2 = G.N[2];
+    auto report = [&](double f) {
+        if (opt.progress) opt.progress(f);
+    };
+
+    // Pass 1: crossings per plane, then their prefix sum: the first vertex id of each plane.
+    std::vector<std::uint32_t> count(std::size_t(N2) + 1, 0);
+    tbb::parallel_for(0, N2, [&](int r) { count[std::size_t(r) + 1] = number_plane(G, r, 0, nullptr); });
+    std::partial_sum(count.begin(), count.end(), count.begin());
+    const std::uint32_t edge_vertices = count[std::size_t(N2)];
+    report(0.15);
+
+    Mesh mesh;
+    mesh.positions.resize(std::size_t(edge_vertices) * 3);
+    std::vector<std::uint8_t> on_pad(edge_vertices, 0);
+    std::vector<std::uint8_t> boundary_axes(edge_vertices, 0);   // bit a: vertex lies in a boundary plane normal to axis a
+
+    // Pass 2, per slab r (cells between planes r and r + 1): vertex positions of plane r's edges,
+    // and the slab's triangles into a vector of its own.
+    const int slabs = N2 - 1;
+    std::vector<std::vector<std::uint32_t>> slab_tris(std::size_t(std::max(slabs, 0)));
+    std::vector<std::vector<float>> slab_centers(slab_tris.size());
+    std::atomic<std::size_t> crossed{0};
+    const Vec3 origin = v.origin - double(G.pad) * v.spacing;
+    tbb::parallel_for(tbb::blocked_range<int>(0, std::max(slabs, 0), 4), [&](const tbb::blocked_range<int>& range) {
+        const std::size_t plane = std::size_t(N0) * N1 * 3;
+        std::vector<std::uint32_t> lo(plane), hi(plane);
+        number_plane(G, range.begin(), count[std::size_t(range.begin())], lo.data());
+        std::size_t local_crossed = 0;
+        for (int r = range.begin(); r != range.end(); ++r) {
+            number_plane(G, r + 1, count[std::size_t(r) + 1], hi.data());
+            // Positions of plane r's vertices.
+            for (int q = 0; q < N1; ++q)
+                for (int p = 0; p < N0; ++p) {
+                    const std::uint32_t* o = &lo[3 * (std::size_t(q) * N0 + p)];
+                    for (int axis = 0; axis < 3; ++axis) {
+                        if (o[axis] == kNone) continue;
+                        int b[3] = {p, q, r};
+                        b[axis] += 1;
+                        const float xa = G.x[G.id(p, q, r)], xb = G.x[G.id(b[0], b[1], b[2])];
+                        const bool pa = G.is_pad(p, q, r), pb = G.is_pad(b[0], b[1], b[2]);
+                        // Cap vertices sit halfway to the padding: half a voxel outside the grid, so
+                        // the caps of two boundary planes meeting at a grid edge do not share points.
+                        const double t = pa || pb ? 0.5 : double(xa) / (double(xa) - double(xb));
+                        Vec3 pos = origin + Vec3(p, q, r).cwiseProduct(v.spacing);
+                        pos[axis] += t * v.spacing[axis];
+                        float* dst = &mesh.positions[3 * std::size_t(o[axis])];
+                        dst[0] = float(pos.x()), dst[1] = float(pos.y()), dst[2] = float(pos.z());
+                        // 0: not a cap vertex; else 1 + 2 axis + (1 when the padding is on the high side).
+                        on_pad[o[axis]] = pa || pb ? std::uint8_t(1 + 2 * axis + (pb ? 1 : 0)) : 0;
+                        if (G.pad && !(pa || pb)) {
+                            const int idx[3] = {p, q, r};
+                            std::uint8_t bits = 0;
+                            for (int a2 = 0; a2 < 3; ++a2)
+                                if (a2 != axis && (idx[a2] == 1 || idx[a2] == G.N[a2] - 2)) bits |= std::uint8_t(1u << a2);
+                            boundary_axes[o[axis]] = bits;
+                        }
+                    }
+                }
+            // Triangles of the slab's cells.
+            std::vector<std::uint32_t>& tris = slab_tris[std::size_t(r)];
+            std::vector<float>& centers = slab_centers[std::size_t(r)];
+            for (int q = 0; q + 1 < N1; ++q)
+                for (int p = 0; p + 1 < N0; ++p) {
+                    float cx[8];
+                    int mask = 0;
+                    for (int c = 0; c < 8; ++c) {
+                        cx[c] = G.x[G.id(p + (c & 1), q + ((c >> 1) & 1), r + ((c >> 2) & 1))];
+                        mask |= in(cx[c]) << c;
+                    }
+                    if (mask == 0 || mask == 255) continue;
+                    ++local_crossed;
+                    const mc::CaseTable& ct = T[std::size_t(mask)];
+                    int sub = 0;
+                    for (std::size_t i = 0; i < ct.ambiguous_faces.size(); ++i) {
+                        // Asymptotic decider: the inside corners are joined through the face when
+                        // the product of the inside diagonal is at least the outside one's. The
+                        // products are the same floats in both cells sharing the face.
+                        const auto& fc = mc::kFaceCorners[std::size_t(ct.ambiguous_faces[i])];
+                        const float d0 = cx[fc[0]] * cx[fc[2]], d1 = cx[fc[1]] * cx[fc[3]];
+                        const bool joined = in(cx[fc[0]]) ? d0 >= d1 : d1 >= d0;
+                        sub |= int(joined) << i;
+                    }
+                    const mc::CaseEntry& e = ct.entries[std::size_t(sub)];
+                    std::uint32_t eid[13];
+                    for (int edge = 0; edge < 12; ++edge) {
+                        if (!((ct.edges >> edge) & 1)) continue;
+                        const int c0 = mc::kEdgeCorners[std::size_t(edge)][0];
+                        const int dp = c0 & 1, dq = (c0 >> 1) & 1, dr = (c0 >> 2) & 1;
+                        const std::vector<std::uint32_t>& pl = dr ? hi : lo;
+                        eid[edge] = pl[3 * (std::size_t(q + dq) * N0 + std::size_t(p + dp)) + std::size_t(mc::kEdgeAxis[std::size_t(edge)])];
+                    }
+                    if (e.center_vertex) {
+                        // The loop's own vertex: the mean of its crossings' linear positions, filled
+                        // in after all edge vertices exist (marked and resolved below).
+                        eid[12] = kCenterFlag | std::uint32_t(centers.size() / 3);
+                        Vec3 sum = Vec3::Zero();
+                        int n = 0;
+                        for (int edge = 0; edge < 12; ++edge)
+                            if ((ct.edges >> edge) & 1) {
+                                const int c0 = mc::kEdgeCorners[std::size_t(edge)][0], c1 = mc::kEdgeCorners[std::size_t(edge)][1];
+                                const int axis = mc::kEdgeAxis[std::size_t(edge)];
+                                const float xa = cx[c0], xb = cx[c1];
+                                Vec3 pos = origin + Vec3(p + (c0 & 1), q + ((c0 >> 1) & 1), r + ((c0 >> 2) & 1)).cwiseProduct(v.spacing);
+                                pos[axis] += double(xa) / (double(xa) - double(xb)) * v.spacing[axis];
+                                sum += pos, ++n;
+                            }
+                        sum /= n;
+                        centers.insert(centers.end(), {float(sum.x()), float(sum.y()), float(sum.z())});
+                    }
+                    for (int k = 0; k < 3 * e.tri_count; ++k) tris.push_back(eid[e.tris[std::size_t(k)]]);
+                }
+            std::swap(lo, hi);
+        }
+        crossed += local_crossed;
+    });
+    report(0.6);
+
+    // Concatenate slabs in order; centre vertices get ids after the edge vertices.
+    std::size_t total = 0, centers_total = 0;
+    for (std::size_t s = 0; s < slab_tris.size(); ++s) total += slab_tris[s].size(), centers_total += slab_centers[s].size() / 3;
+    mesh.indices.reserve(total);
+    mesh.positions.reserve(mesh.positions.size() + 3 * centers_total);
+    on_pad.resize(edge_vertices + centers_total, 0);
+    boundary_axes.resize(edge_vertices + centers_total, 0);
+    std::uint32_t next_center = edge_vertices;
+    for (std::size_t s = 0; s < slab_tris.size(); ++s) {
+        const std::uint32_t first = next_center;
+        for (std::uint32_t id : slab_tris[s]) mesh.indices.push_back(id & kCenterFlag ? first + (id & ~kCenterFlag) : id);
+        mesh.positions.insert(mesh.positions.end(), slab_centers[s].begin(), slab_centers[s].end());
+        next_center += std::uint32_t(slab_centers[s].size() / 3);
+        std::vector<std::uint32_t>().swap(slab_tris[s]);
+    }
+
+    // Onto the level set, normals from the gradient (MATH.md §2). Cap vertices stay in their plane
+    // with the plane's normal; vertices in a boundary plane move only within it.
+    const std::size_t nv = mesh.vertex_count();
+    mesh.normals.assign(nv * 3, 0.f);
+    const Field f(v);
+    const double sign = opt.inside == Inside::greater ? 1.0 : -1.0;
+    const double h = f.min_spacing();
+    std::atomic<std::size_t> failures{0}, caps{0};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+        std::size_t local_fail = 0, local_caps = 0;
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            float* P = &mesh.positions[3 * i];
+            float* Nrm = &mesh.normals[3 * i];
+            Vec3 x(P[0], P[1], P[2]);
+            if (on_pad[i]) {
+                ++local_caps;
+                const int code = on_pad[i] - 1;
+                Vec3 n = Vec3::Zero();
+                n[code / 2] = code % 2 ? 1.0 : -1.0;   // towards the padding: outward
+                Nrm[0] = float(n.x()), Nrm[1] = float(n.y()), Nrm[2] = float(n.z());
+                continue;
+            }
+            Vec3 mask = Vec3::Ones();
+            for (int a = 0; a < 3; ++a)
+                if ((boundary_axes[i] >> a) & 1) mask[a] = 0;
+            if (opt.project) {
+                const Vec3 x0 = x;
+                bool ok = false;
+                for (int step = 0; step < 30; ++step) {
+                    const FieldSample s = f.sample(x);
+                    const Vec3 g = s.grad.cwiseProduct(mask);
+                    const double g2 = g.squaredNorm();
+                    if (!(g2 > 0)) break;
+                    const double r = s.value - opt.iso;
+                    if (std::abs(r) < 1e-7 * std::sqrt(g2) * h) {
+                        ok = true;
+                        break;
+                    }
+                    Vec3 d = -r * g / g2;
+                    if (d.norm() > 0.5 * h) d *= 0.5 * h / d.norm();
+                    x += d;
+                }
+                if (!ok || (x - x0).norm() > 2 * h) {
+                    x = x0;
+                    ++local_fail;
+                }
+                P[0] = float(x.x()), P[1] = float(x.y()), P[2] = float(x.z());
+            }
+            const FieldSample s = f.sample(x);
+            const double gn = s.grad.norm();
+            const Vec3 n = gn > 0 ? Vec3(-sign * s.grad / gn) : Vec3::UnitZ();
+            Nrm[0] = float(n.x()), Nrm[1] = float(n.y()), Nrm[2] = float(n.z());
+        }
+        failures += local_fail;
+        caps += local_caps;
+    });
+    report(1.0);
+    if (stats) {
+        stats->cells_crossed = crossed;
+        stats->center_vertices = centers_total;
+        stats->projection_failures = failures;
+        stats->cap_vertices = caps;
+    }
+    return mesh;
+}
+
+}  // namespace homotex

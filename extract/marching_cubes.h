@@ -1,0 +1,41 @@
+// Marching Cubes on the B-spline field (MATH.md §1-2): the grid of the field's values at the
+// voxels is triangulated, then every vertex is moved onto the field's exact level set.
+#pragma once
+
+#include "core/frame.h"
+#include "core/mesh.h"
+
+#include <functional>
+
+namespace homotex {
+
+struct MarchingCubesOptions {
+    double iso = 0;
+    Inside inside = Inside::greater;   // the object: {f >= iso} or {f <= iso}
+    // Pad the grid with one layer of outside samples, so a surface that reaches the border is
+    // closed by a cap half a voxel outside the grid (normal: the boundary plane's). false: such
+    // surfaces stay open.
+    bool pad = true;
+    bool project = true;   // move vertices onto the exact level set (MATH.md §2) and take normals from the gradient
+    // Progress callback: fraction done in [0,1]; called from the calling thread only.
+    std::function<void(double)> progress;
+};
+
+struct MarchingCubesStats {
+    std::size_t cells_crossed = 0;
+    std::size_t center_vertices = 0;    // loops that needed a vertex of their own (see mc_tables.h)
+    std::size_t projection_failures = 0;  // vertices left at their linear position
+    std::size_t cap_vertices = 0;        // vertices on the padding's cap (not projected)
+};
+
+// Triangulates {f = iso} of the volume's B-spline field f.
+//  - Values equal to iso count as inside (the rule that decides every tie, so no tie leaves a hole).
+//  - Ambiguous faces are decided by the asymptotic decider on the face's own four values; each
+//    edge's vertex is created once (slab-local indexing, no hash map).
+//  - Output: closed (with pad), 2-manifold, triangles counter-clockwise seen from outside, unit
+//    outward normals. Vertex order and triangle order depend only on the input: the bytes are the
+//    same at any thread count.
+// Runs in parallel over z slabs with oneTBB (limit threads with tbb::global_control).
+Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCubesStats* stats = nullptr);
+
+}  // namespace homotex

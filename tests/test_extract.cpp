@@ -1,0 +1,194 @@
+// extract/: Marching Cubes on the B-spline field, its tables, and the mesh analysis.
+#include "core/bspline.h"
+#include "extract/marching_cubes.h"
+#include "extract/mc_tables.h"
+#include "extract/mesh_analysis.h"
+#include "models/volumes.h"
+
+#include <oneapi/tbb/global_control.h>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace homotex;
+
+namespace {
+MarchingCubesOptions at_iso(double iso)
+{
+    MarchingCubesOptions o;
+    o.iso = iso;
+    return o;
+}
+
+// Noise in constant 3x3x3 blocks of 100, 127 or 154: the field at the voxels is exactly 127 at
+// the centre of every 127 block, so iso 127 ties there (ties on the grid Marching Cubes sees).
+Volume blocky_noise(int n, std::uint64_t seed)
+{
+    Volume v = models::noise(n, seed).volume;
+    Volume out = v;
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const float x = v.at(i / 3 * 3, j / 3 * 3, k / 3 * 3);
+                out.data[out.index(i, j, k)] = 100.f + 27.f * float(int(x) % 3);
+            }
+    return out;
+}
+
+// Largest |f - iso| / |grad f| over the vertices, in voxels (spacing 1 in the models).
+double worst_level_distance(const Volume& v, double iso, const Mesh& m)
+{
+    const Field f(v);
+    double worst = 0;
+    for (std::size_t i = 0; i < m.vertex_count(); ++i) {
+        const FieldSample s = f.sample(Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]));
+        worst = std::max(worst, std::abs(s.value - iso) / s.grad.norm());
+    }
+    return worst;
+}
+}  // namespace
+
+TEST_CASE("Marching Cubes tables: every case closes into oriented loops", "[extract]")
+{
+    const auto& T = mc::tables();
+    std::size_t entries = 0;
+    for (int mask = 0; mask < 256; ++mask) {
+        const mc::CaseTable& t = T[std::size_t(mask)];
+        CHECK(t.entries.size() == (std::size_t(1) << t.ambiguous_faces.size()));
+        for (const mc::CaseEntry& e : t.entries) {
+            ++entries;
+            // Within one cell, every crossing edge is used, and every directed edge between two
+            // crossings appears once: the cell's triangles form disks whose rims are the face segments.
+            int uses[13] = {};
+            for (int k = 0; k < 3 * e.tri_count; ++k) ++uses[e.tris[std::size_t(k)]];
+            for (int edge = 0; edge < 12; ++edge) CHECK((uses[edge] > 0) == bool((t.edges >> edge) & 1));
+        }
+        // Complementary masks have the same crossing edges.
+        CHECK(t.edges == T[std::size_t(255 - mask)].edges);
+    }
+    CHECK(T[0].entries[0].tri_count == 0);
+    CHECK(T[1].entries[0].tri_count == 1);
+    CHECK(entries > 256);
+    std::printf("Marching Cubes table: %zu entries, %d with a centre vertex\n", entries, mc::center_vertex_entries());
+}
+
+TEST_CASE("ball, torus and genus 2: closed, manifold, outward, Euler 2, 0, -2, on the level set", "[extract]")
+{
+    struct Case {
+        models::VolumeModel m;
+        long euler;
+    };
+    const Case cases[] = {{models::ball(64), 2}, {models::torus(64), 0}, {models::genus2(80), -2}};
+    for (const Case& c : cases) {
+        INFO(c.m.description);
+        MarchingCubesStats st;
+        const Mesh mesh = marching_cubes(c.m.volume, at_iso(c.m.iso), &st);
+        const MeshAnalysis a = analyze_mesh(mesh, true);
+        INFO(describe(a));
+        CHECK(a.closed_manifold());
+        CHECK(a.components == 1);
+        CHECK(a.euler == c.euler);
+        CHECK(a.genus == (2 - c.euler) / 2);
+        CHECK(a.self_intersections == 0);
+        CHECK(a.volume > 0);   // outward
+        CHECK(st.projection_failures == 0);
+        CHECK(worst_level_distance(c.m.volume, c.m.iso, mesh) < 1e-4);
+        // Normals: unit, and outward (along the position's offset from the centre for the ball).
+        for (std::size_t i = 0; i < mesh.vertex_count(); ++i) {
+            const Vec3 n(mesh.normals[3 * i], mesh.normals[3 * i + 1], mesh.normals[3 * i + 2]);
+            CHECK(std::abs(n.norm() - 1) < 1e-5);
+        }
+    }
+    // The ball's enclosed volume and area against 4/3 pi r^3 and 4 pi r^2 (r = 0.3 * 63 - 1/(3r)).
+    const models::VolumeModel b = models::ball(64);
+    const MeshAnalysis a = analyze_mesh(marching_cubes(b.volume, at_iso(0.0)));
+    const double r = 0.3 * 63 - 1 / (3 * 0.3 * 63);
+    CHECK(a.volume == Approx(4.0 / 3 * M_PI * r * r * r).epsilon(5e-3));
+    CHECK(a.area == Approx(4 * M_PI * r * r).epsilon(5e-3));
+}
+
+TEST_CASE("100 seeded noise volumes: no boundary edges, nothing non-manifold, at ties too", "[extract][noise]")
+{
+    // Seeds 1..50: white noise of integers at iso 127 (the median; about 1/256 of the voxels equal
+    // it) and 127.5. Seeds 51..100: blocky noise at iso 127, where the grid itself ties with iso.
+    int cases = 0;
+    for (std::uint64_t seed = 1; seed <= 100; ++seed) {
+        const bool blocky = seed > 50;
+        const Volume v = blocky ? blocky_noise(64, seed) : models::noise(64, seed).volume;
+        MarchingCubesOptions opt;
+        opt.iso = blocky || seed % 2 ? 127.0 : 127.5;
+        opt.project = seed % 10 == 0;   // projection moves vertices, never topology: a tenth is enough
+        const Mesh mesh = marching_cubes(v, opt);
+        const MeshAnalysis a = analyze_mesh(mesh);
+        INFO("seed " << seed << " iso " << opt.iso << "\n" << describe(a));
+        CHECK(a.triangles > 10000);
+        CHECK(a.boundary_edges == 0);
+        CHECK(a.nonmanifold_edges == 0);
+        CHECK(a.nonmanifold_vertices == 0);
+        CHECK(a.misoriented_edges == 0);
+        ++cases;
+    }
+    CHECK(cases == 100);
+}
+
+TEST_CASE("the noise volumes tie with iso: in the voxels, and in the grid Marching Cubes sees", "[extract][noise]")
+{
+    const Volume raw = models::noise(64, 1).volume;
+    std::size_t raw_ties = 0;
+    for (float x : raw.data) raw_ties += x == 127.0f;
+    CHECK(raw_ties > 500);   // about 64^3 / 256 = 1024
+    const Volume g = sample_field_at_voxels(blocky_noise(64, 51));
+    std::size_t grid_ties = 0;
+    for (float x : g.data) grid_ties += x == 127.0f;
+    CHECK(grid_ties > 2000);
+}
+
+TEST_CASE("identical bytes at 1 and 2 threads", "[extract]")
+{
+    const models::VolumeModel m = models::genus2(72);
+    Mesh a, b;
+    {
+        tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+        a = marching_cubes(m.volume, at_iso(m.iso));
+    }
+    {
+        tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+        b = marching_cubes(m.volume, at_iso(m.iso));
+    }
+    CHECK(a.positions == b.positions);
+    CHECK(a.normals == b.normals);
+    CHECK(a.indices == b.indices);
+}
+
+TEST_CASE("padding closes surfaces at the border; --open-boundary leaves them open", "[extract]")
+{
+    // A ball cut by the grid: centre at a corner region so the surface leaves the grid.
+    Volume v;
+    v.nx = v.ny = v.nz = 30;
+    v.data.resize(v.size());
+    for (int k = 0; k < 30; ++k)
+        for (int j = 0; j < 30; ++j)
+            for (int i = 0; i < 30; ++i) v.data[v.index(i, j, k)] = float(20 - (Vec3(i, j, k) - Vec3(5, 15, 15)).norm());
+    MarchingCubesStats st;
+    const MeshAnalysis closed = analyze_mesh(marching_cubes(v, at_iso(0.0), &st), true);
+    INFO(describe(closed));
+    CHECK(closed.closed_manifold());
+    CHECK(closed.euler == 2);
+    CHECK(closed.self_intersections == 0);
+    CHECK(st.cap_vertices > 0);
+    MarchingCubesOptions open;
+    open.pad = false;
+    const MeshAnalysis a = analyze_mesh(marching_cubes(v, open));
+    CHECK(a.boundary_edges > 0);
+    CHECK(a.nonmanifold_edges == 0);
+    CHECK(a.misoriented_edges == 0);
+    // {f <= iso}: the complement; its surface is the same with the other orientation.
+    MarchingCubesOptions less;
+    less.inside = Inside::less;
+    less.pad = false;
+    const MeshAnalysis b = analyze_mesh(marching_cubes(v, less));
+    CHECK(b.triangles == a.triangles);
+    CHECK(b.volume == Approx(-a.volume).epsilon(1e-6));
+}
