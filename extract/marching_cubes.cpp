@@ -103,7 +103,9 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     Mesh mesh;
     mesh.positions.resize(std::size_t(edge_vertices) * 3);
     std::vector<std::uint8_t> on_pad(edge_vertices, 0);
-    std::vector<std::uint8_t> boundary_axes(edge_vertices, 0);   // bit a: vertex lies in a boundary plane normal to axis a
+    // The edge each vertex lies on: the grid id of its lower sample and its axis (3: a centre vertex).
+    std::vector<std::size_t> edge_lo(edge_vertices, 0);
+    std::vector<std::uint8_t> edge_axis(edge_vertices, 3);
 
     // Pass 2, per slab r (cells between planes r and r + 1): vertex positions of plane r's edges,
     // and the slab's triangles into a vector of its own.
@@ -131,20 +133,18 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                         const bool pa = G.is_pad(p, q, r), pb = G.is_pad(b[0], b[1], b[2]);
                         // Cap vertices sit halfway to the padding: half a voxel outside the grid, so
                         // the caps of two boundary planes meeting at a grid edge do not share points.
-                        const double t = pa || pb ? 0.5 : double(xa) / (double(xa) - double(xb));
+                        // A sample equal to iso is inside (x = 0), so its crossings would sit on it
+                        // and every edge leaving it would share one point: keep them 1e-4 of an edge
+                        // away (the limit of counting a tie as inside by an epsilon).
+                        const double t = pa || pb ? 0.5 : std::clamp(double(xa) / (double(xa) - double(xb)), 1e-4, 1 - 1e-4);
                         Vec3 pos = origin + Vec3(p, q, r).cwiseProduct(v.spacing);
                         pos[axis] += t * v.spacing[axis];
                         float* dst = &mesh.positions[3 * std::size_t(o[axis])];
                         dst[0] = float(pos.x()), dst[1] = float(pos.y()), dst[2] = float(pos.z());
                         // 0: not a cap vertex; else 1 + 2 axis + (1 when the padding is on the high side).
                         on_pad[o[axis]] = pa || pb ? std::uint8_t(1 + 2 * axis + (pb ? 1 : 0)) : 0;
-                        if (G.pad && !(pa || pb)) {
-                            const int idx[3] = {p, q, r};
-                            std::uint8_t bits = 0;
-                            for (int a2 = 0; a2 < 3; ++a2)
-                                if (a2 != axis && (idx[a2] == 1 || idx[a2] == G.N[a2] - 2)) bits |= std::uint8_t(1u << a2);
-                            boundary_axes[o[axis]] = bits;
-                        }
+                        edge_lo[o[axis]] = G.id(p, q, r);
+                        edge_axis[o[axis]] = std::uint8_t(axis);
                     }
                 }
             // Triangles of the slab's cells.
@@ -192,7 +192,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                                 const int axis = mc::kEdgeAxis[std::size_t(edge)];
                                 const float xa = cx[c0], xb = cx[c1];
                                 Vec3 pos = origin + Vec3(p + (c0 & 1), q + ((c0 >> 1) & 1), r + ((c0 >> 2) & 1)).cwiseProduct(v.spacing);
-                                pos[axis] += double(xa) / (double(xa) - double(xb)) * v.spacing[axis];
+                                pos[axis] += std::clamp(double(xa) / (double(xa) - double(xb)), 1e-4, 1 - 1e-4) * v.spacing[axis];
                                 sum += pos, ++n;
                             }
                         sum /= n;
@@ -212,7 +212,8 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     mesh.indices.reserve(total);
     mesh.positions.reserve(mesh.positions.size() + 3 * centers_total);
     on_pad.resize(edge_vertices + centers_total, 0);
-    boundary_axes.resize(edge_vertices + centers_total, 0);
+    edge_axis.resize(edge_vertices + centers_total, 3);
+    edge_lo.resize(edge_vertices + centers_total, 0);
     std::uint32_t next_center = edge_vertices;
     for (std::size_t s = 0; s < slab_tris.size(); ++s) {
         const std::uint32_t first = next_center;
@@ -222,20 +223,26 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         std::vector<std::uint32_t>().swap(slab_tris[s]);
     }
 
-    // Onto the level set, normals from the gradient (MATH.md §2). Cap vertices stay in their plane
-    // with the plane's normal; vertices in a boundary plane move only within it.
+    // Onto the level set (MATH.md §2), normals from the gradient. An edge vertex moves along its
+    // own edge: f equals the grid's values at the samples, so f - iso changes sign along the edge
+    // and a safeguarded Newton iteration inside that bracket finds the root. The vertex never
+    // leaves its edge, so projection cannot fold the mesh. Cap vertices keep their place and the
+    // boundary plane's normal; centre vertices are placed afterwards, at the mean of their loop.
     const std::size_t nv = mesh.vertex_count();
     mesh.normals.assign(nv * 3, 0.f);
     const Field f(v);
     const double sign = opt.inside == Inside::greater ? 1.0 : -1.0;
     const double h = f.min_spacing();
     std::atomic<std::size_t> failures{0}, caps{0};
+    auto grid_pos = [&](std::size_t id) {
+        const std::size_t p = id % G.sy, q = (id / G.sy) % std::size_t(N1), r = id / G.sz;
+        return Vec3(origin + Vec3(double(p), double(q), double(r)).cwiseProduct(v.spacing));
+    };
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
         std::size_t local_fail = 0, local_caps = 0;
         for (std::size_t i = range.begin(); i != range.end(); ++i) {
             float* P = &mesh.positions[3 * i];
             float* Nrm = &mesh.normals[3 * i];
-            Vec3 x(P[0], P[1], P[2]);
             if (on_pad[i]) {
                 ++local_caps;
                 const int code = on_pad[i] - 1;
@@ -244,30 +251,44 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                 Nrm[0] = float(n.x()), Nrm[1] = float(n.y()), Nrm[2] = float(n.z());
                 continue;
             }
-            Vec3 mask = Vec3::Ones();
-            for (int a = 0; a < 3; ++a)
-                if ((boundary_axes[i] >> a) & 1) mask[a] = 0;
-            if (opt.project) {
-                const Vec3 x0 = x;
+            Vec3 x(P[0], P[1], P[2]);
+            if (opt.project && edge_axis[i] < 3) {
+                const int axis = edge_axis[i];
+                const Vec3 a = grid_pos(edge_lo[i]);
+                const double len = v.spacing[axis];
+                auto at = [&](double t) {
+                    Vec3 y = a;
+                    y[axis] += t * len;
+                    return y;
+                };
+                // Relative value, inside >= 0, and which end of the bracket is inside.
+                const bool a_inside = G.x[edge_lo[i]] >= 0;
+                double lo = 0, hi = 1;   // g(lo) and g(hi) have the signs of the two ends
+                double t = (x[axis] - a[axis]) / len;
                 bool ok = false;
-                for (int step = 0; step < 30; ++step) {
-                    const FieldSample s = f.sample(x);
-                    const Vec3 g = s.grad.cwiseProduct(mask);
-                    const double g2 = g.squaredNorm();
-                    if (!(g2 > 0)) break;
-                    const double r = s.value - opt.iso;
-                    if (std::abs(r) < 1e-7 * std::sqrt(g2) * h) {
+                for (int it = 0; it < 60; ++it) {
+                    const FieldSample s = f.sample(at(t));
+                    const double g = sign * (s.value - opt.iso);
+                    const double slope = sign * s.grad[axis] * len;   // dg/dt
+                    if (std::abs(g) <= 1e-7 * s.grad.norm() * h) {
                         ok = true;
                         break;
                     }
-                    Vec3 d = -r * g / g2;
-                    if (d.norm() > 0.5 * h) d *= 0.5 * h / d.norm();
-                    x += d;
+                    if ((g >= 0) == a_inside) lo = t;
+                    else hi = t;
+                    double next = slope != 0 ? t - g / slope : 0.5 * (lo + hi);
+                    if (!(next > std::min(lo, hi) && next < std::max(lo, hi))) next = 0.5 * (lo + hi);
+                    if (std::abs(hi - lo) < 1e-12) {
+                        ok = true;
+                        break;
+                    }
+                    t = next;
                 }
-                if (!ok || (x - x0).norm() > 2 * h) {
-                    x = x0;
-                    ++local_fail;
-                }
+                // A tie (a sample equal to iso) puts the root on the sample itself, where every edge
+                // leaving it would meet: keep 1e-4 of an edge away (within 1e-4 voxel of the level set).
+                t = std::clamp(t, 1e-4, 1 - 1e-4);
+                if (!ok) ++local_fail;
+                x = at(t);
                 P[0] = float(x.x()), P[1] = float(x.y()), P[2] = float(x.z());
             }
             const FieldSample s = f.sample(x);
@@ -278,6 +299,31 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         failures += local_fail;
         caps += local_caps;
     });
+    // Centre vertices: the mean of their loop's final positions (each loop vertex is in two of the
+    // centre's triangles). Not on the level set, but inside their cell's loop, so nothing folds.
+    if (centers_total) {
+        std::vector<double> sum(3 * centers_total, 0.0);
+        std::vector<int> n(centers_total, 0);
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t)
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t c = mesh.indices[3 * t + std::size_t(k)];
+                if (c < edge_vertices) continue;
+                for (int o = 1; o < 3; ++o) {
+                    const std::uint32_t w = mesh.indices[3 * t + std::size_t((k + o) % 3)];
+                    for (int d = 0; d < 3; ++d) sum[3 * (c - edge_vertices) + std::size_t(d)] += mesh.positions[3 * std::size_t(w) + std::size_t(d)];
+                    ++n[c - edge_vertices];
+                }
+            }
+        for (std::size_t c = 0; c < centers_total; ++c) {
+            float* P = &mesh.positions[3 * (edge_vertices + c)];
+            for (int d = 0; d < 3; ++d) P[d] = float(sum[3 * c + std::size_t(d)] / n[c]);
+            const FieldSample s = f.sample(Vec3(P[0], P[1], P[2]));
+            const double gn = s.grad.norm();
+            const Vec3 nn = gn > 0 ? Vec3(-sign * s.grad / gn) : Vec3::UnitZ();
+            float* Nrm = &mesh.normals[3 * (edge_vertices + c)];
+            Nrm[0] = float(nn.x()), Nrm[1] = float(nn.y()), Nrm[2] = float(nn.z());
+        }
+    }
     report(1.0);
     if (stats) {
         stats->cells_crossed = crossed;

@@ -24,12 +24,18 @@ struct MarchingCubesOptions {
 struct MarchingCubesStats {
     std::size_t cells_crossed = 0;
     std::size_t center_vertices = 0;    // loops that needed a vertex of their own (see mc_tables.h)
-    std::size_t projection_failures = 0;  // vertices left at their linear position
+    std::size_t projection_failures = 0;  // edge vertices whose root search did not converge
     std::size_t cap_vertices = 0;        // vertices on the padding's cap (not projected)
 };
 
 // Triangulates {f = iso} of the volume's B-spline field f.
-//  - Values equal to iso count as inside (the rule that decides every tie, so no tie leaves a hole).
+//  - Values equal to iso count as inside (the rule that decides every tie, so no tie leaves a hole);
+//    a crossing is kept at least 1e-4 of an edge from either sample, so ties make no coincident
+//    vertices.
+//  - Each edge vertex is moved along its edge onto the exact level set of f (the bracketed root of
+//    f - iso: f equals the grid at the samples), so projection never folds the mesh. Loops that
+//    need a centre vertex (mc_tables.h; about 3 in 10^4 vertices on the MRI head) get the mean of
+//    their loop, which is near but not on the level set.
 //  - Ambiguous faces are decided by the asymptotic decider on the face's own four values; each
 //    edge's vertex is created once (slab-local indexing, no hash map).
 //  - Output: closed (with pad), 2-manifold, triangles counter-clockwise seen from outside, unit

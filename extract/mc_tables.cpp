@@ -4,13 +4,14 @@
 //     outside corners when its inside corners are joined, around the inside corners otherwise);
 //  2. orient each segment so that, seen from outside the cube, the inside corners are on its right;
 //     the segments then chain into closed loops whose triangles face the outside (lower values);
-//  3. triangulate each loop as a fan from the first root whose diagonals join no two crossings of
-//     one face; failing that, around a centre vertex.
+//  3. triangulate each loop so that no diagonal joins two crossings of one face; failing that,
+//     around a centre vertex.
 #include "extract/mc_tables.h"
 
 #include "core/error.h"
 
 #include <Eigen/Dense>
+#include <functional>
 #include <mutex>
 
 namespace homotex::mc {
@@ -116,12 +117,22 @@ CaseEntry build_entry(int mask, const std::vector<int>& amb, int sub)
         }
         const int L = int(loop.size());
         HOMOTEX_CHECK(L >= 3, "loop shorter than a triangle");
-        int root = -1;
-        for (int r = 0; r < L && root < 0; ++r) {
-            bool ok = true;
-            for (int k = 2; k <= L - 2 && ok; ++k) ok = !share_face(loop[r], loop[(r + k) % L]);
-            if (ok) root = r;
-        }
+        // Any triangulation of the loop whose diagonals join no two crossings of one face: the
+        // first found by splitting chain (i, j) at the lowest k (a standard polygon recursion).
+        auto allowed = [&](int i, int j) { return j == i + 1 || (i == 0 && j == L - 1) || !share_face(loop[i], loop[j]); };
+        std::vector<std::array<int, 3>> tri_loop;
+        std::function<bool(int, int)> split = [&](int i, int j) -> bool {
+            if (j == i + 1) return true;
+            for (int k = i + 1; k < j; ++k) {
+                if (!allowed(i, k) || !allowed(k, j)) continue;
+                const std::size_t mark = tri_loop.size();
+                tri_loop.push_back({i, k, j});
+                if (split(i, k) && split(k, j)) return true;
+                tri_loop.resize(mark);
+            }
+            return false;
+        };
+        const int root = split(0, L - 1) ? 0 : -1;
         auto push = [&](int a, int b, int c) {
             HOMOTEX_CHECK(entry.tri_count < 16, "too many triangles");
             entry.tris[entry.tri_count * 3 + 0] = std::uint8_t(a);
@@ -130,7 +141,7 @@ CaseEntry build_entry(int mask, const std::vector<int>& amb, int sub)
             ++entry.tri_count;
         };
         if (root >= 0) {
-            for (int k = 1; k + 1 < L; ++k) push(loop[root], loop[(root + k) % L], loop[(root + k + 1) % L]);
+            for (const auto& t : tri_loop) push(loop[t[0]], loop[t[1]], loop[t[2]]);
         } else {
             HOMOTEX_CHECK(!entry.center_vertex, "two loops need a centre vertex");
             entry.center_vertex = true;

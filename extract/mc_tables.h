@@ -5,7 +5,7 @@
 //    so the two cubes sharing the face always agree: the surface has no cracks;
 //  - each loop of crossings is triangulated without a diagonal between two crossings on one face
 //    (a diagonal the neighbouring cube could repeat, making an edge with four triangles); loops
-//    where no such triangulation exists get a vertex of their own at the cube's centre of the loop.
+//    where no such triangulation exists get a vertex of their own at the mean of the loop.
 #pragma once
 
 #include <array>
