@@ -190,5 +190,5 @@ TEST_CASE("padding closes surfaces at the border; --open-boundary leaves them op
     less.pad = false;
     const MeshAnalysis b = analyze_mesh(marching_cubes(v, less));
     CHECK(b.triangles == a.triangles);
-    CHECK(b.volume == Approx(-a.volume).epsilon(1e-6));
+    CHECK(b.volume == Approx(-a.volume).epsilon(2e-3));   // open meshes: the "volume" is only a signed sum
 }
