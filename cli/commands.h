@@ -26,6 +26,7 @@ void add_info(CLI::App& app);
 void add_models(CLI::App& app);
 void add_pattern(CLI::App& app);
 void add_probe(CLI::App& app);
+void add_extract(CLI::App& app);
 
 // Parses "a,b,c" (or "a b c") into exactly n doubles; throws InputError naming `what`.
 std::vector<double> parse_list(const std::string& s, std::size_t n, const std::string& what);

@@ -114,6 +114,40 @@ double Field::value(const Vec3& x) const
     return r;
 }
 
+FieldSample Field::value_gradient(const Vec3& x) const
+{
+    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
+    int ix[4], iy[4], iz[4];
+    double tx, ty, tz;
+    locate(u.x(), v_.nx, ix, tx);
+    locate(u.y(), v_.ny, iy, ty);
+    locate(u.z(), v_.nz, iz, tz);
+    const BSplineWeights bx = bspline_weights(tx), by = bspline_weights(ty), bz = bspline_weights(tz);
+    const float* d = v_.data.data();
+    const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
+    double r = 0, rx = 0, ry = 0, rz = 0;
+    for (int c = 0; c < 4; ++c) {
+        double p = 0, px = 0, py = 0;
+        for (int b = 0; b < 4; ++b) {
+            const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
+            const double v0 = row[ix[0]], v1 = row[ix[1]], v2 = row[ix[2]], v3 = row[ix[3]];
+            const double q = bx.w[0] * v0 + bx.w[1] * v1 + bx.w[2] * v2 + bx.w[3] * v3;
+            const double qx = bx.d[0] * v0 + bx.d[1] * v1 + bx.d[2] * v2 + bx.d[3] * v3;
+            p += by.w[b] * q;
+            px += by.w[b] * qx;
+            py += by.d[b] * q;
+        }
+        r += bz.w[c] * p;
+        rx += bz.w[c] * px;
+        ry += bz.w[c] * py;
+        rz += bz.d[c] * p;
+    }
+    FieldSample s;
+    s.value = r;
+    s.grad = Vec3(rx * inv_spacing_.x(), ry * inv_spacing_.y(), rz * inv_spacing_.z());
+    return s;
+}
+
 Volume sample_field_at_voxels(const Volume& v)
 {
     // Three separable passes of the [1 4 1]/6 filter, clamped at the edges.

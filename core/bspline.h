@@ -29,6 +29,8 @@ public:
     FieldSample sample(const Vec3& x) const;
     // Value alone (cheaper; 64 multiply-adds).
     double value(const Vec3& x) const;
+    // Value and gradient without the Hessian (s.hess is left zero).
+    FieldSample value_gradient(const Vec3& x) const;
 
     const Volume& volume() const { return v_; }
     double min_spacing() const { return v_.spacing.minCoeff(); }

@@ -1,5 +1,10 @@
 // extract/: Marching Cubes on the B-spline field, its tables, and the mesh analysis.
 #include "core/bspline.h"
+#include "core/volume_io.h"
+#include "extract/components.h"
+#include "extract/decimate.h"
+#include "extract/mesh_io.h"
+#include "test_util.h"
 #include "extract/marching_cubes.h"
 #include "extract/mc_tables.h"
 #include "extract/mesh_analysis.h"
@@ -191,4 +196,81 @@ TEST_CASE("padding closes surfaces at the border; --open-boundary leaves them op
     const MeshAnalysis b = analyze_mesh(marching_cubes(v, less));
     CHECK(b.triangles == a.triangles);
     CHECK(b.volume == Approx(-a.volume).epsilon(2e-3));   // open meshes: the "volume" is only a signed sum
+}
+
+TEST_CASE("decimation keeps the genus 2 solid closed, manifold and on the level set", "[extract][decimate]")
+{
+    const models::VolumeModel m = models::genus2(80);
+    const Mesh full = marching_cubes(m.volume, at_iso(m.iso));
+    const Field f(m.volume);
+    const LevelSet ls{f, m.iso};
+    DecimateOptions d;
+    d.ratio = 0.2;
+    d.max_error = 0.25;
+    DecimateReport r;
+    const Mesh small = decimate(full, ls, d, &r);
+    const MeshAnalysis a = analyze_mesh(small, true);
+    INFO(describe(a));
+    CHECK(r.triangles_before == full.triangle_count());
+    CHECK(r.triangles_after == small.triangle_count());
+    CHECK(r.reached_target);
+    CHECK(small.triangle_count() <= std::size_t(0.2 * double(full.triangle_count())) + 1);
+    CHECK(a.closed_manifold());
+    CHECK(a.euler == -2);
+    CHECK(a.self_intersections == 0);
+    // The field is a distance field (|grad f| = 1), so the estimate is the distance: within the bound.
+    CHECK(r.error.max <= 0.25 * 1.05);
+    CHECK(r.error.mean < 0.05);
+    CHECK(r.error.samples == 10 * small.triangle_count());
+    // Vertices do not move in a halfedge collapse: they stay on the level set.
+    CHECK(worst_level_distance(m.volume, m.iso, small) < 1e-4);
+    // Asking for nothing changes nothing.
+    const Mesh same = decimate(full, ls, DecimateOptions{});
+    CHECK(same.indices == full.indices);
+}
+
+TEST_CASE("the MRI head: the largest component is closed and manifold, and so is its 100k decimation", "[extract][mri]")
+{
+    const std::string path = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz";
+    const Volume v = read_volume(path);
+    const Mesh all = marching_cubes(v, at_iso(35));
+    ComponentReport cr;
+    const Mesh skin = filter_components(all, parse_keep("largest"), &cr);
+    CHECK(cr.components > 1);   // sinuses and dark pockets are separate components
+    CHECK(cr.kept == 1);
+    const MeshAnalysis a = analyze_mesh(skin);
+    INFO(describe(a));
+    CHECK(a.closed_manifold());
+    CHECK(a.components == 1);
+    CHECK(a.volume > 2.5e6);   // mm^3: a head and neck
+    const Field f(v);
+    const LevelSet ls{f, 35};
+    DecimateOptions d;
+    d.max_triangles = 100000;
+    DecimateReport r;
+    const Mesh small = decimate(skin, ls, d, &r);
+    const MeshAnalysis b = analyze_mesh(small);
+    INFO(describe(b));
+    CHECK(small.triangle_count() == 100000);
+    CHECK(b.closed_manifold());
+    CHECK(b.euler == a.euler);   // collapses keep the topology
+    CHECK(std::isfinite(r.error.max));
+    CHECK(r.error.mean < 0.2);   // mm
+    std::printf("MRI head at iso 35: %zu -> %zu triangles, distance to the level set max %.3f mean %.4f mm\n", skin.triangle_count(),
+                small.triangle_count(), r.error.max, r.error.mean);
+}
+
+TEST_CASE("PLY and OBJ round trip through OpenMesh", "[extract][io]")
+{
+    test::TempDir dir("mesh");
+    const Mesh m = marching_cubes(models::ball(24).volume, at_iso(0));
+    for (const char* name : {"b.ply", "b.obj"}) {
+        write_mesh_file(dir.file(name), m);
+        const Mesh back = read_mesh_file(dir.file(name));
+        CHECK(back.triangle_count() == m.triangle_count());
+        CHECK(back.vertex_count() == m.vertex_count());
+        CHECK(analyze_mesh(back).closed_manifold());
+    }
+    CHECK(dir.count() == 2);
+    CHECK_THROWS_WITH(write_mesh_file(dir.file("b.stl"), m), dir.file("b.stl") + ": mesh output must end in .ply or .obj");
 }

@@ -1,0 +1,42 @@
+// A progress bar on stderr for work that takes more than a second: drawn only on a terminal, so
+// logs and pipes see nothing but the tool's own lines.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <unistd.h>
+
+namespace homotex::cli {
+
+class Progress {
+public:
+    explicit Progress(std::string stage) : stage_(std::move(stage)), start_(std::chrono::steady_clock::now()), tty_(::isatty(2)) {}
+    ~Progress() { finish(); }
+
+    void update(double fraction)
+    {
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        if (!tty_ || t < 1.0) return;
+        const int width = 30, filled = int(fraction * width + 0.5);
+        const double eta = fraction > 0.01 ? t * (1 - fraction) / fraction : 0;
+        std::fprintf(stderr, "\r%-10s [%.*s%*s] %3d%% ETA %.0fs ", stage_.c_str(), filled, "##############################", width - filled, "",
+                     int(fraction * 100 + 0.5), eta);
+        std::fflush(stderr);
+        drawn_ = true;
+    }
+    void finish()
+    {
+        if (drawn_) std::fprintf(stderr, "\r%*s\r", 60, "");
+        drawn_ = false;
+    }
+    double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+private:
+    std::string stage_;
+    std::chrono::steady_clock::time_point start_;
+    bool tty_;
+    bool drawn_ = false;
+};
+
+}  // namespace homotex::cli

@@ -1,0 +1,190 @@
+// Garland and Heckbert's quadric error decimation (through OpenMesh), with a binary module that
+// measures each collapse against the field's level set (MATH.md §1-2).
+#include "extract/decimate.h"
+
+#include "core/error.h"
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/MixedDecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModBaseT.hh>
+#include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+
+#include <cmath>
+#include <cstdlib>
+
+namespace homotex {
+
+namespace {
+struct Traits : OpenMesh::DefaultTraits {
+    typedef OpenMesh::Vec3d Point;
+    typedef OpenMesh::Vec3d Normal;
+};
+using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
+
+Vec3 to_vec(const OMesh::Point& p) { return Vec3(p[0], p[1], p[2]); }
+
+// The distance estimate |f - iso| / |grad f| at x. Points outside the grid are on the padding's
+// caps (marching_cubes.h), which close the surface there on purpose: they count as 0.
+double level_distance(const LevelSet& ls, const Vec3& x)
+{
+    const Volume& v = ls.field.volume();
+    if ((x.array() < v.lo().array()).any() || (x.array() > v.hi().array()).any()) return 0;
+    const FieldSample s = ls.field.value_gradient(x);
+    const double g = s.grad.norm();
+    return g > 0 ? std::abs(s.value - ls.iso) / g : std::numeric_limits<double>::infinity();
+}
+
+// The points of a triangle where its distance to the level set is measured (see surface_error).
+// The collapse check uses the interior ones only (with_vertices false): vertices do not move.
+template <class F>
+void triangle_samples(const Vec3& a, const Vec3& b, const Vec3& c, F&& visit, bool with_vertices = true)
+{
+    const Vec3 m = (a + b + c) / 3.0;
+    if (with_vertices) visit(a), visit(b), visit(c);
+    visit(0.5 * (a + b)), visit(0.5 * (b + c)), visit(0.5 * (c + a));
+    visit(m);
+    visit(0.5 * (m + a)), visit(0.5 * (m + b)), visit(0.5 * (m + c));
+}
+
+template <class MeshT>
+class ModLevelSetT : public OpenMesh::Decimater::ModBaseT<MeshT> {
+public:
+    DECIMATING_MODULE(ModLevelSetT, MeshT, LevelSet);
+
+    explicit ModLevelSetT(MeshT& mesh) : Base(mesh, true) {}
+    void configure(const LevelSet* ls, double max_error)
+    {
+        ls_ = ls;
+        max_error_ = max_error;
+    }
+
+    float collapse_priority(const CollapseInfo& ci) override
+    {
+        // Every face around v0 that survives the collapse, with v0 moved to v1's position.
+        for (auto fh : this->mesh().vf_range(ci.v0)) {
+            if (fh == ci.fl || fh == ci.fr) continue;
+            Vec3 p[3];
+            int k = 0;
+            for (auto vh : this->mesh().fv_range(fh)) p[k++] = vh == ci.v0 ? to_vec(ci.p1) : to_vec(this->mesh().point(vh));
+            bool ok = true;
+            triangle_samples(
+                p[0], p[1], p[2], [&](const Vec3& x) {
+                    if (ok && level_distance(*ls_, x) > max_error_) ok = false;
+                },
+                false);
+            if (!ok) return float(Base::ILLEGAL_COLLAPSE);
+        }
+        return float(Base::LEGAL_COLLAPSE);
+    }
+
+private:
+    const LevelSet* ls_ = nullptr;
+    double max_error_ = 0;
+};
+}  // namespace
+
+// The distance reported: the first-order estimate where it is small (and accurate), else the
+// length of the walk onto the level set (the estimate is poor where the gradient is small).
+double measured_distance(const LevelSet& ls, const Vec3& x)
+{
+    const double est = level_distance(ls, x);
+    const double h = ls.field.min_spacing();
+    if (est < 0.1 * h) return est;
+    ProjectOptions po;
+    po.max_steps = 100;
+    po.max_distance = 20 * h;
+    const std::optional<Vec3> P = project_to_level(ls.field, ls.iso, x, po);
+    return P ? (*P - x).norm() : est;
+}
+
+SurfaceError surface_error(const Mesh& m, const LevelSet& ls)
+{
+    SurfaceError e;
+    double sum = 0;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        Vec3 p[3];
+        for (int k = 0; k < 3; ++k) {
+            const float* q = &m.positions[3 * std::size_t(m.indices[3 * t + std::size_t(k)])];
+            p[k] = Vec3(q[0], q[1], q[2]);
+        }
+        triangle_samples(p[0], p[1], p[2], [&](const Vec3& x) {
+            const double d = measured_distance(ls, x);
+            e.max = std::max(e.max, d);
+            sum += d;
+            ++e.samples;
+        });
+    }
+    e.mean = e.samples ? sum / double(e.samples) : 0;
+    return e;
+}
+
+Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, DecimateReport* report)
+{
+    const std::size_t before = in.triangle_count();
+    std::size_t target = opt.max_triangles;
+    if (target == 0 && opt.ratio > 0) target = std::size_t(std::llround(opt.ratio * double(before)));
+    if (report) report->triangles_before = before;
+    if (target == 0 || target >= before) {
+        if (report) {
+            report->triangles_after = before;
+            report->error = surface_error(in, ls);
+        }
+        return in;
+    }
+
+    OMesh om;
+    std::vector<OMesh::VertexHandle> vh(in.vertex_count());
+    for (std::size_t i = 0; i < in.vertex_count(); ++i)
+        vh[i] = om.add_vertex(OMesh::Point(in.positions[3 * i], in.positions[3 * i + 1], in.positions[3 * i + 2]));
+    for (std::size_t t = 0; t < before; ++t) {
+        const auto f = om.add_face(vh[in.indices[3 * t]], vh[in.indices[3 * t + 1]], vh[in.indices[3 * t + 2]]);
+        HOMOTEX_CHECK(f.is_valid(), "decimate needs a manifold mesh (triangle " + std::to_string(t) + " rejected)");
+    }
+
+    omlog().disable();   // OpenMesh reports progress and stalls on its own streams
+    omout().disable();
+    omerr().disable();
+    om.request_face_normals();
+    om.update_face_normals();
+    std::srand(1);
+    OpenMesh::Decimater::MixedDecimaterT<OMesh> dec(om);
+    OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
+    OpenMesh::Decimater::ModNormalFlippingT<OMesh>::Handle flipping;
+    typename ModLevelSetT<OMesh>::Handle level;
+    dec.add(quadric);
+    dec.add(flipping);
+    dec.add(level);
+    dec.module(quadric).unset_max_err();
+    dec.module(flipping).set_max_normal_deviation(opt.max_normal_deviation);
+    const double max_error = opt.max_error > 0 ? opt.max_error : 0.5 * ls.field.min_spacing();
+    dec.module(level).configure(&ls, max_error);
+    HOMOTEX_CHECK(dec.initialize(), "OpenMesh decimater did not initialise");
+    dec.decimate_to_faces(0, target);
+    om.garbage_collection();
+
+    Mesh out;
+    out.positions.reserve(om.n_vertices() * 3);
+    out.normals.reserve(om.n_vertices() * 3);
+    const double sign = ls.inside == Inside::greater ? 1.0 : -1.0;
+    for (auto v : om.vertices()) {
+        const auto& p = om.point(v);
+        out.positions.insert(out.positions.end(), {float(p[0]), float(p[1]), float(p[2])});
+        const FieldSample s = ls.field.sample(to_vec(p));
+        const double g = s.grad.norm();
+        const Vec3 n = g > 0 ? Vec3(-sign * s.grad / g) : Vec3::UnitZ();
+        out.normals.insert(out.normals.end(), {float(n.x()), float(n.y()), float(n.z())});
+    }
+    for (auto f : om.faces())
+        for (auto v : om.fv_range(f)) out.indices.push_back(std::uint32_t(v.idx()));
+    if (report) {
+        report->triangles_after = out.triangle_count();
+        report->reached_target = out.triangle_count() <= target;
+        report->error = surface_error(out, ls);
+    }
+    return out;
+}
+
+}  // namespace homotex

@@ -1,0 +1,43 @@
+// Decimation of an extracted surface with OpenMesh's quadric decimater, constrained to stay on the
+// level set of the field it came from.
+#pragma once
+
+#include "core/frame.h"
+#include "core/mesh.h"
+
+#include <cstddef>
+
+namespace homotex {
+
+struct DecimateOptions {
+    std::size_t max_triangles = 0;   // target triangle count; 0: use ratio
+    double ratio = 0;                // target = ratio * triangles, in (0, 1]; 0 with max_triangles 0: no decimation
+    double max_error = 0;            // world units: no collapse may put the surface farther from the
+                                     // level set than this (0: half the smallest voxel spacing)
+    double max_normal_deviation = 60;   // degrees: a collapse may not turn a face's normal more
+};
+
+// Distance of the surface from the level set, sampled over every triangle (its vertices, edge
+// midpoints, centroid and the three points halfway from the centroid to the vertices), world
+// units: |f - iso| / |grad f| where that is under a tenth of a voxel, else the length of the
+// Newton walk onto the level set. Points outside the grid (the padding's caps) count as 0.
+struct SurfaceError {
+    double max = 0, mean = 0;
+    std::size_t samples = 0;
+};
+SurfaceError surface_error(const Mesh& m, const LevelSet& ls);
+
+struct DecimateReport {
+    std::size_t triangles_before = 0, triangles_after = 0;
+    SurfaceError error;
+    bool reached_target = true;   // false when the error bound stopped the decimater first
+};
+
+// Halfedge collapses in quadric-error order (OpenMesh ModQuadric), each allowed only if the
+// faces it changes keep every sample point within max_error of the level set and no face normal
+// turns by more than max_normal_deviation. OpenMesh's link condition keeps a closed 2-manifold
+// closed and manifold. Kept vertices do not move, so they stay on the level set. Normals are taken
+// again from the field's gradient. Deterministic (single-threaded).
+Mesh decimate(const Mesh& m, const LevelSet& ls, const DecimateOptions& opt, DecimateReport* report = nullptr);
+
+}  // namespace homotex
