@@ -5,4 +5,4 @@ add_library(homotex_core
 target_include_directories(homotex_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(homotex_core
   PUBLIC Eigen3::Eigen
-  PRIVATE homotex_warnings nifti::nifti2 teem::teem oiio::oiio)
+  PRIVATE homotex_warnings TBB::tbb nifti::nifti2 teem::teem oiio::oiio)

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <oneapi/tbb/parallel_for.h>
+
 namespace homotex {
 
 BSplineWeights bspline_weights(double t)
@@ -150,24 +152,42 @@ FieldSample Field::value_gradient(const Vec3& x) const
 
 Volume sample_field_at_voxels(const Volume& v)
 {
-    // Three separable passes of the [1 4 1]/6 filter, clamped at the edges.
+    // Three separable passes of the [1 4 1] / 6 filter, clamped at the edges, each parallel over
+    // z slices and written row by row so the inner loops vectorise. Same arithmetic at any thread
+    // count.
     Volume out = v;
     std::vector<float> tmp(v.data.size());
-    const int n[3] = {v.nx, v.ny, v.nz};
-    const std::size_t stride[3] = {1, std::size_t(v.nx), std::size_t(v.nx) * std::size_t(v.ny)};
-    for (int axis = 0; axis < 3; ++axis) {
-        const std::vector<float>& src = out.data;
-        for (int k = 0; k < v.nz; ++k)
-            for (int j = 0; j < v.ny; ++j)
-                for (int i = 0; i < v.nx; ++i) {
-                    const std::size_t id = v.index(i, j, k);
-                    const int c = axis == 0 ? i : axis == 1 ? j : k;
-                    const std::size_t lo = c > 0 ? id - stride[axis] : id;
-                    const std::size_t hi = c < n[axis] - 1 ? id + stride[axis] : id;
-                    tmp[id] = float((double(src[lo]) + 4.0 * double(src[id]) + double(src[hi])) / 6.0);
-                }
-        out.data.swap(tmp);
-    }
+    const std::size_t nx = std::size_t(v.nx), ny = std::size_t(v.ny), nz = std::size_t(v.nz), slice = nx * ny;
+    auto filter3 = [](const float* a, const float* b, const float* c, float* dst, std::size_t n) {
+        for (std::size_t i = 0; i < n; ++i) dst[i] = float((double(a[i]) + 4.0 * double(b[i]) + double(c[i])) / 6.0);
+    };
+    // x: within rows.
+    tbb::parallel_for(std::size_t(0), nz, [&](std::size_t k) {
+        for (std::size_t j = 0; j < ny; ++j) {
+            const float* r = &out.data[k * slice + j * nx];
+            float* d = &tmp[k * slice + j * nx];
+            if (nx == 1) {
+                d[0] = r[0];
+                continue;
+            }
+            d[0] = float((5.0 * double(r[0]) + double(r[1])) / 6.0);
+            filter3(r, r + 1, r + 2, d + 1, nx - 2);
+            d[nx - 1] = float((double(r[nx - 2]) + 5.0 * double(r[nx - 1])) / 6.0);
+        }
+    });
+    // y: rows j-1, j, j+1 of a slice.
+    tbb::parallel_for(std::size_t(0), nz, [&](std::size_t k) {
+        for (std::size_t j = 0; j < ny; ++j) {
+            const std::size_t jm = j > 0 ? j - 1 : 0, jp = j + 1 < ny ? j + 1 : ny - 1;
+            filter3(&tmp[k * slice + jm * nx], &tmp[k * slice + j * nx], &tmp[k * slice + jp * nx], &out.data[k * slice + j * nx], nx);
+        }
+    });
+    // z: slices k-1, k, k+1.
+    tbb::parallel_for(std::size_t(0), nz, [&](std::size_t k) {
+        const std::size_t km = k > 0 ? k - 1 : 0, kp = k + 1 < nz ? k + 1 : nz - 1;
+        filter3(&out.data[km * slice], &out.data[k * slice], &out.data[kp * slice], &tmp[k * slice], slice);
+    });
+    out.data.swap(tmp);
     return out;
 }
 

@@ -198,3 +198,43 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
     REQUIRE(run_homotex("pattern fix '" + dir.file("ramp.png") + "' -o '" + dir.file("fixed.png") + "'").exit_code == 0);
     CHECK(run_homotex("pattern check '" + dir.file("fixed.png") + "'").exit_code == 0);
 }
+
+TEST_CASE("extract writes a closed mesh and reports it; bad input gets one line", "[cli][extract]")
+{
+    TempDir dir("extract");
+    const std::string torus = dir.file("torus.nii.gz"), out = dir.file("torus.ply");
+    REQUIRE(run_homotex("models torus --size 48 -o '" + torus + "'").exit_code == 0);
+    const auto r = run_homotex("extract '" + torus + "' --iso 0 -o '" + out + "' --decimate 0.5 --check-self-intersections --threads 1");
+    INFO(r.out << r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(std::filesystem::exists(out));
+    CHECK(r.out.find("boundary edges 0, non-manifold edges 0, non-manifold vertices 0, misoriented edges 0") != std::string::npos);
+    CHECK(r.out.find("Euler characteristic 0, genus 1, self-intersections 0") != std::string::npos);
+    CHECK(r.out.find("distance to the level set: max ") != std::string::npos);
+    // The same bytes at 1 and 2 threads.
+    const std::string out2 = dir.file("torus2.ply");
+    REQUIRE(run_homotex("extract '" + torus + "' --iso 0 -o '" + out2 + "' --decimate 0.5 --threads 2").exit_code == 0);
+    std::ifstream a(out, std::ios::binary), b(out2, std::ios::binary);
+    const std::string ba((std::istreambuf_iterator<char>(a)), {}), bb((std::istreambuf_iterator<char>(b)), {});
+    CHECK(ba == bb);
+
+    const std::size_t files = dir.count();
+    struct Case {
+        std::string args, expect;
+    };
+    const std::vector<Case> cases = {
+        {"extract '" + torus + "' --iso 0 -o '" + dir.file("t.glb") + "'", dir.file("t.glb") + ": extract writes .ply or .obj"},
+        {"extract '" + torus + "' --iso 99 -o '" + dir.file("t.ply") + "'", torus + ": iso 99 is outside the data range"},
+        {"extract '" + torus + "' --iso 0 --keep some -o '" + dir.file("t.ply") + "'", "--keep: use all, largest or a triangle count"},
+        {"extract '" + torus + "' --iso 0 --decimate 2 -o '" + dir.file("t.ply") + "'", "--decimate: must be in (0, 1]"},
+        {"extract '" + dir.file("none.nii") + "' -o '" + dir.file("t.ply") + "'", dir.file("none.nii") + ": no such file"},
+    };
+    for (const Case& c : cases) {
+        const auto e = run_homotex(c.args);
+        INFO(c.args << "\nstderr: " << e.err);
+        CHECK(e.exit_code != 0);
+        CHECK(e.err.rfind("homotex: " + c.expect, 0) == 0);
+        CHECK(count_lines(e.err) == 1);
+        CHECK(dir.count() == files);
+    }
+}
