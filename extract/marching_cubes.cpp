@@ -22,12 +22,10 @@ namespace {
 constexpr std::uint32_t kNone = 0xffffffffu;
 constexpr std::uint32_t kCenterFlag = 0x80000000u;
 
-// Values relative to iso, sign-flipped so that inside is x >= 0, on a grid padded by one sample
-// on every side when requested (pad samples are -1: outside).
+// The padded grid's geometry: dims, and which samples are padding (outside, value -1).
 struct Grid {
     int N[3];   // padded dims
     int pad;    // 1 or 0
-    std::vector<float> x;
     std::size_t sy, sz;
     std::size_t id(int p, int q, int r) const { return std::size_t(p) + std::size_t(q) * sy + std::size_t(r) * sz; }
     bool is_pad(int p, int q, int r) const
@@ -36,49 +34,115 @@ struct Grid {
     }
 };
 
-Grid make_grid(const Volume& v, const MarchingCubesOptions& opt)
-{
-    const Volume g = sample_field_at_voxels(v);
-    Grid G;
-    G.pad = opt.pad ? 1 : 0;
-    G.N[0] = v.nx + 2 * G.pad, G.N[1] = v.ny + 2 * G.pad, G.N[2] = v.nz + 2 * G.pad;
-    G.sy = std::size_t(G.N[0]);
-    G.sz = std::size_t(G.N[0]) * std::size_t(G.N[1]);
-    G.x.assign(G.sz * std::size_t(G.N[2]), -1.0f);
-    const float sign = opt.inside == Inside::greater ? 1.f : -1.f;
-    const double iso = opt.iso;
-    tbb::parallel_for(0, v.nz, [&](int k) {
-        for (int j = 0; j < v.ny; ++j)
-            for (int i = 0; i < v.nx; ++i) {
-                // In double, so values within float rounding of iso compare exactly as documented.
-                const double rel = sign * (double(g.at(i, j, k)) - iso);
-                G.x[G.id(i + G.pad, j + G.pad, k + G.pad)] = rel >= 0 ? std::max(float(rel), 0.0f) : std::min(float(rel), -1e-30f);
+// Planes of the grid Marching Cubes runs on, computed when needed: the B-spline field at the voxels
+// ((V[-1] + 4 V[0] + V[1]) / 6 per axis, edge-clamped, in double), relative to iso and sign-flipped
+// so that inside is x >= 0. Streaming planes keeps the whole pass in cache-sized buffers: no
+// volume-sized grid is allocated (first-touching one costs more than the triangulation).
+class PlaneStream {
+public:
+    PlaneStream(const Volume& v, const Grid& G, const MarchingCubesOptions& opt)
+        : v_(v), G_(G), sign_(opt.inside == Inside::greater ? 1.0 : -1.0), iso_(opt.iso)
+    {
+        for (auto& s : xy_) s.resize(std::size_t(v.nx) * std::size_t(v.ny));
+        row_.resize(std::size_t(v.nx));
+    }
+
+    // Padded plane r into out (N0 * N1 values).
+    void plane(int r, float* out)
+    {
+        const int N0 = G_.N[0], N1 = G_.N[1];
+        const std::size_t n = std::size_t(N0) * std::size_t(N1);
+        if (G_.pad && (r == 0 || r == G_.N[2] - 1)) {
+            std::fill(out, out + n, -1.0f);
+            return;
+        }
+        const int k = r - G_.pad;
+        const double* a = slice(std::max(k - 1, 0));
+        const double* b = slice(k);
+        const double* c = slice(std::min(k + 1, v_.nz - 1));
+        const int nx = v_.nx, ny = v_.ny, pad = G_.pad;
+        if (pad) {
+            std::fill(out, out + N0, -1.0f);
+            std::fill(out + std::size_t(N1 - 1) * N0, out + n, -1.0f);
+        }
+        for (int j = 0; j < ny; ++j) {
+            float* o = out + std::size_t(j + pad) * N0;
+            if (pad) o[0] = o[N0 - 1] = -1.0f;
+            o += pad;
+            const std::size_t base = std::size_t(j) * std::size_t(nx);
+            for (int i = 0; i < nx; ++i) {
+                const double g = (a[base + i] + 4.0 * b[base + i] + c[base + i]) / 6.0;
+                // Values within float rounding of iso keep their side: ties (x = 0) are inside.
+                const double rel = sign_ * (g - iso_);
+                o[i] = rel >= 0 ? std::max(float(rel), 0.0f) : std::min(float(rel), -1e-30f);
             }
-    });
-    return G;
-}
+        }
+    }
+
+private:
+    // Raw slice k filtered along x and y, cached for the next two planes.
+    const double* slice(int k)
+    {
+        const int slot = k % 3;
+        if (key_[slot] == k) return xy_[slot].data();
+        key_[slot] = k;
+        const int nx = v_.nx, ny = v_.ny;
+        const float* src = &v_.data[std::size_t(k) * std::size_t(nx) * std::size_t(ny)];
+        std::vector<double>& dst = xy_[slot];
+        // x pass into dst, then y pass in place with a rolling previous row.
+        for (int j = 0; j < ny; ++j) {
+            const float* r = src + std::size_t(j) * nx;
+            double* d = &dst[std::size_t(j) * nx];
+            for (int i = 0; i < nx; ++i) {
+                const double l = r[i > 0 ? i - 1 : 0], m = r[i], h = r[i + 1 < nx ? i + 1 : nx - 1];
+                d[i] = (l + 4.0 * m + h) / 6.0;
+            }
+        }
+        std::vector<double>& prev = row_;
+        std::copy(dst.begin(), dst.begin() + nx, prev.begin());   // row j-1 before filtering (j = 0: clamped)
+        for (int j = 0; j < ny; ++j) {
+            double* d = &dst[std::size_t(j) * nx];
+            const double* next = &dst[std::size_t(j + 1 < ny ? j + 1 : ny - 1) * nx];
+            for (int i = 0; i < nx; ++i) {
+                const double m = d[i];
+                d[i] = (prev[i] + 4.0 * m + next[i]) / 6.0;
+                prev[i] = m;
+            }
+        }
+        return dst.data();
+    }
+
+    const Volume& v_;
+    const Grid& G_;
+    double sign_, iso_;
+    std::vector<double> xy_[3];
+    int key_[3] = {-1, -1, -1};
+    std::vector<double> row_;
+};
 
 inline bool in(float x) { return x >= 0; }
 
-// Crossing edges of plane r, in the canonical order: for q, for p: the x edge, the y edge, the z edge
-// (to plane r + 1) at (p, q). ids: 3 entries per grid point of the plane (kNone where no crossing).
-std::uint32_t number_plane(const Grid& G, int r, std::uint32_t base, std::uint32_t* ids)
+// Crossing edges of plane r (values cur; next: plane r + 1 or null), in the canonical order: for
+// q, for p: the x edge, the y edge, the z edge (to plane r + 1) at (p, q). ids: 3 entries per point
+// of the plane (kNone where no crossing), or null to count only.
+std::uint32_t number_plane(const Grid& G, const float* cur, const float* next, std::uint32_t base, std::uint32_t* ids)
 {
     std::uint32_t n = base;
-    const int N0 = G.N[0], N1 = G.N[1], N2 = G.N[2];
+    const int N0 = G.N[0], N1 = G.N[1];
     for (int q = 0; q < N1; ++q)
         for (int p = 0; p < N0; ++p) {
-            const bool a = in(G.x[G.id(p, q, r)]);
-            std::uint32_t* o = ids ? ids + 3 * (std::size_t(q) * N0 + p) : nullptr;
-            const bool ex = p + 1 < N0 && in(G.x[G.id(p + 1, q, r)]) != a;
-            const bool ey = q + 1 < N1 && in(G.x[G.id(p, q + 1, r)]) != a;
-            const bool ez = r + 1 < N2 && in(G.x[G.id(p, q, r + 1)]) != a;
-            if (o) o[0] = ex ? n : kNone;
-            n += ex;
-            if (o) o[1] = ey ? n : kNone;
-            n += ey;
-            if (o) o[2] = ez ? n : kNone;
-            n += ez;
+            const std::size_t at = std::size_t(q) * N0 + p;
+            const bool a = in(cur[at]);
+            const bool ex = p + 1 < N0 && in(cur[at + 1]) != a;
+            const bool ey = q + 1 < N1 && in(cur[at + N0]) != a;
+            const bool ez = next && in(next[at]) != a;
+            if (ids) {
+                std::uint32_t* o = ids + 3 * at;
+                o[0] = ex ? n : kNone;
+                o[1] = ey ? n + ex : kNone;
+                o[2] = ez ? n + ex + ey : kNone;
+            }
+            n += std::uint32_t(ex) + std::uint32_t(ey) + std::uint32_t(ez);
         }
     return n - base;
 }
@@ -87,15 +151,30 @@ std::uint32_t number_plane(const Grid& G, int r, std::uint32_t base, std::uint32
 Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCubesStats* stats)
 {
     const auto& T = mc::tables();
-    const Grid G = make_grid(v, opt);
+    Grid G;
+    G.pad = opt.pad ? 1 : 0;
+    G.N[0] = v.nx + 2 * G.pad, G.N[1] = v.ny + 2 * G.pad, G.N[2] = v.nz + 2 * G.pad;
+    G.sy = std::size_t(G.N[0]);
+    G.sz = std::size_t(G.N[0]) * std::size_t(G.N[1]);
     const int N0 = G.N[0], N1 = G.N[1], N2 = G.N[2];
+    const std::size_t plane_size = std::size_t(N0) * std::size_t(N1);
     auto report = [&](double f) {
         if (opt.progress) opt.progress(f);
     };
 
     // Pass 1: crossings per plane, then their prefix sum: the first vertex id of each plane.
     std::vector<std::uint32_t> count(std::size_t(N2) + 1, 0);
-    tbb::parallel_for(0, N2, [&](int r) { count[std::size_t(r) + 1] = number_plane(G, r, 0, nullptr); });
+    tbb::parallel_for(tbb::blocked_range<int>(0, N2, 8), [&](const tbb::blocked_range<int>& range) {
+        PlaneStream stream(v, G, opt);
+        std::vector<float> cur(plane_size), next(plane_size);
+        stream.plane(range.begin(), cur.data());
+        for (int r = range.begin(); r != range.end(); ++r) {
+            const bool last = r + 1 >= N2;
+            if (!last) stream.plane(r + 1, next.data());
+            count[std::size_t(r) + 1] = number_plane(G, cur.data(), last ? nullptr : next.data(), 0, nullptr);
+            cur.swap(next);
+        }
+    });
     std::partial_sum(count.begin(), count.end(), count.begin());
     const std::uint32_t edge_vertices = count[std::size_t(N2)];
     report(0.15);
@@ -106,6 +185,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     // The edge each vertex lies on: the grid id of its lower sample and its axis (3: a centre vertex).
     std::vector<std::size_t> edge_lo(edge_vertices, 0);
     std::vector<std::uint8_t> edge_axis(edge_vertices, 3);
+    std::vector<std::uint8_t> edge_a_inside(edge_vertices, 0);   // the lower sample is inside
 
     // Pass 2, per slab r (cells between planes r and r + 1): vertex positions of plane r's edges,
     // and the slab's triangles into a vector of its own.
@@ -115,12 +195,19 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     std::atomic<std::size_t> crossed{0};
     const Vec3 origin = v.origin - double(G.pad) * v.spacing;
     tbb::parallel_for(tbb::blocked_range<int>(0, std::max(slabs, 0), 4), [&](const tbb::blocked_range<int>& range) {
-        const std::size_t plane = std::size_t(N0) * N1 * 3;
-        std::vector<std::uint32_t> lo(plane), hi(plane);
-        number_plane(G, range.begin(), count[std::size_t(range.begin())], lo.data());
+        std::vector<std::uint32_t> lo(3 * plane_size), hi(3 * plane_size);
+        // Planes r, r + 1 and r + 2 (the last numbers plane r + 1's z edges).
+        PlaneStream stream(v, G, opt);
+        std::vector<float> P0(plane_size), P1(plane_size), P2(plane_size);
+        const int r0 = range.begin();
+        stream.plane(r0, P0.data());
+        stream.plane(r0 + 1, P1.data());
+        if (r0 + 2 < N2) stream.plane(r0 + 2, P2.data());
+        number_plane(G, P0.data(), P1.data(), count[std::size_t(r0)], lo.data());
         std::size_t local_crossed = 0;
         for (int r = range.begin(); r != range.end(); ++r) {
-            number_plane(G, r + 1, count[std::size_t(r) + 1], hi.data());
+            const bool top = r + 2 >= N2;   // plane r + 1 is the last: no z edges above it
+            number_plane(G, P1.data(), top ? nullptr : P2.data(), count[std::size_t(r) + 1], hi.data());
             // Positions of plane r's vertices.
             for (int q = 0; q < N1; ++q)
                 for (int p = 0; p < N0; ++p) {
@@ -129,7 +216,8 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                         if (o[axis] == kNone) continue;
                         int b[3] = {p, q, r};
                         b[axis] += 1;
-                        const float xa = G.x[G.id(p, q, r)], xb = G.x[G.id(b[0], b[1], b[2])];
+                        const std::size_t at = std::size_t(q) * N0 + p;
+                        const float xa = P0[at], xb = axis == 0 ? P0[at + 1] : axis == 1 ? P0[at + N0] : P1[at];
                         const bool pa = G.is_pad(p, q, r), pb = G.is_pad(b[0], b[1], b[2]);
                         // Cap vertices sit halfway to the padding: half a voxel outside the grid, so
                         // the caps of two boundary planes meeting at a grid edge do not share points.
@@ -145,6 +233,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                         on_pad[o[axis]] = pa || pb ? std::uint8_t(1 + 2 * axis + (pb ? 1 : 0)) : 0;
                         edge_lo[o[axis]] = G.id(p, q, r);
                         edge_axis[o[axis]] = std::uint8_t(axis);
+                        edge_a_inside[o[axis]] = in(xa);
                     }
                 }
             // Triangles of the slab's cells.
@@ -155,7 +244,8 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                     float cx[8];
                     int mask = 0;
                     for (int c = 0; c < 8; ++c) {
-                        cx[c] = G.x[G.id(p + (c & 1), q + ((c >> 1) & 1), r + ((c >> 2) & 1))];
+                        const std::size_t at = std::size_t(q + ((c >> 1) & 1)) * N0 + std::size_t(p + (c & 1));
+                        cx[c] = (c >> 2) & 1 ? P1[at] : P0[at];
                         mask |= in(cx[c]) << c;
                     }
                     if (mask == 0 || mask == 255) continue;
@@ -201,6 +291,9 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                     for (int k = 0; k < 3 * e.tri_count; ++k) tris.push_back(eid[e.tris[std::size_t(k)]]);
                 }
             std::swap(lo, hi);
+            P0.swap(P1);
+            P1.swap(P2);
+            if (r + 3 < N2) stream.plane(r + 3, P2.data());
         }
         crossed += local_crossed;
     });
@@ -214,6 +307,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     on_pad.resize(edge_vertices + centers_total, 0);
     edge_axis.resize(edge_vertices + centers_total, 3);
     edge_lo.resize(edge_vertices + centers_total, 0);
+    edge_a_inside.resize(edge_vertices + centers_total, 0);
     std::uint32_t next_center = edge_vertices;
     for (std::size_t s = 0; s < slab_tris.size(); ++s) {
         const std::uint32_t first = next_center;
@@ -262,7 +356,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                     return y;
                 };
                 // Relative value, inside >= 0, and which end of the bracket is inside.
-                const bool a_inside = G.x[edge_lo[i]] >= 0;
+                const bool a_inside = edge_a_inside[i] != 0;
                 double lo = 0, hi = 1;   // g(lo) and g(hi) have the signs of the two ends
                 double t = (x[axis] - a[axis]) / len;
                 bool ok = false;
