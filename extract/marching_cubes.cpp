@@ -9,18 +9,21 @@
 #include "extract/mc_tables.h"
 
 #include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <numeric>
+#include <thread>
 
 namespace homotex {
 
 namespace {
 constexpr std::uint32_t kNone = 0xffffffffu;
 constexpr std::uint32_t kCenterFlag = 0x80000000u;
+constexpr std::uint32_t kNextFlag = 0x40000000u;
 
 // The padded grid's geometry: dims, and which samples are padding (outside, value -1).
 struct Grid {
@@ -162,160 +165,177 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         if (opt.progress) opt.progress(f);
     };
 
-    // Pass 1: crossings per plane, then their prefix sum: the first vertex id of each plane.
-    std::vector<std::uint32_t> count(std::size_t(N2) + 1, 0);
-    tbb::parallel_for(tbb::blocked_range<int>(0, N2, 8), [&](const tbb::blocked_range<int>& range) {
-        PlaneStream stream(v, G, opt);
-        std::vector<float> cur(plane_size), next(plane_size);
-        stream.plane(range.begin(), cur.data());
-        for (int r = range.begin(); r != range.end(); ++r) {
-            const bool last = r + 1 >= N2;
-            if (!last) stream.plane(r + 1, next.data());
-            count[std::size_t(r) + 1] = number_plane(G, cur.data(), last ? nullptr : next.data(), 0, nullptr);
-            cur.swap(next);
+    // One pass over fixed chunks of kChunk slabs (fixed, so the output does not depend on the
+    // thread count). Chunk c owns the vertices of its planes (the last chunk also the top plane)
+    // and numbers them from 0 in the canonical order; its top slab's cells refer to the next
+    // chunk's first plane, numbered the same way and flagged. A prefix sum over the chunks then
+    // turns local ids into global ones.
+    constexpr int kChunk = 8;
+    const int slabs = std::max(N2 - 1, 0);
+    const int chunks = (slabs + kChunk - 1) / kChunk;
+    struct Chunk {
+        std::vector<float> positions;
+        std::vector<std::uint64_t> info;   // edge: lower sample's grid id | axis << 48 | inside << 50 | pad code << 51
+        std::vector<std::uint32_t> tris;   // local ids, kNextFlag / kCenterFlag marked
+        std::vector<float> centers;
+        std::size_t crossed = 0;
+    };
+    std::vector<Chunk> out(static_cast<std::size_t>(chunks));
+    struct Scratch {
+        PlaneStream stream;
+        std::vector<float> P0, P1, P2;
+        std::vector<std::uint32_t> lo, hi;
+        Scratch(const Volume& v, const Grid& G, const MarchingCubesOptions& opt, std::size_t n)
+            : stream(v, G, opt), P0(n), P1(n), P2(n), lo(3 * n), hi(3 * n)
+        {
         }
-    });
-    std::partial_sum(count.begin(), count.end(), count.begin());
-    const std::uint32_t edge_vertices = count[std::size_t(N2)];
-    report(0.15);
-
-    Mesh mesh;
-    mesh.positions.resize(std::size_t(edge_vertices) * 3);
-    std::vector<std::uint8_t> on_pad(edge_vertices, 0);
-    // The edge each vertex lies on: the grid id of its lower sample and its axis (3: a centre vertex).
-    std::vector<std::size_t> edge_lo(edge_vertices, 0);
-    std::vector<std::uint8_t> edge_axis(edge_vertices, 3);
-    std::vector<std::uint8_t> edge_a_inside(edge_vertices, 0);   // the lower sample is inside
-
-    // Pass 2, per slab r (cells between planes r and r + 1): vertex positions of plane r's edges,
-    // and the slab's triangles into a vector of its own.
-    const int slabs = N2 - 1;
-    std::vector<std::vector<std::uint32_t>> slab_tris(std::size_t(std::max(slabs, 0)));
-    std::vector<std::vector<float>> slab_centers(slab_tris.size());
-    std::atomic<std::size_t> crossed{0};
+    };
+    // Per-thread scratch, reused across chunks: allocating and first touching megabytes per chunk
+    // would cost more than the work.
+    tbb::enumerable_thread_specific<Scratch> scratch([&] { return Scratch(v, G, opt, plane_size); });
     const Vec3 origin = v.origin - double(G.pad) * v.spacing;
-    tbb::parallel_for(tbb::blocked_range<int>(0, std::max(slabs, 0), 4), [&](const tbb::blocked_range<int>& range) {
-        std::vector<std::uint32_t> lo(3 * plane_size), hi(3 * plane_size);
-        // Planes r, r + 1 and r + 2 (the last numbers plane r + 1's z edges).
-        PlaneStream stream(v, G, opt);
-        std::vector<float> P0(plane_size), P1(plane_size), P2(plane_size);
-        const int r0 = range.begin();
-        stream.plane(r0, P0.data());
-        stream.plane(r0 + 1, P1.data());
-        if (r0 + 2 < N2) stream.plane(r0 + 2, P2.data());
-        number_plane(G, P0.data(), P1.data(), count[std::size_t(r0)], lo.data());
-        std::size_t local_crossed = 0;
-        for (int r = range.begin(); r != range.end(); ++r) {
-            const bool top = r + 2 >= N2;   // plane r + 1 is the last: no z edges above it
-            number_plane(G, P1.data(), top ? nullptr : P2.data(), count[std::size_t(r) + 1], hi.data());
-            // Positions of plane r's vertices.
-            for (int q = 0; q < N1; ++q)
-                for (int p = 0; p < N0; ++p) {
-                    const std::uint32_t* o = &lo[3 * (std::size_t(q) * N0 + p)];
-                    for (int axis = 0; axis < 3; ++axis) {
-                        if (o[axis] == kNone) continue;
-                        int b[3] = {p, q, r};
-                        b[axis] += 1;
+    std::atomic<int> chunks_done{0};
+    const std::thread::id caller = std::this_thread::get_id();
+    tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 1), [&](const tbb::blocked_range<int>& range) {
+        Scratch& S = scratch.local();
+        std::vector<std::uint32_t>& lo = S.lo;
+        std::vector<std::uint32_t>& hi = S.hi;
+        PlaneStream& stream = S.stream;
+        std::vector<float>& P0 = S.P0;
+        std::vector<float>& P1 = S.P1;
+        std::vector<float>& P2 = S.P2;
+        for (int c = range.begin(); c != range.end(); ++c) {
+            Chunk& C = out[std::size_t(c)];
+            const int s0 = c * kChunk, s1 = std::min(slabs, s0 + kChunk);
+            const bool last_chunk = c + 1 == chunks;
+            // Planes r, r + 1 and r + 2 (the last numbers plane r + 1's z edges).
+            stream.plane(s0, P0.data());
+            stream.plane(s0 + 1, P1.data());
+            if (s0 + 2 < N2) stream.plane(s0 + 2, P2.data());
+            std::uint32_t next_local = number_plane(G, P0.data(), P1.data(), 0, lo.data());
+            // Vertices of plane r (ids in lo, values in P0, the plane above in P1), in id order.
+            auto emit_plane = [&](int r) {
+                for (int q = 0; q < N1; ++q)
+                    for (int p = 0; p < N0; ++p) {
                         const std::size_t at = std::size_t(q) * N0 + p;
-                        const float xa = P0[at], xb = axis == 0 ? P0[at + 1] : axis == 1 ? P0[at + N0] : P1[at];
-                        const bool pa = G.is_pad(p, q, r), pb = G.is_pad(b[0], b[1], b[2]);
-                        // Cap vertices sit halfway to the padding: half a voxel outside the grid, so
-                        // the caps of two boundary planes meeting at a grid edge do not share points.
-                        // A sample equal to iso is inside (x = 0), so its crossings would sit on it
-                        // and every edge leaving it would share one point: keep them 1e-4 of an edge
-                        // away (the limit of counting a tie as inside by an epsilon).
-                        const double t = pa || pb ? 0.5 : std::clamp(double(xa) / (double(xa) - double(xb)), 1e-4, 1 - 1e-4);
-                        Vec3 pos = origin + Vec3(p, q, r).cwiseProduct(v.spacing);
-                        pos[axis] += t * v.spacing[axis];
-                        float* dst = &mesh.positions[3 * std::size_t(o[axis])];
-                        dst[0] = float(pos.x()), dst[1] = float(pos.y()), dst[2] = float(pos.z());
-                        // 0: not a cap vertex; else 1 + 2 axis + (1 when the padding is on the high side).
-                        on_pad[o[axis]] = pa || pb ? std::uint8_t(1 + 2 * axis + (pb ? 1 : 0)) : 0;
-                        edge_lo[o[axis]] = G.id(p, q, r);
-                        edge_axis[o[axis]] = std::uint8_t(axis);
-                        edge_a_inside[o[axis]] = in(xa);
+                        const std::uint32_t* o = &lo[3 * at];
+                        for (int axis = 0; axis < 3; ++axis) {
+                            if (o[axis] == kNone) continue;
+                            int b[3] = {p, q, r};
+                            b[axis] += 1;
+                            const float xa = P0[at], xb = axis == 0 ? P0[at + 1] : axis == 1 ? P0[at + N0] : P1[at];
+                            const bool pa = G.is_pad(p, q, r), pb = G.is_pad(b[0], b[1], b[2]);
+                            // Cap vertices sit halfway to the padding: half a voxel outside the grid,
+                            // so the caps of two boundary planes meeting at a grid edge share no
+                            // points. A sample equal to iso is inside (x = 0), so its crossings would
+                            // sit on it and every edge leaving it would share one point: keep them
+                            // 1e-4 of an edge away (the limit of counting a tie as inside by an epsilon).
+                            const double t = pa || pb ? 0.5 : std::clamp(double(xa) / (double(xa) - double(xb)), 1e-4, 1 - 1e-4);
+                            Vec3 pos = origin + Vec3(p, q, r).cwiseProduct(v.spacing);
+                            pos[axis] += t * v.spacing[axis];
+                            C.positions.insert(C.positions.end(), {float(pos.x()), float(pos.y()), float(pos.z())});
+                            // Pad code: 0 none, else 1 + 2 axis + (1 when the padding is on the high side).
+                            const std::uint64_t padcode = pa || pb ? std::uint64_t(1 + 2 * axis + (pb ? 1 : 0)) : 0;
+                            C.info.push_back(std::uint64_t(G.id(p, q, r)) | std::uint64_t(axis) << 48 | std::uint64_t(in(xa)) << 50 | padcode << 51);
+                        }
                     }
-                }
-            // Triangles of the slab's cells.
-            std::vector<std::uint32_t>& tris = slab_tris[std::size_t(r)];
-            std::vector<float>& centers = slab_centers[std::size_t(r)];
-            for (int q = 0; q + 1 < N1; ++q)
-                for (int p = 0; p + 1 < N0; ++p) {
-                    float cx[8];
-                    int mask = 0;
-                    for (int c = 0; c < 8; ++c) {
-                        const std::size_t at = std::size_t(q + ((c >> 1) & 1)) * N0 + std::size_t(p + (c & 1));
-                        cx[c] = (c >> 2) & 1 ? P1[at] : P0[at];
-                        mask |= in(cx[c]) << c;
-                    }
-                    if (mask == 0 || mask == 255) continue;
-                    ++local_crossed;
-                    const mc::CaseTable& ct = T[std::size_t(mask)];
-                    int sub = 0;
-                    for (std::size_t i = 0; i < ct.ambiguous_faces.size(); ++i) {
-                        // Asymptotic decider: the inside corners are joined through the face when
-                        // the product of the inside diagonal is at least the outside one's. The
-                        // products are the same floats in both cells sharing the face.
-                        const auto& fc = mc::kFaceCorners[std::size_t(ct.ambiguous_faces[i])];
-                        const float d0 = cx[fc[0]] * cx[fc[2]], d1 = cx[fc[1]] * cx[fc[3]];
-                        const bool joined = in(cx[fc[0]]) ? d0 >= d1 : d1 >= d0;
-                        sub |= int(joined) << i;
-                    }
-                    const mc::CaseEntry& e = ct.entries[std::size_t(sub)];
-                    std::uint32_t eid[13];
-                    for (int edge = 0; edge < 12; ++edge) {
-                        if (!((ct.edges >> edge) & 1)) continue;
-                        const int c0 = mc::kEdgeCorners[std::size_t(edge)][0];
-                        const int dp = c0 & 1, dq = (c0 >> 1) & 1, dr = (c0 >> 2) & 1;
-                        const std::vector<std::uint32_t>& pl = dr ? hi : lo;
-                        eid[edge] = pl[3 * (std::size_t(q + dq) * N0 + std::size_t(p + dp)) + std::size_t(mc::kEdgeAxis[std::size_t(edge)])];
-                    }
-                    if (e.center_vertex) {
-                        // The loop's own vertex: the mean of its crossings' linear positions, filled
-                        // in after all edge vertices exist (marked and resolved below).
-                        eid[12] = kCenterFlag | std::uint32_t(centers.size() / 3);
-                        Vec3 sum = Vec3::Zero();
-                        int n = 0;
-                        for (int edge = 0; edge < 12; ++edge)
-                            if ((ct.edges >> edge) & 1) {
-                                const int c0 = mc::kEdgeCorners[std::size_t(edge)][0], c1 = mc::kEdgeCorners[std::size_t(edge)][1];
-                                const int axis = mc::kEdgeAxis[std::size_t(edge)];
-                                const float xa = cx[c0], xb = cx[c1];
-                                Vec3 pos = origin + Vec3(p + (c0 & 1), q + ((c0 >> 1) & 1), r + ((c0 >> 2) & 1)).cwiseProduct(v.spacing);
-                                pos[axis] += std::clamp(double(xa) / (double(xa) - double(xb)), 1e-4, 1 - 1e-4) * v.spacing[axis];
-                                sum += pos, ++n;
-                            }
-                        sum /= n;
-                        centers.insert(centers.end(), {float(sum.x()), float(sum.y()), float(sum.z())});
-                    }
-                    for (int k = 0; k < 3 * e.tri_count; ++k) tris.push_back(eid[e.tris[std::size_t(k)]]);
-                }
-            std::swap(lo, hi);
-            P0.swap(P1);
-            P1.swap(P2);
-            if (r + 3 < N2) stream.plane(r + 3, P2.data());
-        }
-        crossed += local_crossed;
-    });
-    report(0.6);
+            };
 
-    // Concatenate slabs in order; centre vertices get ids after the edge vertices.
-    std::size_t total = 0, centers_total = 0;
-    for (std::size_t s = 0; s < slab_tris.size(); ++s) total += slab_tris[s].size(), centers_total += slab_centers[s].size() / 3;
-    mesh.indices.reserve(total);
-    mesh.positions.reserve(mesh.positions.size() + 3 * centers_total);
-    on_pad.resize(edge_vertices + centers_total, 0);
-    edge_axis.resize(edge_vertices + centers_total, 3);
-    edge_lo.resize(edge_vertices + centers_total, 0);
-    edge_a_inside.resize(edge_vertices + centers_total, 0);
-    std::uint32_t next_center = edge_vertices;
-    for (std::size_t s = 0; s < slab_tris.size(); ++s) {
-        const std::uint32_t first = next_center;
-        for (std::uint32_t id : slab_tris[s]) mesh.indices.push_back(id & kCenterFlag ? first + (id & ~kCenterFlag) : id);
-        mesh.positions.insert(mesh.positions.end(), slab_centers[s].begin(), slab_centers[s].end());
-        next_center += std::uint32_t(slab_centers[s].size() / 3);
-        std::vector<std::uint32_t>().swap(slab_tris[s]);
+            C.tris.reserve(std::size_t(next_local) * 2 * kChunk * 3);
+            for (int r = s0; r != s1; ++r) {
+                const bool top = r + 2 >= N2;   // plane r + 1 is the last: no z edges above it
+                const bool foreign = r + 1 == s1 && !last_chunk;   // plane r + 1 is the next chunk's
+                const std::uint32_t n_hi =
+                    number_plane(G, P1.data(), top ? nullptr : P2.data(), foreign ? 0 : next_local, hi.data());
+                if (foreign)
+                    for (std::uint32_t& id : hi)
+                        if (id != kNone) id |= kNextFlag;
+                emit_plane(r);
+                // Triangles of the slab's cells.
+                for (int q = 0; q + 1 < N1; ++q)
+                    for (int p = 0; p + 1 < N0; ++p) {
+                        float cx[8];
+                        int mask = 0;
+                        for (int k = 0; k < 8; ++k) {
+                            const std::size_t at = std::size_t(q + ((k >> 1) & 1)) * N0 + std::size_t(p + (k & 1));
+                            cx[k] = (k >> 2) & 1 ? P1[at] : P0[at];
+                            mask |= in(cx[k]) << k;
+                        }
+                        if (mask == 0 || mask == 255) continue;
+                        ++C.crossed;
+                        const mc::CaseTable& ct = T[std::size_t(mask)];
+                        int sub = 0;
+                        for (std::size_t i = 0; i < ct.ambiguous_faces.size(); ++i) {
+                            // Asymptotic decider: the inside corners are joined through the face when
+                            // the product of the inside diagonal is at least the outside one's. The
+                            // products are the same floats in both cells sharing the face.
+                            const auto& fc = mc::kFaceCorners[std::size_t(ct.ambiguous_faces[i])];
+                            const float d0 = cx[fc[0]] * cx[fc[2]], d1 = cx[fc[1]] * cx[fc[3]];
+                            const bool joined = in(cx[fc[0]]) ? d0 >= d1 : d1 >= d0;
+                            sub |= int(joined) << i;
+                        }
+                        const mc::CaseEntry& e = ct.entries[std::size_t(sub)];
+                        std::uint32_t eid[13];
+                        for (int edge = 0; edge < 12; ++edge) {
+                            if (!((ct.edges >> edge) & 1)) continue;
+                            const int c0 = mc::kEdgeCorners[std::size_t(edge)][0];
+                            const int dp = c0 & 1, dq = (c0 >> 1) & 1, dr = (c0 >> 2) & 1;
+                            const std::vector<std::uint32_t>& pl = dr ? hi : lo;
+                            eid[edge] = pl[3 * (std::size_t(q + dq) * N0 + std::size_t(p + dp)) + std::size_t(mc::kEdgeAxis[std::size_t(edge)])];
+                        }
+                        if (e.center_vertex) {
+                            // The loop's own vertex, placed after projection (see below).
+                            eid[12] = kCenterFlag | std::uint32_t(C.centers.size() / 3);
+                            C.centers.insert(C.centers.end(), {0.f, 0.f, 0.f});
+                        }
+                        for (int k = 0; k < 3 * e.tri_count; ++k) C.tris.push_back(eid[e.tris[std::size_t(k)]]);
+                    }
+                if (!foreign) next_local += n_hi;
+                std::swap(lo, hi);
+                P0.swap(P1);
+                P1.swap(P2);
+                if (r + 3 < N2) stream.plane(r + 3, P2.data());
+            }
+            // The top plane has no slab of its own: the last chunk emits its vertices (only the
+            // unpadded grid has crossings there).
+            if (last_chunk) emit_plane(N2 - 1);
+            const int done = ++chunks_done;
+            if (std::this_thread::get_id() == caller) report(0.6 * double(done) / chunks);   // the caller's thread only
+        }
+    });
+
+    // Global ids: chunk bases by prefix sum; centre vertices after all edge vertices.
+    std::vector<std::uint32_t> base(std::size_t(chunks) + 1, 0), center_base(std::size_t(chunks) + 1, 0);
+    std::size_t total = 0, crossed = 0;
+    for (int c = 0; c < chunks; ++c) {
+        const Chunk& C = out[std::size_t(c)];
+        base[std::size_t(c) + 1] = base[std::size_t(c)] + std::uint32_t(C.info.size());
+        center_base[std::size_t(c) + 1] = center_base[std::size_t(c)] + std::uint32_t(C.centers.size() / 3);
+        total += C.tris.size();
+        crossed += C.crossed;
     }
+    const std::uint32_t edge_vertices = base[std::size_t(chunks)];
+    const std::size_t centers_total = center_base[std::size_t(chunks)];
+    Mesh mesh;
+    mesh.positions.resize(3 * (std::size_t(edge_vertices) + centers_total));
+    mesh.indices.resize(total);
+    std::vector<std::uint64_t> info(std::size_t(edge_vertices) + centers_total, std::uint64_t(3) << 48);
+    std::vector<std::size_t> tri_base(std::size_t(chunks) + 1, 0);
+    for (int c = 0; c < chunks; ++c) tri_base[std::size_t(c) + 1] = tri_base[std::size_t(c)] + out[std::size_t(c)].tris.size();
+    tbb::parallel_for(0, chunks, [&](int c) {
+        Chunk& C = out[std::size_t(c)];
+        std::copy(C.positions.begin(), C.positions.end(), mesh.positions.begin() + 3 * std::ptrdiff_t(base[std::size_t(c)]));
+        std::copy(C.info.begin(), C.info.end(), info.begin() + std::ptrdiff_t(base[std::size_t(c)]));
+        const std::uint32_t own = base[std::size_t(c)], next = base[std::size_t(c) + 1], cen = edge_vertices + center_base[std::size_t(c)];
+        std::uint32_t* dst = &mesh.indices[tri_base[std::size_t(c)]];
+        for (std::size_t k = 0; k < C.tris.size(); ++k) {
+            const std::uint32_t id = C.tris[k];
+            dst[k] = id & kCenterFlag ? cen + (id & ~kCenterFlag) : id & kNextFlag ? next + (id & ~kNextFlag) : own + id;
+        }
+        std::vector<float>().swap(C.positions);
+        std::vector<std::uint64_t>().swap(C.info);
+        std::vector<std::uint32_t>().swap(C.tris);
+    });
 
     // Onto the level set (MATH.md §2), normals from the gradient. An edge vertex moves along its
     // own edge: f equals the grid's values at the samples, so f - iso changes sign along the edge
@@ -337,18 +357,21 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         for (std::size_t i = range.begin(); i != range.end(); ++i) {
             float* P = &mesh.positions[3 * i];
             float* Nrm = &mesh.normals[3 * i];
-            if (on_pad[i]) {
+            const std::uint64_t inf = info[i];
+            const int padcode = int(inf >> 51);
+            const int edge_ax = int((inf >> 48) & 3);
+            if (padcode) {
                 ++local_caps;
-                const int code = on_pad[i] - 1;
+                const int code = padcode - 1;
                 Vec3 n = Vec3::Zero();
                 n[code / 2] = code % 2 ? 1.0 : -1.0;   // towards the padding: outward
                 Nrm[0] = float(n.x()), Nrm[1] = float(n.y()), Nrm[2] = float(n.z());
                 continue;
             }
             Vec3 x(P[0], P[1], P[2]);
-            if (opt.project && edge_axis[i] < 3) {
-                const int axis = edge_axis[i];
-                const Vec3 a = grid_pos(edge_lo[i]);
+            if (opt.project && edge_ax < 3) {
+                const int axis = edge_ax;
+                const Vec3 a = grid_pos(std::size_t(inf & ((std::uint64_t(1) << 48) - 1)));
                 const double len = v.spacing[axis];
                 auto at = [&](double t) {
                     Vec3 y = a;
@@ -356,12 +379,12 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                     return y;
                 };
                 // Relative value, inside >= 0, and which end of the bracket is inside.
-                const bool a_inside = edge_a_inside[i] != 0;
+                const bool a_inside = ((inf >> 50) & 1) != 0;
                 double lo = 0, hi = 1;   // g(lo) and g(hi) have the signs of the two ends
                 double t = (x[axis] - a[axis]) / len;
                 bool ok = false;
                 for (int it = 0; it < 60; ++it) {
-                    const FieldSample s = f.sample(at(t));
+                    const FieldSample s = f.value_gradient(at(t));
                     const double g = sign * (s.value - opt.iso);
                     const double slope = sign * s.grad[axis] * len;   // dg/dt
                     if (std::abs(g) <= 1e-7 * s.grad.norm() * h) {
@@ -385,7 +408,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                 x = at(t);
                 P[0] = float(x.x()), P[1] = float(x.y()), P[2] = float(x.z());
             }
-            const FieldSample s = f.sample(x);
+            const FieldSample s = f.value_gradient(x);
             const double gn = s.grad.norm();
             const Vec3 n = gn > 0 ? Vec3(-sign * s.grad / gn) : Vec3::UnitZ();
             Nrm[0] = float(n.x()), Nrm[1] = float(n.y()), Nrm[2] = float(n.z());
@@ -411,7 +434,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         for (std::size_t c = 0; c < centers_total; ++c) {
             float* P = &mesh.positions[3 * (edge_vertices + c)];
             for (int d = 0; d < 3; ++d) P[d] = float(sum[3 * c + std::size_t(d)] / n[c]);
-            const FieldSample s = f.sample(Vec3(P[0], P[1], P[2]));
+            const FieldSample s = f.value_gradient(Vec3(P[0], P[1], P[2]));
             const double gn = s.grad.norm();
             const Vec3 nn = gn > 0 ? Vec3(-sign * s.grad / gn) : Vec3::UnitZ();
             float* Nrm = &mesh.normals[3 * (edge_vertices + c)];

@@ -1,5 +1,7 @@
 #include "extract/mesh_analysis.h"
 
+#include "core/error.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
@@ -64,7 +66,10 @@ MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
     auto P = [&](std::uint32_t i) { return Eigen::Vector3d(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]); };
     for (std::uint32_t t = 0; t < F; ++t) {
         const std::uint32_t* v = &m.indices[3 * std::size_t(t)];
-        for (int k = 0; k < 3; ++k) used[v[k]] = 1;
+        for (int k = 0; k < 3; ++k) {
+            HOMOTEX_CHECK(v[k] < r.vertices, "triangle " + std::to_string(t) + " uses vertex " + std::to_string(v[k]) + " of " + std::to_string(r.vertices));
+            used[v[k]] = 1;
+        }
         const Eigen::Vector3d a = P(v[0]), b = P(v[1]), c = P(v[2]);
         const Eigen::Vector3d n = (b - a).cross(c - a);
         r.area += 0.5 * n.norm();
