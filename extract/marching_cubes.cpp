@@ -126,27 +126,43 @@ private:
 inline bool in(float x) { return x >= 0; }
 
 // Crossing edges of plane r (values cur; next: plane r + 1 or null), in the canonical order: for
-// q, for p: the x edge, the y edge, the z edge (to plane r + 1) at (p, q). ids: 3 entries per point
-// of the plane (kNone where no crossing), or null to count only.
-std::uint32_t number_plane(const Grid& G, const float* cur, const float* next, std::uint32_t base, std::uint32_t* ids)
+// q, for p: the x edge, the y edge, the z edge (to plane r + 1) at (p, q). Fills ids (3 entries per
+// point of the plane, kNone where no crossing), the crossings in id order as 3 * point + axis,
+// and each row's first and last point with a crossing (rmin > rmax: none). Returns the count.
+struct PlaneEdges {
+    std::vector<std::uint32_t> ids;
+    std::vector<std::uint32_t> list;
+    std::vector<int> rmin, rmax;
+};
+
+std::uint32_t number_plane(const Grid& G, const float* cur, const float* next, std::uint32_t base, PlaneEdges& E)
 {
     std::uint32_t n = base;
     const int N0 = G.N[0], N1 = G.N[1];
-    for (int q = 0; q < N1; ++q)
+    E.list.clear();
+    for (int q = 0; q < N1; ++q) {
+        int lo = N0, hi = -1;
         for (int p = 0; p < N0; ++p) {
             const std::size_t at = std::size_t(q) * N0 + p;
             const bool a = in(cur[at]);
             const bool ex = p + 1 < N0 && in(cur[at + 1]) != a;
             const bool ey = q + 1 < N1 && in(cur[at + N0]) != a;
             const bool ez = next && in(next[at]) != a;
-            if (ids) {
-                std::uint32_t* o = ids + 3 * at;
-                o[0] = ex ? n : kNone;
-                o[1] = ey ? n + ex : kNone;
-                o[2] = ez ? n + ex + ey : kNone;
+            std::uint32_t* o = &E.ids[3 * at];
+            if (!(ex || ey || ez)) {
+                o[0] = o[1] = o[2] = kNone;
+                continue;
             }
+            lo = std::min(lo, p), hi = p;
+            o[0] = ex ? n : kNone;
+            o[1] = ey ? n + ex : kNone;
+            o[2] = ez ? n + ex + ey : kNone;
+            for (int axis = 0; axis < 3; ++axis)
+                if (o[axis] != kNone) E.list.push_back(std::uint32_t(3 * at + std::size_t(axis)));
             n += std::uint32_t(ex) + std::uint32_t(ey) + std::uint32_t(ez);
         }
+        E.rmin[std::size_t(q)] = lo, E.rmax[std::size_t(q)] = hi;
+    }
     return n - base;
 }
 }  // namespace
@@ -184,10 +200,15 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     struct Scratch {
         PlaneStream stream;
         std::vector<float> P0, P1, P2;
-        std::vector<std::uint32_t> lo, hi;
+        PlaneEdges lo, hi;
         Scratch(const Volume& v, const Grid& G, const MarchingCubesOptions& opt, std::size_t n)
-            : stream(v, G, opt), P0(n), P1(n), P2(n), lo(3 * n), hi(3 * n)
+            : stream(v, G, opt), P0(n), P1(n), P2(n)
         {
+            for (PlaneEdges* e : {&lo, &hi}) {
+                e->ids.resize(3 * n);
+                e->rmin.resize(std::size_t(G.N[1]));
+                e->rmax.resize(std::size_t(G.N[1]));
+            }
         }
     };
     // Per-thread scratch, reused across chunks: allocating and first touching megabytes per chunk
@@ -198,8 +219,8 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     const std::thread::id caller = std::this_thread::get_id();
     tbb::parallel_for(tbb::blocked_range<int>(0, chunks, 1), [&](const tbb::blocked_range<int>& range) {
         Scratch& S = scratch.local();
-        std::vector<std::uint32_t>& lo = S.lo;
-        std::vector<std::uint32_t>& hi = S.hi;
+        PlaneEdges& lo = S.lo;
+        PlaneEdges& hi = S.hi;
         PlaneStream& stream = S.stream;
         std::vector<float>& P0 = S.P0;
         std::vector<float>& P1 = S.P1;
@@ -212,48 +233,51 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
             stream.plane(s0, P0.data());
             stream.plane(s0 + 1, P1.data());
             if (s0 + 2 < N2) stream.plane(s0 + 2, P2.data());
-            std::uint32_t next_local = number_plane(G, P0.data(), P1.data(), 0, lo.data());
+            std::uint32_t next_local = number_plane(G, P0.data(), P1.data(), 0, lo);
             // Vertices of plane r (ids in lo, values in P0, the plane above in P1), in id order.
             auto emit_plane = [&](int r) {
-                for (int q = 0; q < N1; ++q)
-                    for (int p = 0; p < N0; ++p) {
-                        const std::size_t at = std::size_t(q) * N0 + p;
-                        const std::uint32_t* o = &lo[3 * at];
-                        for (int axis = 0; axis < 3; ++axis) {
-                            if (o[axis] == kNone) continue;
-                            int b[3] = {p, q, r};
-                            b[axis] += 1;
-                            const float xa = P0[at], xb = axis == 0 ? P0[at + 1] : axis == 1 ? P0[at + N0] : P1[at];
-                            const bool pa = G.is_pad(p, q, r), pb = G.is_pad(b[0], b[1], b[2]);
-                            // Cap vertices sit halfway to the padding: half a voxel outside the grid,
-                            // so the caps of two boundary planes meeting at a grid edge share no
-                            // points. A sample equal to iso is inside (x = 0), so its crossings would
-                            // sit on it and every edge leaving it would share one point: keep them
-                            // 1e-4 of an edge away (the limit of counting a tie as inside by an epsilon).
-                            const double t = pa || pb ? 0.5 : std::clamp(double(xa) / (double(xa) - double(xb)), 1e-4, 1 - 1e-4);
-                            Vec3 pos = origin + Vec3(p, q, r).cwiseProduct(v.spacing);
-                            pos[axis] += t * v.spacing[axis];
-                            C.positions.insert(C.positions.end(), {float(pos.x()), float(pos.y()), float(pos.z())});
-                            // Pad code: 0 none, else 1 + 2 axis + (1 when the padding is on the high side).
-                            const std::uint64_t padcode = pa || pb ? std::uint64_t(1 + 2 * axis + (pb ? 1 : 0)) : 0;
-                            C.info.push_back(std::uint64_t(G.id(p, q, r)) | std::uint64_t(axis) << 48 | std::uint64_t(in(xa)) << 50 | padcode << 51);
-                        }
-                    }
+                for (const std::uint32_t e : lo.list) {
+                    const int axis = int(e % 3);
+                    const std::size_t at = e / 3;
+                    const int p = int(at % std::size_t(N0)), q = int(at / std::size_t(N0));
+                    int b[3] = {p, q, r};
+                    b[axis] += 1;
+                    const float xa = P0[at], xb = axis == 0 ? P0[at + 1] : axis == 1 ? P0[at + N0] : P1[at];
+                    const bool pa = G.is_pad(p, q, r), pb = G.is_pad(b[0], b[1], b[2]);
+                    // Cap vertices sit halfway to the padding: half a voxel outside the grid, so the
+                    // caps of two boundary planes meeting at a grid edge share no points. A sample
+                    // equal to iso is inside (x = 0), so its crossings would sit on it and every edge
+                    // leaving it would share one point: keep them 1e-4 of an edge away (the limit of
+                    // counting a tie as inside by an epsilon).
+                    const double t = pa || pb ? 0.5 : std::clamp(double(xa) / (double(xa) - double(xb)), 1e-4, 1 - 1e-4);
+                    Vec3 pos = origin + Vec3(p, q, r).cwiseProduct(v.spacing);
+                    pos[axis] += t * v.spacing[axis];
+                    C.positions.insert(C.positions.end(), {float(pos.x()), float(pos.y()), float(pos.z())});
+                    // Pad code: 0 none, else 1 + 2 axis + (1 when the padding is on the high side).
+                    const std::uint64_t padcode = pa || pb ? std::uint64_t(1 + 2 * axis + (pb ? 1 : 0)) : 0;
+                    C.info.push_back(std::uint64_t(G.id(p, q, r)) | std::uint64_t(axis) << 48 | std::uint64_t(in(xa)) << 50 | padcode << 51);
+                }
             };
 
             C.tris.reserve(std::size_t(next_local) * 2 * kChunk * 3);
+            C.positions.reserve(std::size_t(next_local) * kChunk * 3);
+            C.info.reserve(std::size_t(next_local) * kChunk);
             for (int r = s0; r != s1; ++r) {
                 const bool top = r + 2 >= N2;   // plane r + 1 is the last: no z edges above it
                 const bool foreign = r + 1 == s1 && !last_chunk;   // plane r + 1 is the next chunk's
                 const std::uint32_t n_hi =
-                    number_plane(G, P1.data(), top ? nullptr : P2.data(), foreign ? 0 : next_local, hi.data());
+                    number_plane(G, P1.data(), top ? nullptr : P2.data(), foreign ? 0 : next_local, hi);
                 if (foreign)
-                    for (std::uint32_t& id : hi)
-                        if (id != kNone) id |= kNextFlag;
+                    for (const std::uint32_t e : hi.list) hi.ids[e] |= kNextFlag;
                 emit_plane(r);
                 // Triangles of the slab's cells.
-                for (int q = 0; q + 1 < N1; ++q)
-                    for (int p = 0; p + 1 < N0; ++p) {
+                for (int q = 0; q + 1 < N1; ++q) {
+                    // Only cells touching a crossing edge can be crossed: those between the first
+                    // and last crossing of the four rows around this row of cells.
+                    const std::size_t q0 = std::size_t(q), q1 = q0 + 1;
+                    const int pmin = std::max(0, std::min({lo.rmin[q0], lo.rmin[q1], hi.rmin[q0], hi.rmin[q1]}) - 1);
+                    const int pmax = std::min(N0 - 2, std::max({lo.rmax[q0], lo.rmax[q1], hi.rmax[q0], hi.rmax[q1]}));
+                    for (int p = pmin; p <= pmax; ++p) {
                         float cx[8];
                         int mask = 0;
                         for (int k = 0; k < 8; ++k) {
@@ -280,7 +304,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                             if (!((ct.edges >> edge) & 1)) continue;
                             const int c0 = mc::kEdgeCorners[std::size_t(edge)][0];
                             const int dp = c0 & 1, dq = (c0 >> 1) & 1, dr = (c0 >> 2) & 1;
-                            const std::vector<std::uint32_t>& pl = dr ? hi : lo;
+                            const std::vector<std::uint32_t>& pl = dr ? hi.ids : lo.ids;
                             eid[edge] = pl[3 * (std::size_t(q + dq) * N0 + std::size_t(p + dp)) + std::size_t(mc::kEdgeAxis[std::size_t(edge)])];
                         }
                         if (e.center_vertex) {
@@ -290,6 +314,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                         }
                         for (int k = 0; k < 3 * e.tri_count; ++k) C.tris.push_back(eid[e.tris[std::size_t(k)]]);
                     }
+                }
                 if (!foreign) next_local += n_hi;
                 std::swap(lo, hi);
                 P0.swap(P1);
