@@ -40,15 +40,23 @@ inline void locate(double u, int n, int idx[4], double& tau)
 }
 }  // namespace
 
-FieldSample Field::sample(const Vec3& x) const
+Field::Stencil Field::stencil(const Vec3& x) const
 {
     const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
-    int ix[4], iy[4], iz[4];
+    Stencil st;
     double tx, ty, tz;
-    locate(u.x(), v_.nx, ix, tx);
-    locate(u.y(), v_.ny, iy, ty);
-    locate(u.z(), v_.nz, iz, tz);
-    const BSplineWeights bx = bspline_weights(tx), by = bspline_weights(ty), bz = bspline_weights(tz);
+    locate(u.x(), v_.nx, st.ix, tx);
+    locate(u.y(), v_.ny, st.iy, ty);
+    locate(u.z(), v_.nz, st.iz, tz);
+    st.bx = bspline_weights(tx), st.by = bspline_weights(ty), st.bz = bspline_weights(tz);
+    return st;
+}
+
+FieldSample Field::sample(const Vec3& x) const
+{
+    const Stencil st = stencil(x);
+    const int *ix = st.ix, *iy = st.iy, *iz = st.iz;
+    const BSplineWeights &bx = st.bx, &by = st.by, &bz = st.bz;
     const float* d = v_.data.data();
     const std::size_t sx = 1, sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
 
@@ -95,13 +103,9 @@ FieldSample Field::sample(const Vec3& x) const
 
 double Field::value(const Vec3& x) const
 {
-    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
-    int ix[4], iy[4], iz[4];
-    double tx, ty, tz;
-    locate(u.x(), v_.nx, ix, tx);
-    locate(u.y(), v_.ny, iy, ty);
-    locate(u.z(), v_.nz, iz, tz);
-    const BSplineWeights bx = bspline_weights(tx), by = bspline_weights(ty), bz = bspline_weights(tz);
+    const Stencil st = stencil(x);
+    const int *ix = st.ix, *iy = st.iy, *iz = st.iz;
+    const BSplineWeights &bx = st.bx, &by = st.by, &bz = st.bz;
     const float* d = v_.data.data();
     const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
     double r = 0;
@@ -118,13 +122,9 @@ double Field::value(const Vec3& x) const
 
 FieldSample Field::value_gradient(const Vec3& x) const
 {
-    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
-    int ix[4], iy[4], iz[4];
-    double tx, ty, tz;
-    locate(u.x(), v_.nx, ix, tx);
-    locate(u.y(), v_.ny, iy, ty);
-    locate(u.z(), v_.nz, iz, tz);
-    const BSplineWeights bx = bspline_weights(tx), by = bspline_weights(ty), bz = bspline_weights(tz);
+    const Stencil st = stencil(x);
+    const int *ix = st.ix, *iy = st.iy, *iz = st.iz;
+    const BSplineWeights &bx = st.bx, &by = st.by, &bz = st.bz;
     const float* d = v_.data.data();
     const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
     double r = 0, rx = 0, ry = 0, rz = 0;

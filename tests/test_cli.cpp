@@ -37,14 +37,7 @@ int count_lines(const std::string& s)
 // The analytic mapping of a ball centred at c: N radial, W = (I - NN^T)/r at the point P.
 Vec2 analytic_uv(const Vec3& P, const Vec3& c, const Box& box, double density, WallHit& hit, Vec2& S)
 {
-    const double r = (P - c).norm();
-    SurfaceFrame fr;
-    fr.P = P;
-    fr.N = (P - c) / r;
-    fr.W = (Mat3::Identity() - fr.N * fr.N.transpose()) / r;
-    tangent_basis(fr.N, fr.T1, fr.T2);
-    fr.dN1 = fr.W * fr.T1;
-    fr.dN2 = fr.W * fr.T2;
+    const SurfaceFrame fr = test::ball_frame(c, (P - c).norm(), P - c);
     hit = wall_hit(box, P, fr.N);
     S = wall_ratios(box, hit, fr, density).S;
     return Vec2(homotopy(hit.w[0], S[0]), homotopy(hit.w[1], S[1]));

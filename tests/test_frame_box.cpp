@@ -4,6 +4,7 @@
 #include "core/mapping_analysis.h"
 #include "core/surface_box.h"
 #include "models/volumes.h"
+#include "test_util.h"
 
 #include <catch2/catch.hpp>
 
@@ -11,21 +12,7 @@
 
 using namespace homotex;
 
-namespace {
-// The analytic frame of a ball of radius r centred at c, at the surface point in direction n.
-SurfaceFrame ball_frame(const Vec3& c, double r, const Vec3& n)
-{
-    const Vec3 N = n.normalized();
-    SurfaceFrame fr;
-    fr.P = c + r * N;
-    fr.N = N;
-    fr.W = (Mat3::Identity() - N * N.transpose()) / r;
-    tangent_basis(N, fr.T1, fr.T2);
-    fr.dN1 = fr.W * fr.T1;
-    fr.dN2 = fr.W * fr.T2;
-    return fr;
-}
-}  // namespace
+using test::ball_frame;
 
 TEST_CASE("projection lands on the level set and the frame of a sampled ball is (I - NN^T)/r", "[frame]")
 {

@@ -5,6 +5,7 @@
 #include "core/surface_box.h"
 #include "models/patterns.h"
 #include "models/volumes.h"
+#include "test_util.h"
 
 #include <catch2/catch.hpp>
 
@@ -19,17 +20,7 @@ const Vec3 kC(50, 50, 50);
 // The analytic ball of radius r about kC: the frame nearest any point.
 FrameAt analytic_ball(double r)
 {
-    return [r](const Vec3& X) -> std::optional<SurfaceFrame> {
-        const Vec3 N = (X - kC).normalized();
-        SurfaceFrame fr;
-        fr.P = kC + r * N;
-        fr.N = N;
-        fr.W = (Mat3::Identity() - N * N.transpose()) / r;
-        tangent_basis(N, fr.T1, fr.T2);
-        fr.dN1 = fr.W * fr.T1;
-        fr.dN2 = fr.W * fr.T2;
-        return fr;
-    };
+    return [r](const Vec3& X) -> std::optional<SurfaceFrame> { return test::ball_frame(kC, r, X - kC); };
 }
 
 ScaleStats stats_over_ball(const FrameAt& at, MappingKind kind, double size, int n = 6000)

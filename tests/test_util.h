@@ -1,6 +1,8 @@
 // Helpers shared by the tests: a scratch folder per test case, running the CLI.
 #pragma once
 
+#include "core/frame.h"
+
 #include <filesystem>
 #include <string>
 
@@ -20,6 +22,21 @@ struct RunResult {
     int exit_code = 0;
     std::string out, err;
 };
+// The analytic frame of a ball of radius r centred at c, at the surface point in direction n:
+// N = n / |n|, W = (I - N N^T) / r.
+inline SurfaceFrame ball_frame(const Vec3& c, double r, const Vec3& n)
+{
+    const Vec3 N = n.normalized();
+    SurfaceFrame fr;
+    fr.P = c + r * N;
+    fr.N = N;
+    fr.W = (Mat3::Identity() - N * N.transpose()) / r;
+    tangent_basis(N, fr.T1, fr.T2);
+    fr.dN1 = fr.W * fr.T1;
+    fr.dN2 = fr.W * fr.T2;
+    return fr;
+}
+
 // Runs the homotex executable with the given arguments (a shell-quoted string) and optional stdin.
 RunResult run_homotex(const std::string& args, const std::string& stdin_text = "");
 
