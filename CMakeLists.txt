@@ -38,6 +38,7 @@ set_target_properties(oiio::oiio PROPERTIES IMPORTED_LOCATION "${OIIO_LIBRARY}"
                       INTERFACE_LINK_LIBRARIES "${OIIO_UTIL_LIBRARY}")
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(TinyGLTF REQUIRED)
 find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
 find_library(TEEM_LIBRARY teem REQUIRED)
 add_library(teem::teem UNKNOWN IMPORTED)

@@ -8,6 +8,7 @@
 #include "extract/marching_cubes.h"
 #include "extract/mesh_analysis.h"
 #include "extract/mesh_io.h"
+#include "export/gltf_writer.h"
 
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
@@ -35,7 +36,7 @@ void add_extract(CLI::App& app)
     auto a = std::make_shared<ExtractArgs>();
     CLI::App* sub = app.add_subcommand("extract", "Extract the iso-surface with Marching Cubes on the B-spline field, optionally decimated");
     a->in.add_options(sub);
-    sub->add_option("-o,--output", a->out, "Output mesh: .ply (binary) or .obj")->required();
+    sub->add_option("-o,--output", a->out, "Output mesh: .ply (binary), .obj, or .glb (metres, +Y up: the scanner's superior axis)")->required();
     sub->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
@@ -46,8 +47,8 @@ void add_extract(CLI::App& app)
     sub->add_flag("--check-self-intersections", a->self_intersections, "Count intersecting triangle pairs (CGAL; slow on large meshes)");
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
     sub->callback([a] {
-        if (!(ends_with_ci(a->out, ".ply") || ends_with_ci(a->out, ".obj")))
-            throw InputError(a->out, "extract writes .ply or .obj (textured .glb comes from `homotex bake`)");
+        if (!(ends_with_ci(a->out, ".ply") || ends_with_ci(a->out, ".obj") || ends_with_ci(a->out, ".glb")))
+            throw InputError(a->out, "extract writes .ply, .obj or .glb");
         if (a->inside != "greater" && a->inside != "less") throw InputError("--inside", "use greater or less, got '" + a->inside + "'");
         if (a->ratio < 0 || a->ratio > 1) throw InputError("--decimate", "must be in (0, 1]");
         if (a->max_error < 0) throw InputError("--max-error", "must be positive");
@@ -99,7 +100,15 @@ void add_extract(CLI::App& app)
         }
         const MeshAnalysis an = analyze_mesh(mesh, a->self_intersections);
         std::printf("%s\n", describe(an).c_str());
-        write_mesh_file(a->out, mesh);
+        if (ends_with_ci(a->out, ".glb")) {
+            GltfOptions g;
+            g.axes = v.axes;
+            g.metres_per_unit = metres_per_unit(v.units);
+            g.generator = std::string("homotex ") + HOMOTEX_VERSION + " (extract)";
+            write_glb(a->out, mesh, g);
+        } else {
+            write_mesh_file(a->out, mesh);
+        }
         std::printf("wrote %s\n", a->out.c_str());
     });
 }

@@ -1,1 +1,2 @@
-# The export stage: built out by its own issue (see README.md).
+add_library(homotex_export gltf_writer.cpp)
+target_link_libraries(homotex_export PUBLIC homotex_core PRIVATE TinyGLTF::TinyGLTF homotex_warnings)

@@ -1,13 +1,16 @@
 find_package(Catch2 2 REQUIRED)
+find_program(NODE_EXECUTABLE node REQUIRED)   # runs the Khronos glTF validator (scripts/validate-gltf.js)
 include(Catch)
 
 add_executable(homotex_tests
   test_main.cpp test_bspline.cpp test_frame_box.cpp test_homotopy.cpp test_pattern.cpp
-  test_mapping.cpp test_volume_io.cpp test_cli.cpp test_util.cpp test_extract.cpp)
-target_link_libraries(homotex_tests PRIVATE homotex_core homotex_extract homotex_models TBB::tbb Catch2::Catch2 nlohmann_json::nlohmann_json
+  test_mapping.cpp test_volume_io.cpp test_cli.cpp test_util.cpp test_extract.cpp test_export.cpp)
+target_link_libraries(homotex_tests PRIVATE homotex_core homotex_extract homotex_export homotex_models TBB::tbb TinyGLTF::TinyGLTF Catch2::Catch2 nlohmann_json::nlohmann_json
                       nifti::nifti2 homotex_warnings)
 target_compile_definitions(homotex_tests PRIVATE
   HOMOTEX_EXE="$<TARGET_FILE:homotex>"
-  HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}")
+  HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}"
+  HOMOTEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HOMOTEX_NODE="${NODE_EXECUTABLE}")
 add_dependencies(homotex_tests homotex)
 catch_discover_tests(homotex_tests)

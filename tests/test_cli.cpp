@@ -210,13 +210,19 @@ TEST_CASE("extract writes a closed mesh and reports it; bad input gets one line"
     std::ifstream a(out, std::ios::binary), b(out2, std::ios::binary);
     const std::string ba((std::istreambuf_iterator<char>(a)), {}), bb((std::istreambuf_iterator<char>(b)), {});
     CHECK(ba == bb);
+    // .glb: binary glTF (validated in test_export.cpp).
+    REQUIRE(run_homotex("extract '" + torus + "' --iso 0 -o '" + dir.file("torus.glb") + "'").exit_code == 0);
+    std::ifstream g(dir.file("torus.glb"), std::ios::binary);
+    char magic[4] = {};
+    g.read(magic, 4);
+    CHECK(std::string(magic, 4) == "glTF");
 
     const std::size_t files = dir.count();
     struct Case {
         std::string args, expect;
     };
     const std::vector<Case> cases = {
-        {"extract '" + torus + "' --iso 0 -o '" + dir.file("t.glb") + "'", dir.file("t.glb") + ": extract writes .ply or .obj"},
+        {"extract '" + torus + "' --iso 0 -o '" + dir.file("t.stl") + "'", dir.file("t.stl") + ": extract writes .ply, .obj or .glb"},
         {"extract '" + torus + "' --iso 99 -o '" + dir.file("t.ply") + "'", torus + ": iso 99 is outside the data range"},
         {"extract '" + torus + "' --iso 0 --keep some -o '" + dir.file("t.ply") + "'", "--keep: use all, largest or a triangle count"},
         {"extract '" + torus + "' --iso 0 --decimate 2 -o '" + dir.file("t.ply") + "'", "--decimate: must be in (0, 1]"},
