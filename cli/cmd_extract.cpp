@@ -96,7 +96,7 @@ void add_extract(CLI::App& app)
             mesh = decimate(mesh, ls, d, &dr);
             std::printf("decimated %zu -> %zu triangles in %.2f s%s; distance to the level set: max %.4g, mean %.4g %s (%zu samples)\n",
                         dr.triangles_before, dr.triangles_after, dbar.seconds(), dr.reached_target ? "" : " (the error bound stopped it before the target)",
-                        dr.error.max, dr.error.mean, v.units.c_str(), dr.error.samples);
+                        dr.error.max, dr.error.mean, v.units == "unknown" ? "world units" : v.units.c_str(), dr.error.samples);
         }
         const MeshAnalysis an = analyze_mesh(mesh, a->self_intersections);
         std::printf("%s\n", describe(an).c_str());
