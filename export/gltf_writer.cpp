@@ -99,30 +99,24 @@ void write_glb(const std::string& path, const Mesh& m, const GltfOptions& opt)
         model.accessors.push_back(a);
         prim.indices = int(model.accessors.size() - 1);
     }
-    {
+    // A float VEC3 vertex attribute (POSITION carries min and max, as glTF requires).
+    auto add_vec3 = [&](const std::vector<float>& data, bool bounds) {
         const std::size_t at = buf.size();
-        append(buf, pos.data(), pos.size());
+        append(buf, data.data(), data.size());
         tinygltf::Accessor a;
-        a.bufferView = add_view(model, at, pos.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
+        a.bufferView = add_view(model, at, data.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
         a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
         a.count = nv;
         a.type = TINYGLTF_TYPE_VEC3;
-        a.minValues = {lo[0], lo[1], lo[2]};
-        a.maxValues = {hi[0], hi[1], hi[2]};
+        if (bounds) {
+            a.minValues = {lo[0], lo[1], lo[2]};
+            a.maxValues = {hi[0], hi[1], hi[2]};
+        }
         model.accessors.push_back(a);
-        prim.attributes["POSITION"] = int(model.accessors.size() - 1);
-    }
-    if (!nrm.empty()) {
-        const std::size_t at = buf.size();
-        append(buf, nrm.data(), nrm.size());
-        tinygltf::Accessor a;
-        a.bufferView = add_view(model, at, nrm.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
-        a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-        a.count = nv;
-        a.type = TINYGLTF_TYPE_VEC3;
-        model.accessors.push_back(a);
-        prim.attributes["NORMAL"] = int(model.accessors.size() - 1);
-    }
+        return int(model.accessors.size() - 1);
+    };
+    prim.attributes["POSITION"] = add_vec3(pos, true);
+    if (!nrm.empty()) prim.attributes["NORMAL"] = add_vec3(nrm, false);
     tinygltf::Material mat;
     mat.name = "surface";
     mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
