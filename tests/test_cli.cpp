@@ -192,7 +192,7 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
     CHECK(run_homotex("pattern check '" + dir.file("fixed.png") + "'").exit_code == 0);
 }
 
-TEST_CASE("extract writes a closed mesh and reports it; bad input gets one line", "[cli][extract]")
+TEST_CASE("extract writes a closed mesh and reports it, bad input gets one line", "[cli][extract]")
 {
     TempDir dir("extract");
     const std::string torus = dir.file("torus.nii.gz"), out = dir.file("torus.ply");

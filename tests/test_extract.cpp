@@ -167,7 +167,7 @@ TEST_CASE("identical bytes at 1 and 2 threads", "[extract]")
     CHECK(a.indices == b.indices);
 }
 
-TEST_CASE("padding closes surfaces at the border; --open-boundary leaves them open", "[extract]")
+TEST_CASE("padding closes surfaces at the border, --open-boundary leaves them open", "[extract]")
 {
     // A ball cut by the grid: centre at a corner region so the surface leaves the grid.
     Volume v;

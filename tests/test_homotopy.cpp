@@ -97,7 +97,7 @@ TEST_CASE("h is continuous in w and jointly continuous in S, across level bounda
     }
 }
 
-TEST_CASE("S = 0 paints the pattern's zero point; level 0 is S min(w, 1-w)", "[homotopy]")
+TEST_CASE("S = 0 paints the pattern's zero point, level 0 is S min(w, 1-w)", "[homotopy]")
 {
     for (double w = 0; w <= 1; w += 0.1) {
         CHECK(homotopy(w, 0) == 0);

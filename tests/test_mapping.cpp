@@ -72,7 +72,7 @@ TEST_CASE("MATH.md §7 ball statistics, analytic frame", "[mapping][stats]")
     }
 }
 
-TEST_CASE("MATH.md §7 ball statistics through the volume path; the baselines do worse", "[mapping][stats]")
+TEST_CASE("MATH.md §7 ball statistics through the volume path, the baselines do worse", "[mapping][stats]")
 {
     const models::VolumeModel m = models::ball(101);
     const Field f(m.volume);
@@ -122,7 +122,7 @@ TEST_CASE("the volume path agrees with the analytic ball, point by point", "[map
     CHECK(compared > 1990);
 }
 
-TEST_CASE("shade_frame samples the pattern at map_frame's uv; triplanar blends three projections", "[mapping]")
+TEST_CASE("shade_frame samples the pattern at map_frame's uv, triplanar blends three projections", "[mapping]")
 {
     const Image ramp = models::ramp(256);
     MappingParams p;

@@ -142,7 +142,7 @@ TEST_CASE("NIfTI: every common datatype, scl_slope/scl_inter, pixdim, units, NIf
     }
 }
 
-TEST_CASE("NRRD round trip: raw and gzip encodings; detached headers; big-endian shorts", "[io]")
+TEST_CASE("NRRD round trip: raw and gzip encodings, detached headers, big-endian shorts", "[io]")
 {
     test::TempDir dir("nrrd");
     const Volume v = small_volume();
