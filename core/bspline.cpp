@@ -52,103 +52,69 @@ Field::Stencil Field::stencil(const Vec3& x) const
     return st;
 }
 
-FieldSample Field::sample(const Vec3& x) const
+// The separable evaluation shared by sample(), value_gradient() and value(): reduce the 16 rows of
+// the neighbourhood along x, the results along y, then z, carrying the derivatives up to Order
+// (0: value, 1: and gradient, 2: and Hessian). Fewer orders skip their multiply-adds entirely.
+template <int Order>
+FieldSample Field::evaluate(const Vec3& x) const
 {
     const Stencil st = stencil(x);
-    const int *ix = st.ix, *iy = st.iy, *iz = st.iz;
     const BSplineWeights &bx = st.bx, &by = st.by, &bz = st.bz;
     const float* d = v_.data.data();
-    const std::size_t sx = 1, sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
-
-    // Separable: reduce along x (value, d/dx, d2/dx2) for each of the 16 rows, then along y, then z.
+    const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
     double r = 0, rx = 0, ry = 0, rz = 0, rxx = 0, ryy = 0, rzz = 0, rxy = 0, rxz = 0, ryz = 0;
     for (int c = 0; c < 4; ++c) {
         double p = 0, px = 0, py = 0, pxx = 0, pyy = 0, pxy = 0;
         for (int b = 0; b < 4; ++b) {
-            const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
-            const double v0 = row[ix[0] * sx], v1 = row[ix[1] * sx], v2 = row[ix[2] * sx], v3 = row[ix[3] * sx];
+            const float* row = d + std::size_t(st.iz[c]) * sz + std::size_t(st.iy[b]) * sy;
+            const double v0 = row[st.ix[0]], v1 = row[st.ix[1]], v2 = row[st.ix[2]], v3 = row[st.ix[3]];
             const double q = bx.w[0] * v0 + bx.w[1] * v1 + bx.w[2] * v2 + bx.w[3] * v3;
-            const double qx = bx.d[0] * v0 + bx.d[1] * v1 + bx.d[2] * v2 + bx.d[3] * v3;
-            const double qxx = bx.dd[0] * v0 + bx.dd[1] * v1 + bx.dd[2] * v2 + bx.dd[3] * v3;
             p += by.w[b] * q;
-            px += by.w[b] * qx;
-            pxx += by.w[b] * qxx;
-            py += by.d[b] * q;
-            pxy += by.d[b] * qx;
-            pyy += by.dd[b] * q;
+            if constexpr (Order >= 1) {
+                const double qx = bx.d[0] * v0 + bx.d[1] * v1 + bx.d[2] * v2 + bx.d[3] * v3;
+                px += by.w[b] * qx;
+                py += by.d[b] * q;
+                if constexpr (Order >= 2) {
+                    const double qxx = bx.dd[0] * v0 + bx.dd[1] * v1 + bx.dd[2] * v2 + bx.dd[3] * v3;
+                    pxx += by.w[b] * qxx;
+                    pxy += by.d[b] * qx;
+                    pyy += by.dd[b] * q;
+                }
+            }
         }
         r += bz.w[c] * p;
-        rx += bz.w[c] * px;
-        ry += bz.w[c] * py;
-        rz += bz.d[c] * p;
-        rxx += bz.w[c] * pxx;
-        ryy += bz.w[c] * pyy;
-        rxy += bz.w[c] * pxy;
-        rxz += bz.d[c] * px;
-        ryz += bz.d[c] * py;
-        rzz += bz.dd[c] * p;
+        if constexpr (Order >= 1) {
+            rx += bz.w[c] * px;
+            ry += bz.w[c] * py;
+            rz += bz.d[c] * p;
+            if constexpr (Order >= 2) {
+                rxx += bz.w[c] * pxx;
+                ryy += bz.w[c] * pyy;
+                rxy += bz.w[c] * pxy;
+                rxz += bz.d[c] * px;
+                ryz += bz.d[c] * py;
+                rzz += bz.dd[c] * p;
+            }
+        }
     }
     const Vec3& is = inv_spacing_;
     FieldSample s;
     s.value = r;
-    s.grad = Vec3(rx * is.x(), ry * is.y(), rz * is.z());
-    s.hess(0, 0) = rxx * is.x() * is.x();
-    s.hess(1, 1) = ryy * is.y() * is.y();
-    s.hess(2, 2) = rzz * is.z() * is.z();
-    s.hess(0, 1) = s.hess(1, 0) = rxy * is.x() * is.y();
-    s.hess(0, 2) = s.hess(2, 0) = rxz * is.x() * is.z();
-    s.hess(1, 2) = s.hess(2, 1) = ryz * is.y() * is.z();
+    if constexpr (Order >= 1) s.grad = Vec3(rx * is.x(), ry * is.y(), rz * is.z());
+    if constexpr (Order >= 2) {
+        s.hess(0, 0) = rxx * is.x() * is.x();
+        s.hess(1, 1) = ryy * is.y() * is.y();
+        s.hess(2, 2) = rzz * is.z() * is.z();
+        s.hess(0, 1) = s.hess(1, 0) = rxy * is.x() * is.y();
+        s.hess(0, 2) = s.hess(2, 0) = rxz * is.x() * is.z();
+        s.hess(1, 2) = s.hess(2, 1) = ryz * is.y() * is.z();
+    }
     return s;
 }
 
-double Field::value(const Vec3& x) const
-{
-    const Stencil st = stencil(x);
-    const int *ix = st.ix, *iy = st.iy, *iz = st.iz;
-    const BSplineWeights &bx = st.bx, &by = st.by, &bz = st.bz;
-    const float* d = v_.data.data();
-    const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
-    double r = 0;
-    for (int c = 0; c < 4; ++c) {
-        double p = 0;
-        for (int b = 0; b < 4; ++b) {
-            const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
-            p += by.w[b] * (bx.w[0] * row[ix[0]] + bx.w[1] * row[ix[1]] + bx.w[2] * row[ix[2]] + bx.w[3] * row[ix[3]]);
-        }
-        r += bz.w[c] * p;
-    }
-    return r;
-}
-
-FieldSample Field::value_gradient(const Vec3& x) const
-{
-    const Stencil st = stencil(x);
-    const int *ix = st.ix, *iy = st.iy, *iz = st.iz;
-    const BSplineWeights &bx = st.bx, &by = st.by, &bz = st.bz;
-    const float* d = v_.data.data();
-    const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
-    double r = 0, rx = 0, ry = 0, rz = 0;
-    for (int c = 0; c < 4; ++c) {
-        double p = 0, px = 0, py = 0;
-        for (int b = 0; b < 4; ++b) {
-            const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
-            const double v0 = row[ix[0]], v1 = row[ix[1]], v2 = row[ix[2]], v3 = row[ix[3]];
-            const double q = bx.w[0] * v0 + bx.w[1] * v1 + bx.w[2] * v2 + bx.w[3] * v3;
-            const double qx = bx.d[0] * v0 + bx.d[1] * v1 + bx.d[2] * v2 + bx.d[3] * v3;
-            p += by.w[b] * q;
-            px += by.w[b] * qx;
-            py += by.d[b] * q;
-        }
-        r += bz.w[c] * p;
-        rx += bz.w[c] * px;
-        ry += bz.w[c] * py;
-        rz += bz.d[c] * p;
-    }
-    FieldSample s;
-    s.value = r;
-    s.grad = Vec3(rx * inv_spacing_.x(), ry * inv_spacing_.y(), rz * inv_spacing_.z());
-    return s;
-}
+FieldSample Field::sample(const Vec3& x) const { return evaluate<2>(x); }
+FieldSample Field::value_gradient(const Vec3& x) const { return evaluate<1>(x); }
+double Field::value(const Vec3& x) const { return evaluate<0>(x).value; }
 
 Volume sample_field_at_voxels(const Volume& v)
 {

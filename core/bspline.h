@@ -42,6 +42,8 @@ private:
         BSplineWeights bx, by, bz;
     };
     Stencil stencil(const Vec3& x) const;
+    template <int Order>
+    FieldSample evaluate(const Vec3& x) const;
 
     const Volume& v_;
     Vec3 inv_spacing_;
