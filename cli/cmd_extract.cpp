@@ -49,7 +49,7 @@ void add_extract(CLI::App& app)
     sub->callback([a] {
         if (!(ends_with_ci(a->out, ".ply") || ends_with_ci(a->out, ".obj") || ends_with_ci(a->out, ".glb")))
             throw InputError(a->out, "extract writes .ply, .obj or .glb");
-        if (a->inside != "greater" && a->inside != "less") throw InputError("--inside", "use greater or less, got '" + a->inside + "'");
+        const Inside inside = parse_inside(a->inside);
         if (a->ratio < 0 || a->ratio > 1) throw InputError("--decimate", "must be in (0, 1]");
         if (a->max_error < 0) throw InputError("--max-error", "must be positive");
         if (a->threads < 0) throw InputError("--threads", "must be positive");
@@ -60,14 +60,10 @@ void add_extract(CLI::App& app)
         const Volume v = a->in.read();
         const VolumeStats st = volume_stats(v, {});
         const double iso = a->iso ? *a->iso : double(st.suggested_iso);
-        if (iso < st.min || iso > st.max) {
-            std::ostringstream s;
-            s << "iso " << iso << " is outside the data range [" << st.min << ", " << st.max << "]";
-            throw InputError(a->in.path, s.str());
-        }
+        check_iso_in_range(a->in.path, iso, st);
         MarchingCubesOptions mo;
         mo.iso = iso;
-        mo.inside = a->inside == "less" ? Inside::less : Inside::greater;
+        mo.inside = inside;
         mo.pad = !a->open_boundary;
         Progress bar("extract");
         mo.progress = [&](double f) { bar.update(f); };

@@ -38,20 +38,16 @@ void add_probe(CLI::App& app)
     sub->callback([a] {
         if (!(a->size > 0)) throw InputError("--pattern-size", "must be positive, got " + std::to_string(a->size));
         if (!(a->eps > 0)) throw InputError("--eps", "must be positive");
-        if (a->inside != "greater" && a->inside != "less") throw InputError("--inside", "use greater or less, got '" + a->inside + "'");
+        const Inside inside = parse_inside(a->inside);
         MappingParams p;
         p.kind = parse_mapping(a->mapping);
         p.density = 1.0 / a->size;
         p.eps = a->eps;
         const Volume v = a->in.read();
         const VolumeStats st = volume_stats(v, {});
-        if (a->iso < st.min || a->iso > st.max) {
-            std::ostringstream s;
-            s << "iso " << a->iso << " is outside the data range [" << st.min << ", " << st.max << "]";
-            throw InputError(a->in.path, s.str());
-        }
+        check_iso_in_range(a->in.path, a->iso, st);
         const Field f(v);
-        const LevelSet ls{f, a->iso, a->inside == "less" ? Inside::less : Inside::greater};
+        const LevelSet ls{f, a->iso, inside};
         if (!a->box.empty()) {
             const auto b = parse_list(a->box, 6, "--box");
             p.box.lo = Vec3(b[0], b[1], b[2]);

@@ -2,6 +2,7 @@
 // command runs from the callback and throws InputError on bad input (main prints it, exits 1).
 #pragma once
 
+#include "core/frame.h"
 #include "core/volume_io.h"
 
 #include <CLI/CLI.hpp>
@@ -27,6 +28,12 @@ void add_models(CLI::App& app);
 void add_pattern(CLI::App& app);
 void add_probe(CLI::App& app);
 void add_extract(CLI::App& app);
+
+// Parses --inside: "greater" ({f >= iso}) or "less" ({f <= iso}); throws InputError otherwise.
+Inside parse_inside(const std::string& s);
+
+// Throws InputError naming `path` when iso lies outside the volume's value range [st.min, st.max].
+void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st);
 
 // Parses "a,b,c" (or "a b c") into exactly n doubles; throws InputError naming `what`.
 std::vector<double> parse_list(const std::string& s, std::size_t n, const std::string& what);

@@ -19,6 +19,21 @@ std::vector<double> parse_list(const std::string& s, std::size_t n, const std::s
     return v;
 }
 
+Inside parse_inside(const std::string& s)
+{
+    if (s == "greater") return Inside::greater;
+    if (s == "less") return Inside::less;
+    throw InputError("--inside", "use greater or less, got '" + s + "'");
+}
+
+void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st)
+{
+    if (iso >= st.min && iso <= st.max) return;
+    std::ostringstream s;
+    s << "iso " << iso << " is outside the data range [" << st.min << ", " << st.max << "]";
+    throw InputError(path, s.str());
+}
+
 void VolumeInput::add_options(CLI::App* app)
 {
     app->add_option("volume", path, "Volume file: .nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw with --raw-dims")->required();

@@ -47,7 +47,7 @@ SurfaceFrame frame_from_sample(const Vec3& P, const FieldSample& s, Inside insid
     const double sign = inside == Inside::greater ? 1.0 : -1.0;
     SurfaceFrame fr;
     fr.P = P;
-    fr.N = -sign * s.grad / g;
+    fr.N = outward_normal(s.grad, inside);
     const Mat3 Pt = Mat3::Identity() - fr.N * fr.N.transpose();
     fr.W = -sign * Pt * s.hess / g;
     tangent_basis(fr.N, fr.T1, fr.T2);
@@ -75,10 +75,6 @@ SurfaceFrame frame_from_tangents(const Vec3& P, const Vec3& Su, const Vec3& Sv, 
     fr.W = D * Tpinv;
     return fr;
 }
-
-}  // namespace homotex
-
-namespace homotex {
 
 std::optional<SurfaceFrame> LevelSet::frame_near(const Vec3& X, const ProjectOptions& opt) const
 {

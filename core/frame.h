@@ -34,6 +34,15 @@ std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P, 
 // and the coordinate axis least aligned with it). Any pair gives the same mapping (MATH.md §4).
 void tangent_basis(const Vec3& N, Vec3& T1, Vec3& T2);
 
+// The unit outward normal for a gradient: -s g / |g| (s as below); +z where the gradient vanishes,
+// for callers that must write some normal (mesh vertices).
+inline Vec3 outward_normal(const Vec3& grad, Inside inside = Inside::greater)
+{
+    const double g = grad.norm();
+    if (!(g > 0)) return Vec3::UnitZ();
+    return (inside == Inside::greater ? -1.0 : 1.0) * grad / g;
+}
+
 // The frame of the level set through P from a field sample there:
 // N = -s g/|g|, W = -s (I - N N^T) H / |g|, s = +1 for Inside::greater, -1 for Inside::less.
 // Requires |g| > 0.
@@ -42,10 +51,6 @@ SurfaceFrame frame_from_sample(const Vec3& P, const FieldSample& s, Inside insid
 // Builds a frame from a parametric surface's derivatives at one point (MATH.md §2, patches):
 // N = Su x Sv / |Su x Sv|, with dN along Su and Sv given.
 SurfaceFrame frame_from_tangents(const Vec3& P, const Vec3& Su, const Vec3& Sv, const Vec3& Nu, const Vec3& Nv);
-
-}  // namespace homotex
-
-namespace homotex {
 
 // A level set {f = iso} of a field, with the side that is the object.
 struct LevelSet {

@@ -6,7 +6,6 @@
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/MixedDecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
@@ -168,13 +167,10 @@ Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, De
     Mesh out;
     out.positions.reserve(om.n_vertices() * 3);
     out.normals.reserve(om.n_vertices() * 3);
-    const double sign = ls.inside == Inside::greater ? 1.0 : -1.0;
     for (auto v : om.vertices()) {
         const auto& p = om.point(v);
         out.positions.insert(out.positions.end(), {float(p[0]), float(p[1]), float(p[2])});
-        const FieldSample s = ls.field.sample(to_vec(p));
-        const double g = s.grad.norm();
-        const Vec3 n = g > 0 ? Vec3(-sign * s.grad / g) : Vec3::UnitZ();
+        const Vec3 n = outward_normal(ls.field.value_gradient(to_vec(p)).grad, ls.inside);
         out.normals.insert(out.normals.end(), {float(n.x()), float(n.y()), float(n.z())});
     }
     for (auto f : om.faces())

@@ -193,7 +193,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         std::vector<float> positions;
         std::vector<std::uint64_t> info;   // edge: lower sample's grid id | axis << 48 | inside << 50 | pad code << 51
         std::vector<std::uint32_t> tris;   // local ids, kNextFlag / kCenterFlag marked
-        std::vector<float> centers;
+        std::uint32_t centers = 0;         // loop-centre vertices, placed after projection
         std::size_t crossed = 0;
     };
     std::vector<Chunk> out(static_cast<std::size_t>(chunks));
@@ -309,8 +309,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                         }
                         if (e.center_vertex) {
                             // The loop's own vertex, placed after projection (see below).
-                            eid[12] = kCenterFlag | std::uint32_t(C.centers.size() / 3);
-                            C.centers.insert(C.centers.end(), {0.f, 0.f, 0.f});
+                            eid[12] = kCenterFlag | C.centers++;
                         }
                         for (int k = 0; k < 3 * e.tri_count; ++k) C.tris.push_back(eid[e.tris[std::size_t(k)]]);
                     }
@@ -335,7 +334,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     for (int c = 0; c < chunks; ++c) {
         const Chunk& C = out[std::size_t(c)];
         base[std::size_t(c) + 1] = base[std::size_t(c)] + std::uint32_t(C.info.size());
-        center_base[std::size_t(c) + 1] = center_base[std::size_t(c)] + std::uint32_t(C.centers.size() / 3);
+        center_base[std::size_t(c) + 1] = center_base[std::size_t(c)] + C.centers;
         total += C.tris.size();
         crossed += C.crossed;
     }
@@ -433,9 +432,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                 x = at(t);
                 P[0] = float(x.x()), P[1] = float(x.y()), P[2] = float(x.z());
             }
-            const FieldSample s = f.value_gradient(x);
-            const double gn = s.grad.norm();
-            const Vec3 n = gn > 0 ? Vec3(-sign * s.grad / gn) : Vec3::UnitZ();
+            const Vec3 n = outward_normal(f.value_gradient(x).grad, opt.inside);
             Nrm[0] = float(n.x()), Nrm[1] = float(n.y()), Nrm[2] = float(n.z());
         }
         failures += local_fail;
@@ -459,9 +456,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         for (std::size_t c = 0; c < centers_total; ++c) {
             float* P = &mesh.positions[3 * (edge_vertices + c)];
             for (int d = 0; d < 3; ++d) P[d] = float(sum[3 * c + std::size_t(d)] / n[c]);
-            const FieldSample s = f.value_gradient(Vec3(P[0], P[1], P[2]));
-            const double gn = s.grad.norm();
-            const Vec3 nn = gn > 0 ? Vec3(-sign * s.grad / gn) : Vec3::UnitZ();
+            const Vec3 nn = outward_normal(f.value_gradient(Vec3(P[0], P[1], P[2])).grad, opt.inside);
             float* Nrm = &mesh.normals[3 * (edge_vertices + c)];
             Nrm[0] = float(nn.x()), Nrm[1] = float(nn.y()), Nrm[2] = float(nn.z());
         }
