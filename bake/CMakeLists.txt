@@ -1,1 +1,2 @@
-# The bake stage: built out by its own issue (see README.md).
+add_library(homotex_bake bake.cpp atlas.cpp atlas_quality.cpp texel_bake.cpp uv_mesh.cpp)
+target_link_libraries(homotex_bake PUBLIC homotex_core PRIVATE TBB::tbb homotex_warnings)

@@ -15,6 +15,7 @@ int main(int argc, char** argv)
     homotex::cli::add_pattern(app);
     homotex::cli::add_probe(app);
     homotex::cli::add_extract(app);
+    homotex::cli::add_bake(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

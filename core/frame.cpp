@@ -78,11 +78,29 @@ SurfaceFrame frame_from_tangents(const Vec3& P, const Vec3& Su, const Vec3& Sv, 
 
 std::optional<SurfaceFrame> LevelSet::frame_near(const Vec3& X, const ProjectOptions& opt) const
 {
-    const std::optional<Vec3> P = project_to_level(field, iso, X, opt);
-    if (!P) return std::nullopt;
-    const FieldSample s = field.sample(*P);
-    if (!(s.grad.norm() > 0)) return std::nullopt;
-    return frame_from_sample(*P, s, inside);
+    // project_to_level's Newton steps, with the gradient alone for the first step and the full
+    // sample afterwards, so the sample that shows convergence also gives the frame.
+    const double h = field.min_spacing();
+    const double max_dist = opt.max_distance > 0 ? opt.max_distance : 4.0 * h;
+    Vec3 P = X;
+    for (int step = 0; step <= opt.max_steps; ++step) {
+        FieldSample s = step == 0 ? field.value_gradient(P) : field.sample(P);
+        const double g2 = s.grad.squaredNorm();
+        const double g = std::sqrt(g2);
+        if (!(g > 0) || !std::isfinite(g)) return std::nullopt;
+        const double r = s.value - iso;
+        if (std::abs(r) < opt.tolerance * g * h) {
+            if (step == 0) s = field.sample(P);
+            return frame_from_sample(P, s, inside);
+        }
+        if (step == opt.max_steps) break;
+        Vec3 delta = -r * s.grad / g2;
+        const double len = delta.norm();
+        if (len > h) delta *= h / len;
+        P += delta;
+        if ((P - X).norm() > max_dist) return std::nullopt;
+    }
+    return std::nullopt;
 }
 
 }  // namespace homotex

@@ -109,4 +109,37 @@ Image reconcile_edges(const Image& src, int band)
     return out;
 }
 
+Image prefilter_pattern(const Image& img, double pixels_per_texel)
+{
+    if (!(pixels_per_texel > 1)) return img;
+    const int W = std::max(2, int(std::ceil((img.width - 1) / pixels_per_texel)) + 1);
+    const int H = std::max(2, int(std::ceil((img.height - 1) / pixels_per_texel)) + 1);
+    Image out;
+    out.width = W;
+    out.height = H;
+    out.channels = img.channels;
+    out.pixels.assign(std::size_t(W) * std::size_t(H) * std::size_t(img.channels), 0.f);
+    // Cell half-widths in source pixels, and supersamples per axis (at least one per source pixel).
+    const double hx = 0.5 * (img.width - 1) / double(W - 1), hy = 0.5 * (img.height - 1) / double(H - 1);
+    const int nx = int(std::ceil(2 * hx)) + 1, ny = int(std::ceil(2 * hy)) + 1;
+    auto mirror = [](double v, double n) { return v < 0 ? -v : (v > n ? 2 * n - v : v); };
+    std::vector<float> v(std::size_t(img.channels));
+    std::vector<double> acc(std::size_t(img.channels));
+    for (int j = 0; j < H; ++j)
+        for (int i = 0; i < W; ++i) {
+            const double cx = double(i) / (W - 1) * (img.width - 1), cy = double(j) / (H - 1) * (img.height - 1);
+            std::fill(acc.begin(), acc.end(), 0.0);
+            for (int b = 0; b < ny; ++b)
+                for (int a = 0; a < nx; ++a) {
+                    const double x = mirror(cx - hx + (a + 0.5) * 2 * hx / nx, img.width - 1);
+                    const double y = mirror(cy - hy + (b + 0.5) * 2 * hy / ny, img.height - 1);
+                    sample_raw(img, x, y, v.data());
+                    for (int k = 0; k < img.channels; ++k) acc[std::size_t(k)] += v[std::size_t(k)];
+                }
+            float* p = out.at(i, j);
+            for (int k = 0; k < img.channels; ++k) p[k] = float(acc[std::size_t(k)] / (nx * ny));
+        }
+    return out;
+}
+
 }  // namespace homotex

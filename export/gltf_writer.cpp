@@ -3,28 +3,51 @@
 #include "core/error.h"
 #include "core/file_util.h"
 
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <unistd.h>
 
 namespace homotex {
 
-double metres_per_unit(const std::string& units)
+double metres_per_unit(const std::string& units, const std::string& what)
 {
+    if (units == "mm" || units == "unknown") return 1e-3;
+    if (units == "cm") return 1e-2;
     if (units == "m") return 1.0;
     if (units == "um") return 1e-6;
-    return 1e-3;   // mm, and files that do not say (medical volumes are mm)
+    throw InputError(what, "unknown unit '" + units + "' (use mm, cm, m or um)");
+}
+
+Mat3 up_rotation(const std::string& up, const std::string& what)
+{
+    if (up.size() != 2 || (up[0] != '+' && up[0] != '-') || up[1] < 'x' || up[1] > 'z')
+        throw InputError(what, "'" + up + "' is not an axis (use +x, -x, +y, -y, +z or -z)");
+    const int axis = up[1] - 'x';
+    const Vec3 u = (up[0] == '+' ? 1.0 : -1.0) * Vec3::Unit(axis);
+    const Vec3 f = axis == 2 ? Vec3::UnitY() : Vec3::UnitZ();
+    Mat3 R;
+    R.row(0) = u.cross(f).transpose();
+    R.row(1) = u.transpose();
+    R.row(2) = f.transpose();
+    return R;
 }
 
 namespace {
+
 template <class T>
-void append(std::vector<unsigned char>& buf, const T* data, std::size_t count)
+std::size_t append(std::vector<unsigned char>& buf, const T* data, std::size_t count)
 {
     const std::size_t at = buf.size();
     buf.resize(at + count * sizeof(T));
     std::memcpy(buf.data() + at, data, count * sizeof(T));
     while (buf.size() % 4) buf.push_back(0);
+    return at;
 }
 
 int add_view(tinygltf::Model& model, std::size_t offset, std::size_t length, int target)
@@ -37,96 +60,185 @@ int add_view(tinygltf::Model& model, std::size_t offset, std::size_t length, int
     model.bufferViews.push_back(v);
     return int(model.bufferViews.size() - 1);
 }
+
+int add_accessor(tinygltf::Model& model, int view, int component, int type, std::size_t count)
+{
+    tinygltf::Accessor a;
+    a.bufferView = view;
+    a.componentType = component;
+    a.type = type;
+    a.count = count;
+    model.accessors.push_back(a);
+    return int(model.accessors.size() - 1);
+}
+
+tinygltf::Value to_value(const nlohmann::json& j)
+{
+    switch (j.type()) {
+    case nlohmann::json::value_t::boolean: return tinygltf::Value(j.get<bool>());
+    case nlohmann::json::value_t::number_integer:
+    case nlohmann::json::value_t::number_unsigned: return tinygltf::Value(j.get<int>());
+    case nlohmann::json::value_t::number_float: return tinygltf::Value(j.get<double>());
+    case nlohmann::json::value_t::string: return tinygltf::Value(j.get<std::string>());
+    case nlohmann::json::value_t::array: {
+        tinygltf::Value::Array a;
+        for (const auto& e : j) a.push_back(to_value(e));
+        return tinygltf::Value(std::move(a));
+    }
+    case nlohmann::json::value_t::object: {
+        tinygltf::Value::Object o;
+        for (const auto& [k, v] : j.items()) o[k] = to_value(v);
+        return tinygltf::Value(std::move(o));
+    }
+    default: return tinygltf::Value();
+    }
+}
+
+// The image encoded by OpenImageIO (through a temporary file beside `path`).
+std::vector<unsigned char> encode(const std::string& path, const Image& img, bool jpeg)
+{
+    const std::string tmp = temp_path_for(path + (jpeg ? ".jpg" : ".png"));
+    std::vector<unsigned char> bytes;
+    try {
+        Image rgb = img;
+        if (jpeg && img.channels == 4) {   // JPEG has no alpha
+            rgb.channels = 3;
+            rgb.pixels.resize(std::size_t(img.width) * std::size_t(img.height) * 3);
+            for (std::size_t i = 0; i < std::size_t(img.width) * std::size_t(img.height); ++i)
+                for (int c = 0; c < 3; ++c) rgb.pixels[3 * i + std::size_t(c)] = img.pixels[4 * i + std::size_t(c)];
+        }
+        write_image(tmp, rgb, PixelDepth::u8);
+        std::ifstream f(tmp, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    } catch (...) {
+        std::error_code ec;
+        std::filesystem::remove(tmp, ec);
+        throw;
+    }
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    if (bytes.empty()) throw InputError(path, "cannot encode the texture");
+    return bytes;
+}
+
+bool no_image_writer(const std::string*, const std::string*, const tinygltf::Image*, bool, std::string*, void*) { return false; }
+
 }  // namespace
 
-void write_glb(const std::string& path, const Mesh& m, const GltfOptions& opt)
+void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptions& opt)
 {
-    if (!ends_with_ci(path, ".glb")) throw InputError(path, "glTF output must end in .glb");
-    if (m.triangle_count() == 0) throw InputError(path, "refusing to write an empty mesh");
+    const bool binary = ends_with_ci(path, ".glb");
+    if (!binary && !ends_with_ci(path, ".gltf")) throw InputError(path, "glTF output must end in .glb or .gltf");
+    std::size_t triangles = 0;
+    for (const Mesh& m : asset.parts) triangles += m.triangle_count();
+    if (triangles == 0) throw InputError(path, "refusing to write an empty mesh");
+    HOMOTEX_CHECK(asset.textures.empty() || asset.textures.size() == asset.parts.size(), "one texture per part");
+    const bool textured = !asset.textures.empty();
     const Mat3 R = opt.to_gltf * opt.axes;
     const bool mirror = R.determinant() < 0;
     const Mat3 Nmat = R.inverse().transpose();
-
-    const std::size_t nv = m.vertex_count();
-    std::vector<float> pos(3 * nv), nrm;
-    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-    for (std::size_t i = 0; i < nv; ++i) {
-        const Vec3 p = opt.metres_per_unit * (R * Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]));
-        for (int k = 0; k < 3; ++k) {
-            pos[3 * i + std::size_t(k)] = float(p[k]);
-            lo[k] = std::min(lo[k], float(p[k]));
-            hi[k] = std::max(hi[k], float(p[k]));
-        }
-    }
-    if (m.normals.size() == 3 * nv) {
-        nrm.resize(3 * nv);
-        for (std::size_t i = 0; i < nv; ++i) {
-            Vec3 n = Nmat * Vec3(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
-            n.normalize();
-            for (int k = 0; k < 3; ++k) nrm[3 * i + std::size_t(k)] = float(n[k]);
-        }
-    }
+    const std::filesystem::path out(path);
+    const std::string stem = out.stem().string();
 
     tinygltf::Model model;
     model.asset.version = "2.0";
     model.asset.generator = opt.generator;
+    if (!opt.extras_json.empty()) model.asset.extras = to_value(nlohmann::json::parse(opt.extras_json));
     model.buffers.resize(1);
     std::vector<unsigned char>& buf = model.buffers[0].data;
+    tinygltf::Mesh mesh;
+    mesh.name = "surface";
 
-    tinygltf::Primitive prim;
-    prim.mode = TINYGLTF_MODE_TRIANGLES;
-    // Indices, flipped per triangle when the transform mirrors.
-    const bool small = nv <= 65535;
-    {
-        const std::size_t at = buf.size();
+    for (std::size_t pi = 0; pi < asset.parts.size(); ++pi) {
+        const Mesh& m = asset.parts[pi];
+        if (m.triangle_count() == 0) continue;
+        const std::size_t nv = m.vertex_count();
+        std::vector<float> pos(3 * nv), nrm;
+        Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+        for (std::size_t i = 0; i < nv; ++i) {
+            const Vec3 p = opt.metres_per_unit * (R * Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]));
+            for (int k = 0; k < 3; ++k) {
+                pos[3 * i + std::size_t(k)] = float(p[k]);
+                lo[k] = std::min(lo[k], float(p[k]));
+                hi[k] = std::max(hi[k], float(p[k]));
+            }
+        }
+        if (m.normals.size() == 3 * nv) {
+            nrm.resize(3 * nv);
+            for (std::size_t i = 0; i < nv; ++i) {
+                Vec3 n = Nmat * Vec3(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
+                n = n.norm() > 0 ? n.normalized() : Vec3::UnitY();
+                for (int k = 0; k < 3; ++k) nrm[3 * i + std::size_t(k)] = float(n[k]);
+            }
+        }
+        tinygltf::Primitive prim;
+        prim.mode = TINYGLTF_MODE_TRIANGLES;
+        // Indices, flipped per triangle when the transform mirrors.
         const std::size_t n = m.indices.size();
+        const bool small = nv <= 65535;
+        std::size_t at;
         if (small) {
             std::vector<std::uint16_t> idx(n);
             for (std::size_t t = 0; t < n / 3; ++t)
                 for (int k = 0; k < 3; ++k) idx[3 * t + std::size_t(k)] = std::uint16_t(m.indices[3 * t + std::size_t(mirror && k ? 3 - k : k)]);
-            append(buf, idx.data(), n);
+            at = append(buf, idx.data(), n);
         } else {
             std::vector<std::uint32_t> idx(n);
             for (std::size_t t = 0; t < n / 3; ++t)
                 for (int k = 0; k < 3; ++k) idx[3 * t + std::size_t(k)] = m.indices[3 * t + std::size_t(mirror && k ? 3 - k : k)];
-            append(buf, idx.data(), n);
+            at = append(buf, idx.data(), n);
         }
-        tinygltf::Accessor a;
-        a.bufferView = add_view(model, at, n * (small ? 2 : 4), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-        a.componentType = small ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-        a.count = n;
-        a.type = TINYGLTF_TYPE_SCALAR;
-        model.accessors.push_back(a);
-        prim.indices = int(model.accessors.size() - 1);
+        prim.indices = add_accessor(model, add_view(model, at, n * (small ? 2 : 4), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                                    small ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, n);
+        auto add_attr = [&](const std::vector<float>& data, int type, int comps) {
+            const std::size_t off = append(buf, data.data(), data.size());
+            return add_accessor(model, add_view(model, off, data.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, type,
+                                data.size() / std::size_t(comps));
+        };
+        prim.attributes["POSITION"] = add_attr(pos, TINYGLTF_TYPE_VEC3, 3);
+        model.accessors.back().minValues = {lo[0], lo[1], lo[2]};
+        model.accessors.back().maxValues = {hi[0], hi[1], hi[2]};
+        if (!nrm.empty()) prim.attributes["NORMAL"] = add_attr(nrm, TINYGLTF_TYPE_VEC3, 3);
+        if (textured && m.uvs.size() == 2 * nv) prim.attributes["TEXCOORD_0"] = add_attr(m.uvs, TINYGLTF_TYPE_VEC2, 2);
+
+        tinygltf::Material mat;
+        mat.name = textured ? "atlas " + std::to_string(pi) : "surface";
+        mat.pbrMetallicRoughness.metallicFactor = 0.0;
+        mat.pbrMetallicRoughness.roughnessFactor = 1.0;
+        if (textured) {
+            mat.pbrMetallicRoughness.baseColorTexture.index = int(model.textures.size());
+            tinygltf::Texture tex;
+            tex.sampler = 0;
+            tex.source = int(model.images.size());
+            model.textures.push_back(tex);
+            tinygltf::Image im;
+            im.name = stem + "_" + std::to_string(pi);
+            im.mimeType = opt.jpeg ? "image/jpeg" : "image/png";
+            if (binary) {
+                const std::vector<unsigned char> bytes = encode(path, asset.textures[pi], opt.jpeg);
+                im.bufferView = add_view(model, append(buf, bytes.data(), bytes.size()), bytes.size(), 0);
+                model.bufferViews.back().target = 0;
+            } else {
+                im.uri = im.name + (opt.jpeg ? ".jpg" : ".png");
+            }
+            model.images.push_back(im);
+        } else {
+            mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
+        }
+        if (opt.unlit) mat.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
+        model.materials.push_back(mat);
+        prim.material = int(model.materials.size() - 1);
+        mesh.primitives.push_back(prim);
     }
-    // A float VEC3 vertex attribute (POSITION carries min and max, as glTF requires).
-    auto add_vec3 = [&](const std::vector<float>& data, bool bounds) {
-        const std::size_t at = buf.size();
-        append(buf, data.data(), data.size());
-        tinygltf::Accessor a;
-        a.bufferView = add_view(model, at, data.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
-        a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-        a.count = nv;
-        a.type = TINYGLTF_TYPE_VEC3;
-        if (bounds) {
-            a.minValues = {lo[0], lo[1], lo[2]};
-            a.maxValues = {hi[0], hi[1], hi[2]};
-        }
-        model.accessors.push_back(a);
-        return int(model.accessors.size() - 1);
-    };
-    prim.attributes["POSITION"] = add_vec3(pos, true);
-    if (!nrm.empty()) prim.attributes["NORMAL"] = add_vec3(nrm, false);
-    tinygltf::Material mat;
-    mat.name = "surface";
-    mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
-    mat.pbrMetallicRoughness.metallicFactor = 0.0;
-    mat.pbrMetallicRoughness.roughnessFactor = 1.0;
-    model.materials.push_back(mat);
-    prim.material = 0;
-    tinygltf::Mesh mesh;
-    mesh.name = "surface";
-    mesh.primitives.push_back(prim);
+    if (textured) {
+        tinygltf::Sampler s;
+        s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+        s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+        s.wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+        s.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+        model.samplers.push_back(s);
+    }
+    if (opt.unlit) model.extensionsUsed.push_back("KHR_materials_unlit");
     model.meshes.push_back(mesh);
     tinygltf::Node node;
     node.mesh = 0;
@@ -134,13 +246,96 @@ void write_glb(const std::string& path, const Mesh& m, const GltfOptions& opt)
     model.nodes.push_back(node);
     tinygltf::Scene scene;
     scene.nodes.push_back(0);
+    if (opt.camera) {
+        const GltfCamera& c = *opt.camera;
+        const Vec3 eye = opt.metres_per_unit * (R * c.eye), target = opt.metres_per_unit * (R * c.target);
+        const Vec3 up = R * c.up;
+        const Vec3 z = (eye - target).normalized();
+        const Vec3 x = up.cross(z).normalized();
+        if (!(x.norm() > 0.5)) throw InputError("--camera", "up must not be parallel to the view direction");
+        Mat3 M;
+        M.col(0) = x;
+        M.col(1) = z.cross(x);
+        M.col(2) = z;
+        const Eigen::Quaterniond q(M);
+        tinygltf::Camera cam;
+        cam.type = "perspective";
+        cam.name = "view";
+        cam.perspective.yfov = c.yfov_deg * M_PI / 180;
+        cam.perspective.znear = std::max(1e-4, 0.01 * (eye - target).norm());
+        model.cameras.push_back(cam);
+        tinygltf::Node cn;
+        cn.name = "view";
+        cn.camera = 0;
+        cn.translation = {eye.x(), eye.y(), eye.z()};
+        cn.rotation = {q.x(), q.y(), q.z(), q.w()};
+        model.nodes.push_back(cn);
+        scene.nodes.push_back(1);
+    }
     model.scenes.push_back(scene);
     model.defaultScene = 0;
 
-    write_atomically(path, [&](const std::string& tmp) {
-        tinygltf::TinyGLTF gltf;
-        if (!gltf.WriteGltfSceneToFile(&model, tmp, true, true, false, true)) throw InputError(path, "cannot write glTF");
-    });
+    tinygltf::TinyGLTF gltf;
+    gltf.SetImageWriter(no_image_writer, nullptr);
+    if (binary) {
+        write_atomically(path, [&](const std::string& tmp) {
+            if (!gltf.WriteGltfSceneToFile(&model, tmp, true, true, false, true)) throw InputError(path, "cannot write glTF");
+        });
+        return;
+    }
+    // .gltf: the .bin and the images first, each through its own temporary name, then the JSON.
+    std::vector<std::filesystem::path> written;
+    try {
+        const std::filesystem::path dir = out.parent_path();
+        const std::string bin = stem + ".bin";
+        write_atomically((dir / bin).string(), [&](const std::string& tmp) {
+            std::ofstream f(tmp, std::ios::binary);
+            f.write(reinterpret_cast<const char*>(buf.data()), std::streamsize(buf.size()));
+            if (!f) throw InputError(tmp, "cannot write");
+        });
+        written.push_back(dir / bin);
+        for (std::size_t i = 0; i < model.images.size(); ++i) {
+            const std::filesystem::path img = dir / model.images[i].uri;
+            write_atomically(img.string(), [&](const std::string& tmp) {
+                Image im = asset.textures[i];
+                if (opt.jpeg && im.channels == 4) {
+                    Image rgb = im;
+                    rgb.channels = 3;
+                    rgb.pixels.resize(std::size_t(im.width) * std::size_t(im.height) * 3);
+                    for (std::size_t p = 0; p < std::size_t(im.width) * std::size_t(im.height); ++p)
+                        for (int c = 0; c < 3; ++c) rgb.pixels[3 * p + std::size_t(c)] = im.pixels[4 * p + std::size_t(c)];
+                    im = std::move(rgb);
+                }
+                write_image(tmp, im, PixelDepth::u8);
+            });
+            written.push_back(img);
+        }
+        // tinygltf writes a buffer with a uri to that file itself: give it the data and the name,
+        // and let it write into a scratch copy we then discard.
+        model.buffers[0].uri = bin;
+        write_atomically(path, [&](const std::string& tmp) {
+            const std::filesystem::path scratch = std::filesystem::path(tmp).parent_path() / ("." + stem + ".scratch" + std::to_string(::getpid()));
+            std::filesystem::create_directory(scratch);
+            const std::filesystem::path json = scratch / (stem + ".gltf");
+            const bool ok = gltf.WriteGltfSceneToFile(&model, json.string(), false, false, true, false);
+            std::error_code ec;
+            if (ok) std::filesystem::rename(json, tmp, ec);
+            std::filesystem::remove_all(scratch);
+            if (!ok || ec) throw InputError(path, "cannot write glTF");
+        });
+    } catch (...) {
+        std::error_code ec;
+        for (const auto& f : written) std::filesystem::remove(f, ec);
+        throw;
+    }
+}
+
+void write_glb(const std::string& path, const Mesh& m, const GltfOptions& opt)
+{
+    if (!ends_with_ci(path, ".glb")) throw InputError(path, "glTF output must end in .glb");
+    GltfAsset a;
+    a.parts.push_back(m);
+    write_gltf(path, a, opt);
 }
 
 }  // namespace homotex

@@ -3,12 +3,21 @@
 // superior). The writer converts both, so a head is life-sized, upright and faces the viewer.
 #pragma once
 
+#include "core/image.h"
 #include "core/mesh.h"
 #include "core/volume.h"
 
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace homotex {
+
+// A camera for the scene, in world units and the volume's frame (like the mesh).
+struct GltfCamera {
+    Vec3 eye = Vec3::Zero(), target = Vec3::UnitX(), up = Vec3::UnitZ();
+    double yfov_deg = 45;
+};
 
 struct GltfOptions {
     // World-to-glTF: glTF = to_gltf * (scale * axes * world). Default: scanner RAS+ to glTF
@@ -18,15 +27,38 @@ struct GltfOptions {
     Mat3 to_gltf = (Mat3() << -1, 0, 0, 0, 0, 1, 0, 1, 0).finished();
     double metres_per_unit = 1e-3;   // mm by default
     std::string generator = "homotex";
+    bool unlit = false;              // adds KHR_materials_unlit
+    bool jpeg = false;               // textures as JPEG instead of PNG
+    std::optional<GltfCamera> camera;
+    std::string extras_json;         // a JSON object for asset.extras (the parameters used), or empty
 };
 
-// Metres per world unit for a Volume's units ("mm" and "unknown" -> 1e-3, "m" -> 1, "um" -> 1e-6).
-double metres_per_unit(const std::string& units);
+// What a textured asset is made of: parts[i] is drawn with textures[i] (its uvs index that image);
+// without textures, every part gets one grey material.
+struct GltfAsset {
+    std::vector<Mesh> parts;
+    std::vector<Image> textures;
+};
 
-// Writes an untextured mesh (POSITION with min/max, NORMAL, indices uint16 or uint32 as needed, one
-// grey material: metallic 0, roughness 1) as binary .glb. Triangle winding is flipped when the
-// transform mirrors, so faces stay counter-clockwise seen from outside. Written to a temporary file
-// renamed when complete; throws InputError naming the file.
+// Metres per world unit for a unit name: "mm" (and "unknown": medical volumes are mm) 1e-3,
+// "cm" 1e-2, "m" 1, "um" 1e-6. Throws InputError naming `what` for any other name.
+double metres_per_unit(const std::string& units, const std::string& what = "--units");
+
+// The to_gltf rotation that puts scanner axis `up` ("+x", "-x", "+y", "-y", "+z", "-z") at glTF +Y;
+// the forward axis (towards the viewer, glTF +Z) is +y for a z-up volume and +z otherwise. Throws
+// InputError naming `what` for another name.
+Mat3 up_rotation(const std::string& up, const std::string& what = "--up");
+
+// Writes the asset as .glb (one binary file, textures inside) or .gltf (JSON beside a .bin and one
+// image file per texture, named after the .gltf), chosen by the extension. POSITION with min/max,
+// unit NORMAL, TEXCOORD_0 when the part has uvs, indices uint16 or uint32 as needed; materials
+// metallic 0, roughness 1, textures sRGB baseColor with LINEAR / LINEAR_MIPMAP_LINEAR sampling and
+// clamped edges. Triangle winding is flipped when the transform mirrors, so faces stay
+// counter-clockwise seen from outside. Every file goes through a temporary name and is renamed when
+// complete (the .gltf last); on failure nothing is left. Throws InputError naming the file.
+void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptions& opt);
+
+// An untextured mesh as .glb (write_gltf with one part).
 void write_glb(const std::string& path, const Mesh& m, const GltfOptions& opt);
 
 }  // namespace homotex

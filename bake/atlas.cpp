@@ -1,0 +1,527 @@
+// Charts by unfolding, packing by a skyline of column profiles.
+//
+// Growth: a chart starts at the lowest-numbered free triangle, laid flat with its true edge lengths.
+// Neighbours join breadth-first, each unfolded across the edge it shares with a chart triangle (its
+// third corner placed by its two other edge lengths), so every triangle keeps its exact shape and the
+// texture is continuous across that edge. A neighbour is refused when it would land on or within the
+// gutter of a chart triangle that shows a different part of the surface there: the two triangles'
+// maps from the plane to space, compared at their corners, may differ by at most a texel along the
+// surface (overlaps are allowed only between triangles sharing a vertex, where the angles around it
+// do not sum to 360 degrees). It is also refused when it turns too far from the seed's normal or
+// reaches beyond the chart radius. Refused triangles seed charts of their own later.
+//
+// Packing: each chart is turned so its principal axis runs along x and described by its mask (the
+// texels within the gutter of its triangles), then per column by the first and last row the mask
+// covers. Charts, tallest first, drop onto a skyline (per page column, the first free row) at the
+// column offset where they come to rest lowest, so their outlines nest against each other.
+#include "bake/atlas.h"
+
+#include "core/error.h"
+
+#include <Eigen/Dense>
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <queue>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+namespace homotex {
+
+namespace {
+
+using V2 = Eigen::Vector2d;
+using V3 = Eigen::Vector3d;
+
+V3 vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
+
+// Triangle across edge k (corners k, k+1) of each triangle, or -1.
+std::vector<std::int64_t> edge_neighbours(const Mesh& m)
+{
+    const std::size_t nt = m.triangle_count();
+    std::unordered_map<std::uint64_t, std::uint32_t> directed;
+    directed.reserve(3 * nt);
+    auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; };
+    for (std::size_t t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k) directed.emplace(key(m.indices[3 * t + k], m.indices[3 * t + (k + 1) % 3]), std::uint32_t(t));
+    std::vector<std::int64_t> nb(3 * nt, -1);
+    for (std::size_t t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k) {
+            const auto it = directed.find(key(m.indices[3 * t + (k + 1) % 3], m.indices[3 * t + k]));
+            if (it != directed.end() && it->second != t) nb[3 * t + k] = it->second;
+        }
+    return nb;
+}
+
+// Interiors of two counter-clockwise triangles overlap by more than tol (separating axes).
+bool overlap(const V2* a, const V2* b, double tol)
+{
+    for (int pass = 0; pass < 2; ++pass) {
+        const V2* p = pass ? b : a;
+        const V2* q = pass ? a : b;
+        for (int k = 0; k < 3; ++k) {
+            const V2 e = p[(k + 1) % 3] - p[k];
+            const V2 n(e.y(), -e.x());   // outward for a counter-clockwise triangle
+            const double len = n.norm();
+            if (!(len > 0)) continue;
+            const double off = n.dot(p[k]) / len;
+            double qmin = std::numeric_limits<double>::max();
+            for (int j = 0; j < 3; ++j) qmin = std::min(qmin, n.dot(q[j]) / len);
+            if (qmin >= off - tol) return false;   // q lies beyond this edge of p
+        }
+    }
+    return true;
+}
+
+double point_segment(const V2& p, const V2& a, const V2& b)
+{
+    const V2 ab = b - a;
+    const double l2 = ab.squaredNorm();
+    const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    return (p - (a + s * ab)).norm();
+}
+
+// Distance between two triangles that do not overlap.
+double separation(const V2* a, const V2* b)
+{
+    double d = std::numeric_limits<double>::max();
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) {
+            d = std::min(d, point_segment(a[i], b[k], b[(k + 1) % 3]));
+            d = std::min(d, point_segment(b[i], a[k], a[(k + 1) % 3]));
+        }
+    return d;
+}
+
+// The affine map from a laid-out triangle to its place in space: X(q) = o + A (q - q0).
+struct PlaneMap {
+    V3 o;
+    Eigen::Matrix<double, 3, 2> A;
+    V3 n;
+    V3 operator()(const V2& q, const V2& q0) const { return o + A * (q - q0); }
+};
+
+PlaneMap plane_map(const V3* P, const V2* Q)
+{
+    Eigen::Matrix2d E;
+    E.col(0) = Q[1] - Q[0];
+    E.col(1) = Q[2] - Q[0];
+    Eigen::Matrix<double, 3, 2> F;
+    F.col(0) = P[1] - P[0];
+    F.col(1) = P[2] - P[0];
+    PlaneMap pm;
+    pm.o = P[0];
+    pm.A = F * E.inverse();
+    pm.n = F.col(0).cross(F.col(1)).normalized();
+    return pm;
+}
+
+struct Grower {
+    const Mesh& m;
+    const AtlasOptions& opt;
+    const std::vector<std::int64_t>& nb;
+    std::vector<std::int64_t>& chart_of;   // -1: free
+    std::vector<V2>& uv;                   // 3 per triangle, chart-local texels during growth
+
+    // Per chart state.
+    std::vector<std::uint32_t> members;
+    std::vector<PlaneMap> maps;            // parallel to members
+    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;   // cell -> member slots
+    std::vector<std::uint32_t> stamp;      // per member slot: last candidate checked
+    std::uint32_t stamp_now = 0;
+    static constexpr double cell = 16;
+
+    std::int64_t cell_key(std::int64_t cx, std::int64_t cy) const { return (cx << 32) ^ (cy & 0xffffffff); }
+
+    template <class F>
+    void for_cells(const V2* q, double pad, F&& f) const
+    {
+        double x0 = q[0].x(), x1 = x0, y0 = q[0].y(), y1 = y0;
+        for (int k = 1; k < 3; ++k) {
+            x0 = std::min(x0, q[k].x()); x1 = std::max(x1, q[k].x());
+            y0 = std::min(y0, q[k].y()); y1 = std::max(y1, q[k].y());
+        }
+        for (auto cx = std::int64_t(std::floor((x0 - pad) / cell)); cx <= std::int64_t(std::floor((x1 + pad) / cell)); ++cx)
+            for (auto cy = std::int64_t(std::floor((y0 - pad) / cell)); cy <= std::int64_t(std::floor((y1 + pad) / cell)); ++cy) f(cell_key(cx, cy));
+    }
+
+    void add(std::uint32_t t, const V2* q, std::int64_t chart)
+    {
+        chart_of[t] = chart;
+        for (int k = 0; k < 3; ++k) uv[3 * t + k] = q[k];
+        V3 P[3];
+        for (int k = 0; k < 3; ++k) P[k] = vertex(m, m.indices[3 * t + k]);
+        const auto slot = std::uint32_t(members.size());
+        members.push_back(t);
+        maps.push_back(plane_map(P, q));
+        stamp.push_back(0);
+        for_cells(q, opt.gutter + 2, [&](std::int64_t c) { grid[c].push_back(slot); });
+    }
+
+    // Whether triangle t, laid out at q and joining across its edge with member `parent`, fits.
+    bool fits(std::uint32_t t, const V2* q, std::uint32_t parent_slot)
+    {
+        V3 P[3];
+        for (int k = 0; k < 3; ++k) P[k] = vertex(m, m.indices[3 * t + k]);
+        const PlaneMap mt = plane_map(P, q);
+        ++stamp_now;
+        const double near = opt.gutter + 2;
+        bool ok = true;
+        for_cells(q, 0, [&](std::int64_t c) {
+            if (!ok) return;
+            const auto it = grid.find(c);
+            if (it == grid.end()) return;
+            for (const std::uint32_t s : it->second) {
+                if (stamp[s] == stamp_now) continue;
+                stamp[s] = stamp_now;
+                const std::uint32_t u = members[s];
+                const V2* qu = &uv[3 * u];
+                if (s == parent_slot) continue;
+                const bool over = overlap(q, qu, 1e-6);
+                if (!over && separation(q, qu) >= near) continue;
+                // Overlapping or close in the plane: allowed only where both show the same surface
+                // to within a texel (neighbours around a vertex whose angles do not sum to 360
+                // degrees), so the texels there serve either.
+                bool shares = false;
+                for (int i = 0; i < 3; ++i)
+                    for (int j = 0; j < 3; ++j) shares = shares || m.indices[3 * t + i] == m.indices[3 * u + j];
+                if (over && !shares) {
+                    ok = false;
+                    return;
+                }
+                const V3 n = (mt.n + maps[s].n).normalized();
+                for (int j = 0; j < 6 && ok; ++j) {
+                    const V2& p = j < 3 ? q[j] : qu[j - 3];
+                    const V3 d = mt(p, q[0]) - maps[s](p, qu[0]);
+                    if ((d - d.dot(n) * n).norm() > opt.texel_size) ok = false;
+                }
+                if (!ok) return;
+            }
+        });
+        return ok;
+    }
+
+    void grow(std::uint32_t seed, std::int64_t chart)
+    {
+        members.clear();
+        maps.clear();
+        grid.clear();
+        stamp.clear();
+        stamp_now = 0;
+        const double s = 1.0 / opt.texel_size;
+        V3 P[3];
+        for (int k = 0; k < 3; ++k) P[k] = vertex(m, m.indices[3 * seed + k]);
+        const double l01 = (P[1] - P[0]).norm() * s, l02 = (P[2] - P[0]).norm() * s, l12 = (P[2] - P[1]).norm() * s;
+        V2 q[3];
+        q[0] = V2(0, 0);
+        q[1] = V2(l01, 0);
+        const double x = l01 > 0 ? (l02 * l02 - l12 * l12 + l01 * l01) / (2 * l01) : 0;
+        q[2] = V2(x, std::sqrt(std::max(0.0, l02 * l02 - x * x)));
+        add(seed, q, chart);
+        const V3 seed_n = maps[0].n;
+        const V2 centre = (q[0] + q[1] + q[2]) / 3;
+        const double min_cos = std::cos(opt.max_normal_angle * M_PI / 180);
+
+        // Nearest edges first (by the distance of their midpoint from the seed), so charts grow round.
+        struct Front {
+            double dist;
+            std::uint64_t order;
+            std::uint32_t slot, edge;
+            bool operator<(const Front& o) const { return dist != o.dist ? dist > o.dist : order > o.order; }
+        };
+        std::priority_queue<Front> queue;
+        std::uint64_t pushed = 0;
+        auto push = [&](std::uint32_t sl, std::uint32_t e) {
+            const std::uint32_t tri = members[sl];
+            const V2 mid = 0.5 * (uv[3 * tri + e] + uv[3 * tri + (e + 1) % 3]);
+            queue.push({(mid - centre).norm(), pushed++, sl, e});
+        };
+        for (std::uint32_t k = 0; k < 3; ++k) push(0, k);
+        while (!queue.empty()) {
+            const auto [dist_, order_, slot, k] = queue.top();
+            queue.pop();
+            const std::uint32_t p = members[slot];
+            const std::int64_t n = nb[3 * p + k];
+            if (n < 0 || chart_of[std::size_t(n)] >= 0) continue;
+            const auto t = std::uint32_t(n);
+            // The shared edge runs a -> b in p, so b -> a in t.
+            const std::uint32_t a = m.indices[3 * p + k], b = m.indices[3 * p + (k + 1) % 3];
+            int ta = 0;
+            while (m.indices[3 * t + ta] != b) ++ta;   // t's corner ta is b, ta+1 is a
+            const int tb = (ta + 1) % 3, tc = (ta + 2) % 3;
+            if (m.indices[3 * t + tb] != a) continue;  // inconsistent orientation: not unfolded
+            const V2 A = uv[3 * p + (k + 1) % 3], B = uv[3 * p + k];   // t's first two corners: b, a
+            const V3 Pa = vertex(m, b), Pb = vertex(m, a), Pc = vertex(m, m.indices[3 * t + tc]);
+            const V2 e = B - A;
+            const double lab = e.norm();
+            if (!(lab > 0)) continue;
+            const double la = (Pc - Pa).norm() * s, lb = (Pc - Pb).norm() * s;
+            const double along = (la * la - lb * lb + lab * lab) / (2 * lab);
+            const double across = std::sqrt(std::max(0.0, la * la - along * along));
+            const V2 u = e / lab, left(-u.y(), u.x());
+            V2 qt[3];
+            qt[ta] = A;
+            qt[tb] = B;
+            qt[tc] = A + along * u + across * left;
+            bool inside = true;
+            for (int j = 0; j < 3; ++j) inside = inside && (qt[j] - centre).norm() <= opt.chart_radius;
+            if (!inside) continue;
+            V3 Pt[3];
+            for (int j = 0; j < 3; ++j) Pt[j] = vertex(m, m.indices[3 * t + j]);
+            const V3 nt = (Pt[1] - Pt[0]).cross(Pt[2] - Pt[0]);
+            if (!(nt.norm() > 0) || nt.normalized().dot(seed_n) < min_cos) continue;
+            if (!fits(t, qt, slot)) continue;
+            add(t, qt, chart);
+            const auto ns = std::uint32_t(members.size() - 1);
+            for (std::uint32_t j = 0; j < 3; ++j)
+                if (int(j) != ta) push(ns, j);
+        }
+    }
+};
+
+// A chart's footprint for packing: the texels whose centre lies within the gutter of one of its
+// triangles (the texels the bake writes), as rows of bits.
+struct Mask {
+    int width = 0, height = 0, words = 0;
+    std::vector<std::uint64_t> bits;   // row r: bits[r * words ..]
+    std::vector<int> first, last;      // per row: first and last set column (first > last: empty)
+    std::size_t count = 0;
+    const std::uint64_t* row(int r) const { return &bits[std::size_t(r) * std::size_t(words)]; }
+};
+
+Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& uv, int width, int height, double g)
+{
+    Mask mk;
+    mk.width = width;
+    mk.height = height;
+    mk.words = (width + 63) / 64;
+    mk.bits.assign(std::size_t(mk.words) * std::size_t(height), 0);
+    for (const std::uint32_t t : tris) {
+        const V2* q = &uv[3 * t];
+        const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
+        const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - g, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + g;
+        for (int y = std::max(0, int(std::floor(y0 - 0.5))); y <= std::min(height - 1, int(std::ceil(y1 - 0.5))); ++y)
+            for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(width - 1, int(std::ceil(x1 - 0.5))); ++x) {
+                double b[3];
+                if (texel_distance(V2(x + 0.5, y + 0.5), q, b) <= g) mk.bits[std::size_t(y) * std::size_t(mk.words) + std::size_t(x / 64)] |= std::uint64_t(1) << (x % 64);
+            }
+    }
+    mk.first.assign(std::size_t(height), width);
+    mk.last.assign(std::size_t(height), -1);
+    for (int r = 0; r < height; ++r) {
+        for (int x = 0; x < width; ++x)
+            if (mk.row(r)[x / 64] >> (x % 64) & 1) {
+                mk.first[std::size_t(r)] = std::min(mk.first[std::size_t(r)], x);
+                mk.last[std::size_t(r)] = x;
+                ++mk.count;
+            }
+    }
+    return mk;
+}
+
+}  // namespace
+
+double texel_distance(const Eigen::Vector2d& p, const Eigen::Vector2d* q, double* bary)
+{
+    const V2 e0 = q[1] - q[0], e1 = q[2] - q[0], d = p - q[0];
+    const double det = e0.x() * e1.y() - e0.y() * e1.x();
+    const double b1 = (d.x() * e1.y() - d.y() * e1.x()) / det;
+    const double b2 = (e0.x() * d.y() - e0.y() * d.x()) / det;
+    bary[0] = 1 - b1 - b2;
+    bary[1] = b1;
+    bary[2] = b2;
+    if (bary[0] >= 0 && b1 >= 0 && b2 >= 0) return 0;
+    double best = std::numeric_limits<double>::max();
+    for (int k = 0; k < 3; ++k) best = std::min(best, point_segment(p, q[k], q[(k + 1) % 3]));
+    return best;
+}
+
+double surface_area(const Mesh& m)
+{
+    double a = 0;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        const V3 p0 = vertex(m, m.indices[3 * t]), p1 = vertex(m, m.indices[3 * t + 1]), p2 = vertex(m, m.indices[3 * t + 2]);
+        a += 0.5 * (p1 - p0).cross(p2 - p0).norm();
+    }
+    return a;
+}
+
+Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& source)
+{
+    HOMOTEX_CHECK(opt.texel_size > 0 && opt.gutter >= 1 && opt.max_texture > 2 * opt.gutter, "atlas options");
+    const std::size_t nt = m.triangle_count();
+    if (nt == 0) throw InputError(source, "no triangles to lay out");
+    const std::vector<std::int64_t> nb = edge_neighbours(m);
+    std::vector<std::int64_t> chart_of(nt, -1);
+    std::vector<V2> uv(3 * nt);
+    AtlasOptions o = opt;
+    o.chart_radius = std::min(o.chart_radius, 0.5 * (opt.max_texture - 2 * opt.gutter - 2) - 1);
+    Grower g{m, o, nb, chart_of, uv, {}, {}, {}, {}, 0};
+
+    Atlas at;
+    at.texel_size = opt.texel_size;
+    at.gutter = opt.gutter;
+    at.triangle_chart.resize(nt);
+    at.corners.resize(6 * nt);
+    std::size_t done = 0;
+    for (std::size_t seed = 0; seed < nt; ++seed) {
+        if (chart_of[seed] >= 0) continue;
+        g.grow(std::uint32_t(seed), std::int64_t(at.charts.size()));
+        Chart c;
+        c.triangles = g.members;
+        at.charts.push_back(std::move(c));
+        done += g.members.size();
+        if (opt.progress && at.charts.size() % 64 == 0) opt.progress(0.8 * double(done) / double(nt));
+    }
+
+    // Turn each chart along its principal axis and move it to the origin with the gutter around it.
+    std::vector<Mask> masks(at.charts.size());
+    double reserved = 0;
+    int widest = 0;
+    for (std::size_t ci = 0; ci < at.charts.size(); ++ci) {
+        Chart& c = at.charts[ci];
+        V2 mean = V2::Zero();
+        for (const std::uint32_t t : c.triangles)
+            for (int k = 0; k < 3; ++k) mean += uv[3 * t + k];
+        mean /= double(3 * c.triangles.size());
+        Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+        for (const std::uint32_t t : c.triangles)
+            for (int k = 0; k < 3; ++k) {
+                const V2 d = uv[3 * t + k] - mean;
+                cov += d * d.transpose();
+            }
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+        V2 major = es.eigenvectors().col(1);
+        if (!(major.norm() > 0)) major = V2(1, 0);
+        if (major.x() < 0 || (major.x() == 0 && major.y() < 0)) major = -major;   // deterministic sign
+        const Eigen::Matrix2d Rm = (Eigen::Matrix2d() << major.x(), major.y(), -major.y(), major.x()).finished();
+        V2 lo = V2::Constant(std::numeric_limits<double>::max()), hi = -lo;
+        for (const std::uint32_t t : c.triangles)
+            for (int k = 0; k < 3; ++k) {
+                V2& q = uv[3 * t + k];
+                q = Rm * (q - mean);
+                lo = lo.cwiseMin(q);
+                hi = hi.cwiseMax(q);
+            }
+        const V2 shift = V2::Constant(opt.gutter + 0.5) - lo;
+        for (const std::uint32_t t : c.triangles)
+            for (int k = 0; k < 3; ++k) uv[3 * t + k] += shift;
+        c.width = int(std::ceil(hi.x() - lo.x() + 2 * opt.gutter + 1));
+        c.height = int(std::ceil(hi.y() - lo.y() + 2 * opt.gutter + 1));
+        if (c.width > opt.max_texture || c.height > opt.max_texture) {
+            std::ostringstream s;
+            s << "triangle " << c.triangles[0] << " spans " << c.width << " x " << c.height << " texels with its gutter, more than a "
+              << opt.max_texture << "-texel page; raise --texel-size or --max-texture";
+            throw InputError(source, s.str());
+        }
+        widest = std::max(widest, c.width);
+    }
+    tbb::parallel_for(std::size_t(0), at.charts.size(), [&](std::size_t ci) {
+        const Chart& c = at.charts[ci];
+        masks[ci] = chart_mask(c.triangles, uv, c.width, c.height, opt.gutter);
+    });
+    for (const Mask& mk : masks) {
+        reserved += double(mk.count);
+    }
+
+    // Page width: the power of two that holds the charts in about a square, at most max_texture.
+    int width = 64;
+    while (width < opt.max_texture && double(width) * width < reserved / 0.75) width *= 2;
+    width = std::max(std::min(width, opt.max_texture), widest);
+
+    // Skyline packing: per page column, the first row no chart has used below. Tallest first,
+    // each chart drops onto the skyline at the column offset where it ends lowest, so its column
+    // profile (first and last row its mask covers in every column) nests against the ones below.
+    std::vector<std::vector<int>> lo(masks.size()), hi(masks.size());
+    for (std::size_t ci = 0; ci < masks.size(); ++ci) {
+        const Mask& mk = masks[ci];
+        lo[ci].assign(std::size_t(mk.width), mk.height);
+        hi[ci].assign(std::size_t(mk.width), -1);
+        for (int r = 0; r < mk.height; ++r)
+            for (int x = mk.first[std::size_t(r)]; x <= mk.last[std::size_t(r)]; ++x)
+                if (mk.row(r)[x / 64] >> (x % 64) & 1) {
+                    lo[ci][std::size_t(x)] = std::min(lo[ci][std::size_t(x)], r);
+                    hi[ci][std::size_t(x)] = r;
+                }
+    }
+    std::vector<std::size_t> order(at.charts.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return at.charts[a].height > at.charts[b].height; });
+    std::vector<std::vector<int>> sky;
+    std::vector<int> used;
+    for (std::size_t n = 0; n < order.size(); ++n) {
+        const std::size_t ci = order[n];
+        Chart& c = at.charts[ci];
+        const std::vector<int>&l = lo[ci], &h = hi[ci];
+        int best_page = -1, best_x = 0, best_y = 0, best_top = std::numeric_limits<int>::max();
+        for (std::size_t pg = 0; best_page < 0; ++pg) {
+            if (pg == sky.size()) {
+                if (int(sky.size()) >= opt.max_pages) {
+                    std::ostringstream s;
+                    s << "the atlas needs more than " << opt.max_pages << " pages of " << opt.max_texture << " texels at texel size " << opt.texel_size
+                      << "; raise --texel-size or --max-texture";
+                    throw InputError(source, s.str());
+                }
+                sky.emplace_back(std::size_t(width), 0);
+                used.push_back(0);
+            }
+            const std::vector<int>& s = sky[pg];
+            for (int x = 0; x + c.width <= width; ++x) {
+                int y = 0, top = 0;
+                for (int col = 0; col < c.width; ++col)
+                    if (h[std::size_t(col)] >= 0) y = std::max(y, s[std::size_t(x + col)] - l[std::size_t(col)]);
+                for (int col = 0; col < c.width; ++col)
+                    if (h[std::size_t(col)] >= 0) top = std::max(top, y + h[std::size_t(col)] + 1);
+                if (top <= opt.max_texture && top < best_top) {
+                    best_top = top;
+                    best_x = x;
+                    best_y = y;
+                    best_page = int(pg);
+                }
+            }
+        }
+        std::vector<int>& s = sky[std::size_t(best_page)];
+        for (int col = 0; col < c.width; ++col)
+            if (h[std::size_t(col)] >= 0) s[std::size_t(best_x + col)] = std::max(s[std::size_t(best_x + col)], best_y + h[std::size_t(col)] + 1);
+        used[std::size_t(best_page)] = std::max(used[std::size_t(best_page)], best_top);
+        c.page = best_page;
+        c.x = best_x;
+        c.y = best_y;
+        if (opt.progress && n % 64 == 0) opt.progress(0.8 + 0.2 * double(n) / double(order.size()));
+    }
+    for (const int u : used) at.pages.push_back({width, std::min(opt.max_texture, (u + 3) / 4 * 4)});
+
+    for (std::size_t ci = 0; ci < at.charts.size(); ++ci) {
+        const Chart& c = at.charts[ci];
+        for (const std::uint32_t t : c.triangles) {
+            at.triangle_chart[t] = std::uint32_t(ci);
+            for (int k = 0; k < 3; ++k) {
+                at.corners[6 * t + 2 * k] = float(uv[3 * t + k].x() + c.x);
+                at.corners[6 * t + 2 * k + 1] = float(uv[3 * t + k].y() + c.y);
+            }
+        }
+    }
+    // Edges: continuous where both sides share the chart and both corners' positions.
+    for (std::size_t t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k) {
+            const std::int64_t u = nb[3 * t + k];
+            if (u < std::int64_t(t)) continue;   // each edge once (and boundary edges not at all)
+            const std::uint32_t a = m.indices[3 * t + k], b = m.indices[3 * t + (k + 1) % 3];
+            auto corner = [&](std::size_t tri, std::uint32_t v) {
+                int j = 0;
+                while (m.indices[3 * tri + j] != v) ++j;
+                return std::pair{at.corners[6 * tri + 2 * j], at.corners[6 * tri + 2 * j + 1]};
+            };
+            const bool same = at.triangle_chart[t] == at.triangle_chart[std::size_t(u)] && corner(t, a) == corner(std::size_t(u), a) &&
+                              corner(t, b) == corner(std::size_t(u), b);
+            (same ? at.unfolded_edges : at.seam_edges) += 1;
+        }
+    if (opt.progress) opt.progress(1);
+    return at;
+}
+
+}  // namespace homotex

@@ -1,0 +1,59 @@
+// The texture atlas: every triangle laid out isometrically at one texel size, grouped into charts
+// by unfolding neighbours across shared edges, charts packed into pages with a gutter.
+#pragma once
+
+#include "core/mesh.h"
+
+#include <Eigen/Dense>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace homotex {
+
+struct AtlasOptions {
+    double texel_size = 1;     // world units per texel; > 0
+    int max_texture = 4096;    // page side limit, texels
+    int gutter = 4;            // texels around every chart (bilinear filtering and mip levels 1-2)
+    int max_pages = 16;        // more pages than this is an error (raise the texel size)
+    double chart_radius = 512; // texels a chart may reach from its seed triangle (at most half a page)
+    double max_normal_angle = 90;   // degrees a chart's triangles may turn from its seed's normal
+    std::function<void(double)> progress;   // fraction done, from the calling thread
+};
+
+struct Chart {
+    int page = 0;
+    int x = 0, y = 0, width = 0, height = 0;   // placement on the page, gutter included
+    std::vector<std::uint32_t> triangles;      // mesh triangle ids, in the order they joined
+};
+
+// Page texel (i, j) covers [i, i+1] x [j, j+1] in page coordinates, row j = 0 at the top of the
+// image; its centre is (i + 0.5, j + 0.5). A triangle corner at page position q has glTF texture
+// coordinates (q.x / width, q.y / height).
+struct Atlas {
+    double texel_size = 1;
+    int gutter = 0;
+    std::vector<std::array<int, 2>> pages;     // width, height of each page
+    std::vector<Chart> charts;
+    std::vector<std::uint32_t> triangle_chart; // per mesh triangle
+    std::vector<float> corners;                // 6 per triangle: page positions of its 3 corners
+    long unfolded_edges = 0;                   // mesh edges inside charts with both sides laid out continuously
+    long seam_edges = 0;                       // mesh edges whose two sides are laid out apart
+};
+
+// Lays out every triangle of m. Throws InputError naming `source` when a triangle does not fit a
+// page or the atlas needs more than max_pages pages. Deterministic (single-threaded; cheap next to
+// the bake).
+Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& source);
+
+// Distance from p to a counter-clockwise triangle q[0..2] in the plane (0 inside), and p's
+// barycentric coordinates (extrapolated outside).
+double texel_distance(const Eigen::Vector2d& p, const Eigen::Vector2d* q, double* bary);
+
+// The mesh's total triangle area (world units squared): texels inside triangles ~ area / texel_size^2.
+double surface_area(const Mesh& m);
+
+}  // namespace homotex

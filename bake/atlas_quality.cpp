@@ -1,0 +1,100 @@
+#include "bake/atlas_quality.h"
+
+#include "core/mapping_analysis.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace homotex {
+
+namespace {
+Vec3 vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
+Eigen::Vector2d corner(const Atlas& a, std::size_t t, int k) { return {a.corners[6 * t + 2 * k], a.corners[6 * t + 2 * k + 1]}; }
+}  // namespace
+
+std::vector<double> texel_density_ratios(const Mesh& m, const Atlas& atlas)
+{
+    std::vector<double> r;
+    r.reserve(m.triangle_count());
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        const Vec3 p0 = vertex(m, m.indices[3 * t]), p1 = vertex(m, m.indices[3 * t + 1]), p2 = vertex(m, m.indices[3 * t + 2]);
+        const double a3 = 0.5 * (p1 - p0).cross(p2 - p0).norm() / (atlas.texel_size * atlas.texel_size);
+        const Eigen::Vector2d e0 = corner(atlas, t, 1) - corner(atlas, t, 0), e1 = corner(atlas, t, 2) - corner(atlas, t, 0);
+        const double a2 = 0.5 * std::abs(e0.x() * e1.y() - e0.y() * e1.x());
+        if (a3 > 1e-9) r.push_back(std::sqrt(a2 / a3));
+    }
+    return r;
+}
+
+Color sample_page(const Image& page, double x, double y)
+{
+    x = std::clamp(x - 0.5, 0.0, double(page.width - 1));
+    y = std::clamp(y - 0.5, 0.0, double(page.height - 1));
+    const int x0 = std::min(int(x), page.width - 1), y0 = std::min(int(y), page.height - 1);
+    const int x1 = std::min(x0 + 1, page.width - 1), y1 = std::min(y0 + 1, page.height - 1);
+    const double fx = x - x0, fy = y - y0;
+    Color c{0, 0, 0, 1};
+    for (int k = 0; k < std::min(page.channels, 4); ++k)
+        c[std::size_t(k)] = float((page.at(x0, y0)[k] * (1 - fx) + page.at(x1, y0)[k] * fx) * (1 - fy) +
+                                  (page.at(x0, y1)[k] * (1 - fx) + page.at(x1, y1)[k] * fx) * fy);
+    return c;
+}
+
+SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Image>& pages)
+{
+    // The pages as a PNG stores them.
+    std::vector<Image> q = pages;
+    for (Image& img : q)
+        for (float& v : img.pixels) v = std::round(std::clamp(v, 0.f, 1.f) * 255.f);
+    std::unordered_map<std::uint64_t, std::uint32_t> directed;
+    directed.reserve(3 * m.triangle_count());
+    auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; };
+    for (std::size_t t = 0; t < m.triangle_count(); ++t)
+        for (int k = 0; k < 3; ++k) directed.emplace(key(m.indices[3 * t + k], m.indices[3 * t + (k + 1) % 3]), std::uint32_t(t));
+    SeamStats s;
+    std::vector<double> d;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = m.indices[3 * t + k], b = m.indices[3 * t + (k + 1) % 3];
+            const auto it = directed.find(key(b, a));
+            if (it == directed.end() || it->second <= t) continue;
+            const std::size_t u = it->second;
+            int ua = 0, ub = 0;
+            while (m.indices[3 * u + ua] != a) ++ua;
+            while (m.indices[3 * u + ub] != b) ++ub;
+            const Eigen::Vector2d ta = corner(atlas, t, k), tb = corner(atlas, t, (k + 1) % 3), va = corner(atlas, u, ua), vb = corner(atlas, u, ub);
+            const std::uint32_t ct = atlas.triangle_chart[t], cu = atlas.triangle_chart[u];
+            if (ct == cu && ta == va && tb == vb) continue;   // continuous: not a seam
+            const Image& pt = q[std::size_t(atlas.charts[ct].page)];
+            const Image& pu = q[std::size_t(atlas.charts[cu].page)];
+            const int n = std::max(2, int(std::ceil((vertex(m, b) - vertex(m, a)).norm() / atlas.texel_size)));
+            ++s.edges;
+            for (int j = 0; j < n; ++j) {
+                const double f = (j + 0.5) / n;
+                const Eigen::Vector2d x = ta + f * (tb - ta), y = va + f * (vb - va);
+                const Color c1 = sample_page(pt, x.x(), x.y()), c2 = sample_page(pu, y.x(), y.y());
+                double diff = 0;
+                for (int c = 0; c < std::min(3, pt.channels); ++c) diff = std::max(diff, double(std::abs(c1[std::size_t(c)] - c2[std::size_t(c)])));
+                d.push_back(diff);
+            }
+        }
+    s.samples = long(d.size());
+    if (!d.empty()) {
+        s.max = *std::max_element(d.begin(), d.end());
+        s.p99 = percentile(d, 99);
+        s.median = percentile(d, 50);
+    }
+    return s;
+}
+
+double utilization(const Atlas& atlas, long inside_texels)
+{
+    double total = 0;
+    for (const auto& [w, h] : atlas.pages) total += double(w) * double(h);
+    return total > 0 ? double(inside_texels) / total : 0;
+}
+
+}  // namespace homotex

@@ -1,0 +1,35 @@
+// What the baked atlas delivers, measured from the atlas and its pages alone: texel density per
+// triangle, and how well the colours agree where two sides of an edge are laid out apart (seams).
+#pragma once
+
+#include "bake/atlas.h"
+#include "core/image.h"
+#include "core/pattern.h"
+
+#include <vector>
+
+namespace homotex {
+
+// Per triangle: its texel-space size over its target size, sqrt(area in texels^2 /
+// (area / texel_size^2)). 1 is the target; degenerate triangles are skipped.
+std::vector<double> texel_density_ratios(const Mesh& m, const Atlas& atlas);
+
+// Bilinear sample of a page at page position (x, y) (texel centres at i + 0.5, as a glTF viewer
+// samples with texture coordinates (x / width, y / height)), edges clamped.
+Color sample_page(const Image& page, double x, double y);
+
+struct SeamStats {
+    long edges = 0;                  // seam edges measured
+    long samples = 0;
+    double median = 0, p99 = 0, max = 0;   // 8-bit levels: largest channel difference per sample
+};
+
+// For every mesh edge whose two sides are laid out apart, both sides' colours sampled bilinearly at
+// points along the edge (one per texel of its length, at least 2), after 8-bit quantization as a
+// PNG stores them.
+SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Image>& pages);
+
+// The atlas utilization: texels whose centre lies inside a triangle over all page texels.
+double utilization(const Atlas& atlas, long inside_texels);
+
+}  // namespace homotex

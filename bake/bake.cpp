@@ -1,0 +1,89 @@
+#include "bake/bake.h"
+
+#include "bake/uv_mesh.h"
+#include "core/error.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace homotex {
+
+namespace {
+double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+}  // namespace
+
+BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern, const BakeParams& p, const std::string& source)
+{
+    HOMOTEX_CHECK(p.pattern_size > 0, "pattern size");
+    BakeResult r;
+    auto progress = [&](const char* stage) {
+        return [&p, stage](double f) {
+            if (p.progress) p.progress(stage, f);
+        };
+    };
+
+    // Texel size: 64 texels per pattern instance unless told; raised until the atlas fits the
+    // page budget, starting from the estimate area / texel^2 / 0.65 (the utilization packing reaches).
+    const bool automatic = !(p.texel_size > 0);
+    double texel = automatic ? p.pattern_size / 64 : p.texel_size;
+    const double page = double(p.max_texture) * p.max_texture;
+    if (automatic) {
+        const double pages = surface_area(m) / (texel * texel) / 0.65 / page;
+        if (pages > p.auto_max_pages) texel *= std::sqrt(pages / p.auto_max_pages);
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    AtlasOptions ao;
+    ao.max_texture = p.max_texture;
+    ao.gutter = p.gutter;
+    ao.progress = progress("atlas");
+    for (;;) {
+        ao.texel_size = texel;
+        r.atlas = build_atlas(m, ao, source);
+        if (!automatic || int(r.atlas.pages.size()) <= p.auto_max_pages) break;
+        texel *= 1.1;
+    }
+    if (automatic && texel > p.pattern_size / 64 * 1.0001 && p.warn) {
+        std::ostringstream s;
+        s << "texel size raised to " << texel << " (" << p.pattern_size / texel << " texels per pattern instance, not 64) to keep the atlas within "
+          << p.auto_max_pages << " pages of " << p.max_texture << "; --texel-size or --max-texture choose otherwise";
+        p.warn(s.str());
+    }
+    r.stats.texel_size = texel;
+    r.stats.seconds_atlas = since(t0);
+
+    // The pattern averaged over a texel's footprint: one texel spans texel / pattern_size of an
+    // instance, which the size-preserving mapping keeps nearly constant over the surface.
+    t0 = std::chrono::steady_clock::now();
+    r.stats.pattern_pixels_per_texel = texel / p.pattern_size * (pattern.width - 1);
+    const Image filtered = prefilter_pattern(pattern, r.stats.pattern_pixels_per_texel);
+    r.stats.prefiltered_width = filtered.width;
+    r.stats.prefiltered_height = filtered.height;
+    TexelBakeOptions to;
+    to.map.box = p.box;
+    to.map.density = 1 / p.pattern_size;
+    to.map.kind = p.mapping;
+    to.mapping_field = p.mapping_field;
+    to.scale_every = p.scale_every;
+    to.progress = progress("bake");
+    r.texels = bake_texels(m, r.atlas, ls, filtered, to);
+    r.stats.seconds_texels = since(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    r.parts = atlas_meshes(m, r.atlas);
+    r.stats.utilization = utilization(r.atlas, r.texels.inside_texels);
+    std::vector<double> d = texel_density_ratios(m, r.atlas);
+    if (!d.empty()) {
+        r.stats.density_min = percentile(d, 0);
+        r.stats.density_p5 = percentile(d, 5);
+        r.stats.density_median = percentile(d, 50);
+        r.stats.density_p95 = percentile(d, 95);
+        r.stats.density_max = percentile(d, 100);
+    }
+    r.stats.seams = measure_seams(m, r.atlas, r.texels.pages);
+    r.stats.scale = summarize(r.texels.scale);
+    r.stats.seconds_quality = since(t0);
+    return r;
+}
+
+}  // namespace homotex

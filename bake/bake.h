@@ -1,0 +1,52 @@
+// The bake stage as one call: texel size, atlas, pattern prefilter, texel evaluation, and the
+// quality measures of the result. Plain data in and out; the CLI reads, extracts and exports.
+#pragma once
+
+#include "bake/atlas.h"
+#include "bake/atlas_quality.h"
+#include "bake/texel_bake.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace homotex {
+
+struct BakeParams {
+    double pattern_size = 10;   // world units per pattern instance (1 / density); > 0
+    double texel_size = 0;      // world units per texel; 0: pattern_size / 64, raised if needed
+    int auto_max_pages = 4;     // the automatic texel size keeps the atlas within this many pages
+    int max_texture = 4096;
+    int gutter = 4;
+    MappingKind mapping = MappingKind::homotopy;
+    Box box;                    // the mapping's box (surface_box)
+    const Field* mapping_field = nullptr;   // --pattern-smooth's field, or nothing
+    int scale_every = 64;
+    std::function<void(const std::string& stage, double fraction)> progress;
+    std::function<void(const std::string& message)> warn;
+};
+
+struct BakeStats {
+    double texel_size = 0;
+    double pattern_pixels_per_texel = 0;   // before prefiltering
+    int prefiltered_width = 0, prefiltered_height = 0;
+    double utilization = 0;
+    double density_min = 0, density_p5 = 0, density_median = 0, density_p95 = 0, density_max = 0;
+    SeamStats seams;
+    ScaleStats scale;
+    double seconds_atlas = 0, seconds_texels = 0, seconds_quality = 0;
+};
+
+struct BakeResult {
+    Atlas atlas;
+    TexelBakeResult texels;
+    std::vector<Mesh> parts;   // one per page, with uvs (atlas_meshes)
+    BakeStats stats;
+};
+
+// Bakes `pattern` onto mesh m (a surface of ls) at the given size. Throws InputError naming
+// `source` when the atlas cannot fit (a triangle larger than a page, or too many pages at an
+// explicit texel size). Deterministic at any thread count.
+BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern, const BakeParams& p, const std::string& source);
+
+}  // namespace homotex

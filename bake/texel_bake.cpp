@@ -1,0 +1,180 @@
+// Per chart: every texel within the gutter of a triangle belongs to the nearest one (inside wins);
+// its centre, carried to space by that triangle's affine map (extrapolated beyond the edge for
+// gutter texels), is projected onto the level set and shaded there.
+#include "bake/texel_bake.h"
+
+#include "core/error.h"
+
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+namespace homotex {
+
+namespace {
+
+using V2 = Eigen::Vector2d;
+
+Vec3 vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
+
+// A deterministic thinning of texels, without the aliasing a regular grid would have.
+bool picked(int page, int x, int y, int every)
+{
+    std::uint64_t z = (std::uint64_t(page) << 48) ^ (std::uint64_t(y) << 24) ^ std::uint64_t(x);
+    z += 0x9e3779b97f4a7c15ull;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return z % std::uint64_t(every) == 0;
+}
+
+Color mean_colour(const Image& img)
+{
+    Color c{0, 0, 0, 0};
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const double px = img.width > 1 ? double(x) / (img.width - 1) : 0, py = img.height > 1 ? double(y) / (img.height - 1) : 0;
+            const Color s = sample_pattern(img, px, py);
+            for (int k = 0; k < 4; ++k) c[std::size_t(k)] += s[std::size_t(k)];
+        }
+    for (float& v : c) v /= float(std::max(1, img.width * img.height));
+    return c;
+}
+
+}  // namespace
+
+std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Vec3& X)
+{
+    std::optional<SurfaceFrame> fr = surface.frame_near(X);
+    if (!fr || !mapping_field) return fr;
+    const FieldSample s = mapping_field->sample(fr->P);
+    if (!(s.grad.norm() > 0)) return fr;
+    return frame_from_sample(fr->P, s, surface.inside);
+}
+
+TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt)
+{
+    HOMOTEX_CHECK(pattern.width > 0 && pattern.channels > 0, "empty pattern");
+    TexelBakeResult res;
+    const int channels = pattern.channels == 2 || pattern.channels == 4 ? 4 : 3;
+    const Color background = mean_colour(pattern);
+    for (const auto& [w, h] : atlas.pages) {
+        Image img;
+        img.width = w;
+        img.height = h;
+        img.channels = channels;
+        img.pixels.resize(std::size_t(w) * std::size_t(h) * std::size_t(channels));
+        for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = background[i % std::size_t(channels)];
+        res.pages.push_back(std::move(img));
+    }
+
+    struct ChartOut {
+        long inside = 0, gutter = 0, planar = 0;
+        double max_move = 0;
+        std::vector<ScaleSample> scale;
+    };
+    std::vector<ChartOut> out(atlas.charts.size());
+    // The level set may reach a little beyond the box where the volume touches the grid's border
+    // (the field's clamp continues it); such points are mapped from the box's nearest point.
+    const Box& box = opt.map.box;
+    const FrameAt frame_at = [&](const Vec3& X) {
+        std::optional<SurfaceFrame> fr = mapping_frame(surface, opt.mapping_field, X);
+        if (fr) fr->P = fr->P.cwiseMax(box.lo).cwiseMin(box.hi);
+        return fr;
+    };
+    const double g = atlas.gutter;
+    const double step = 0.5 * atlas.texel_size;
+    std::atomic<long> done{0};
+    std::mutex progress_mutex;
+    const long total = long(atlas.charts.size());
+
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, atlas.charts.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+        std::vector<float> dist;
+        std::vector<std::int32_t> owner;
+        std::vector<float> bary;
+        for (std::size_t ci = r.begin(); ci != r.end(); ++ci) {
+            const Chart& c = atlas.charts[ci];
+            ChartOut& o = out[ci];
+            const std::size_t n = std::size_t(c.width) * std::size_t(c.height);
+            dist.assign(n, std::numeric_limits<float>::max());
+            owner.assign(n, -1);
+            bary.assign(3 * n, 0);
+            // Ownership: the nearest triangle within the gutter; ties to the earlier triangle.
+            for (std::size_t k = 0; k < c.triangles.size(); ++k) {
+                const std::uint32_t t = c.triangles[k];
+                V2 q[3];
+                for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j] - c.x, atlas.corners[6 * t + 2 * j + 1] - c.y);
+                const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
+                const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - g, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + g;
+                for (int y = std::max(0, int(std::floor(y0 - 0.5))); y <= std::min(c.height - 1, int(std::ceil(y1 - 0.5))); ++y)
+                    for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(c.width - 1, int(std::ceil(x1 - 0.5))); ++x) {
+                        double b[3];
+                        const double d = texel_distance(V2(x + 0.5, y + 0.5), q, b);
+                        const std::size_t i = std::size_t(y) * std::size_t(c.width) + std::size_t(x);
+                        if (d > g || !(float(d) < dist[i])) continue;
+                        dist[i] = float(d);
+                        owner[i] = std::int32_t(t);
+                        for (int j = 0; j < 3; ++j) bary[3 * i + std::size_t(j)] = float(b[j]);
+                    }
+            }
+            Image& page = res.pages[std::size_t(c.page)];
+            for (int y = 0; y < c.height; ++y)
+                for (int x = 0; x < c.width; ++x) {
+                    const std::size_t i = std::size_t(y) * std::size_t(c.width) + std::size_t(x);
+                    if (owner[i] < 0) continue;
+                    const auto t = std::uint32_t(owner[i]);
+                    const Vec3 P[3] = {vertex(m, m.indices[3 * t]), vertex(m, m.indices[3 * t + 1]), vertex(m, m.indices[3 * t + 2])};
+                    double b[3] = {bary[3 * i], bary[3 * i + 1], bary[3 * i + 2]};
+                    Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
+                    std::optional<SurfaceFrame> fr = frame_at(X);
+                    if (!fr && dist[i] > 0) {
+                        // Beyond a sharp feature the extrapolated point can miss: try the nearest
+                        // point of the triangle.
+                        for (double& v : b) v = std::max(v, 0.0);
+                        const double s = b[0] + b[1] + b[2];
+                        fr = frame_at((b[0] * P[0] + b[1] * P[1] + b[2] * P[2]) / s);
+                    }
+                    bool planar = false;
+                    if (!fr) {
+                        // Off the level set: the caps that close a surface at the grid's border
+                        // (the field has no surface there). Mapped with the triangle's own plane.
+                        SurfaceFrame pf;
+                        pf.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
+                        const Vec3 n = (P[1] - P[0]).cross(P[2] - P[0]);
+                        pf.N = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
+                        tangent_basis(pf.N, pf.T1, pf.T2);
+                        fr = pf;
+                        planar = true;
+                        ++o.planar;
+                    } else {
+                        o.max_move = std::max(o.max_move, (fr->P - X).norm());
+                    }
+                    const Color col = shade_frame(*fr, opt.map, pattern);
+                    if (!planar && dist[i] == 0 && opt.scale_every > 0 && picked(c.page, c.x + x, c.y + y, opt.scale_every))
+                        if (auto sc = measure_scale(frame_at, *fr, opt.map, step)) o.scale.push_back(*sc);
+                    (dist[i] == 0 ? o.inside : o.gutter) += 1;
+                    float* dst = page.at(c.x + x, c.y + y);
+                    for (int k = 0; k < channels; ++k) dst[k] = col[std::size_t(k)];
+                }
+            const long d = ++done;
+            if (opt.progress && d % 16 == 0) {
+                std::unique_lock lock(progress_mutex, std::try_to_lock);
+                if (lock) opt.progress(double(d) / double(total));
+            }
+        }
+    });
+    for (const ChartOut& o : out) {
+        res.inside_texels += o.inside;
+        res.gutter_texels += o.gutter;
+        res.planar_texels += o.planar;
+        res.max_move = std::max(res.max_move, o.max_move);
+        res.scale.insert(res.scale.end(), o.scale.begin(), o.scale.end());
+    }
+    return res;
+}
+
+}  // namespace homotex

@@ -1,0 +1,42 @@
+// Texel evaluation: every texel of every chart, gutter included, moved from its triangle's plane
+// onto the level set (MATH.md §2), mapped (§3-6) and written as colour.
+#pragma once
+
+#include "bake/atlas.h"
+#include "core/image.h"
+#include "core/mapping.h"
+#include "core/mapping_analysis.h"
+
+#include <functional>
+#include <optional>
+
+namespace homotex {
+
+struct TexelBakeOptions {
+    MappingParams map;
+    // Where the mapping's normal and shape operator come from: a smoothed copy of the volume
+    // (--pattern-smooth), or nothing for the surface's own field.
+    const Field* mapping_field = nullptr;
+    int scale_every = 64;   // one inside texel in this many also gets MATH.md §7's scale measured
+    std::function<void(double)> progress;   // fraction done; called from worker threads, one at a time
+};
+
+struct TexelBakeResult {
+    std::vector<Image> pages;           // one per atlas page, the pattern's channel count (3 or 4)
+    long inside_texels = 0;             // texel centres inside a triangle
+    long gutter_texels = 0;             // evaluated outside every triangle, within the gutter
+    long planar_texels = 0;             // off the level set (caps at the grid's border): mapped with their triangle's plane
+    double max_move = 0;                // farthest a texel moved onto the level set, world units
+    std::vector<ScaleSample> scale;     // MATH.md §7 at a deterministic sample of inside texels
+};
+
+// The surface frame the mapping sees at a point of space near the surface: projected onto the
+// level set, then (with a mapping field) the normal and shape operator taken from that field.
+std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Vec3& X);
+
+// Bakes the pattern into the atlas's pages. `pattern` is sampled as is: prefilter it for the
+// texel footprint first (prefilter_pattern). oneTBB-parallel over charts; the bytes do not depend
+// on the thread count. Texels no chart reaches get the pattern's mean colour.
+TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt);
+
+}  // namespace homotex

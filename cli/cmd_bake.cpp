@@ -1,0 +1,331 @@
+// homotex bake VOLUME -o OUT.glb|.gltf --pattern IMG --pattern-size L [...]: extract, decimate,
+// bake the pattern into a texture atlas, export glTF, and report.
+#include "bake/bake.h"
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/fill.h"
+#include "core/smooth.h"
+#include "core/surface_box.h"
+#include "export/gltf_writer.h"
+#include "extract/components.h"
+#include "extract/decimate.h"
+#include "extract/marching_cubes.h"
+#include "extract/mesh_analysis.h"
+
+#include <nlohmann/json.hpp>
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <sys/resource.h>
+
+namespace homotex::cli {
+
+namespace {
+
+struct BakeArgs {
+    VolumeInput in;
+    std::string out, pattern, report, camera, keep = "all", inside = "greater", mapping = "homotopy", up = "+z", units;
+    double pattern_size = 0, texel_size = 0, smooth = 0, max_error = 0;
+    std::optional<double> iso;
+    std::size_t max_triangles = 200000;
+    int max_texture = 4096, gutter = 4, threads = 0;
+    bool unlit = false, fix_edges = false, jpeg = false, outer = false;
+};
+
+// "eye=x,y,z:target=x,y,z:up=x,y,z:fov=deg" (up and fov optional: +z and 45).
+GltfCamera parse_camera(const std::string& s)
+{
+    GltfCamera c;
+    bool eye = false, target = false;
+    std::stringstream ss(s);
+    std::string part;
+    while (std::getline(ss, part, ':')) {
+        const std::size_t eq = part.find('=');
+        if (eq == std::string::npos) throw InputError("--camera", "'" + part + "' is not key=value (keys: eye, target, up, fov)");
+        const std::string key = part.substr(0, eq), val = part.substr(eq + 1);
+        if (key == "fov") {
+            const std::vector<double> f = parse_list(val, 1, "--camera fov");
+            if (!(f[0] > 0 && f[0] < 180)) throw InputError("--camera", "fov must be in (0, 180) degrees");
+            c.yfov_deg = f[0];
+            continue;
+        }
+        const std::vector<double> v = parse_list(val, 3, "--camera " + key);
+        const Vec3 p(v[0], v[1], v[2]);
+        if (key == "eye") c.eye = p, eye = true;
+        else if (key == "target") c.target = p, target = true;
+        else if (key == "up") c.up = p;
+        else throw InputError("--camera", "unknown key '" + key + "' (keys: eye, target, up, fov)");
+    }
+    if (!eye || !target) throw InputError("--camera", "needs eye=x,y,z and target=x,y,z");
+    if (!((c.eye - c.target).norm() > 0)) throw InputError("--camera", "eye and target coincide");
+    return c;
+}
+
+double now_since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+
+nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+void add_bake(CLI::App& app)
+{
+    auto a = std::make_shared<BakeArgs>();
+    CLI::App* sub = app.add_subcommand("bake", "Extract the iso-surface, bake the pattern into a texture atlas at one size everywhere, write glTF");
+    a->in.add_options(sub);
+    sub->add_option("-o,--output", a->out, "Output: .glb (one file) or .gltf (with .bin and images beside it)")->required();
+    sub->add_option("--pattern", a->pattern, "Pattern image (PNG, JPEG, TIFF, EXR; 8-bit, 16-bit or float)")->required();
+    sub->add_option("--pattern-size", a->pattern_size, "World units one pattern instance spans (the volume's units, usually mm)")->required();
+    sub->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
+    sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
+    sub->add_flag("--outer", a->outer, "Only the surface seen from outside: fill the cavities the grid's border cannot reach (a head's skin, not the brain)");
+    sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
+    sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
+    sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel)");
+    sub->add_option("--texel-size", a->texel_size, "World units per texel (default: pattern size / 64, raised with a warning past 4 pages)");
+    sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
+    sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
+    sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
+    sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units)");
+    sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (MATH.md §6)");
+    sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
+    sub->add_flag("--jpeg", a->jpeg, "Store the atlas as JPEG instead of PNG");
+    sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();
+    sub->add_option("--units", a->units, "The volume's units, overriding the file: mm, cm, m or um");
+    sub->add_option("--camera", a->camera, "Add a camera: eye=x,y,z:target=x,y,z[:up=x,y,z][:fov=deg] (world units)");
+    sub->add_option("--report", a->report, "Write the bake report (JSON) here");
+    sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
+    sub->callback([a] {
+        const auto t_start = std::chrono::steady_clock::now();
+        // Everything that can be checked before work starts.
+        if (!(ends_with_ci(a->out, ".glb") || ends_with_ci(a->out, ".gltf"))) throw InputError(a->out, "bake writes .glb or .gltf");
+        if (!(a->pattern_size > 0)) throw InputError("--pattern-size", "must be positive");
+        if (a->texel_size < 0) throw InputError("--texel-size", "must be positive");
+        if (a->max_texture < 64 || a->max_texture > 16384) throw InputError("--max-texture", "must be in 64 .. 16384");
+        if (a->gutter < 1 || a->gutter > 64) throw InputError("--gutter", "must be in 1 .. 64");
+        if (a->smooth < 0) throw InputError("--pattern-smooth", "must be positive");
+        if (a->max_error < 0) throw InputError("--max-error", "must be positive");
+        if (a->threads < 0) throw InputError("--threads", "must be positive");
+        const Inside inside = parse_inside(a->inside);
+        const MappingKind kind = parse_mapping(a->mapping);
+        const ComponentFilter keep = parse_keep(a->keep);
+        GltfOptions g;
+        g.to_gltf = up_rotation(a->up);
+        if (!a->units.empty()) metres_per_unit(a->units);   // validates
+        if (!a->camera.empty()) g.camera = parse_camera(a->camera);
+        const int threads = a->threads ? a->threads : tbb::info::default_concurrency();
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+        std::map<std::string, double> seconds;
+
+        // Read.
+        auto t0 = std::chrono::steady_clock::now();
+        PixelDepth depth;
+        Image pattern = read_image(a->pattern, &depth);
+        const EdgeMismatch em = edge_mismatch(pattern);
+        if (em.max > 1.0 / 255) {
+            if (a->fix_edges) {
+                pattern = reconcile_edges(pattern);
+                std::printf("%s: bottom row and left column differed by up to %.3g (mean %.3g); reconciled (--fix-edges)\n", a->pattern.c_str(), em.max, em.mean);
+            } else {
+                std::fprintf(stderr, "homotex: warning: %s: bottom row and left column differ by up to %.3g (mean %.3g, of 1); the box edges will show it; --fix-edges reconciles them\n",
+                             a->pattern.c_str(), em.max, em.mean);
+            }
+        }
+        const Volume input = a->in.read();
+        const std::string units = a->units.empty() ? input.units : a->units;
+        g.axes = input.axes;
+        g.metres_per_unit = metres_per_unit(units, a->in.path);
+        const VolumeStats st = volume_stats(input, {});
+        const double iso = a->iso ? *a->iso : double(st.suggested_iso);
+        check_iso_in_range(a->in.path, iso, st);
+        FillReport fill;
+        const Volume v = a->outer ? fill_cavities(input, iso, inside, &fill) : input;
+        seconds["read"] = now_since(t0);
+
+        // Extract.
+        t0 = std::chrono::steady_clock::now();
+        MarchingCubesOptions mo;
+        mo.iso = iso;
+        mo.inside = inside;
+        MarchingCubesStats ms;
+        Mesh mesh;
+        {
+            Progress bar("extract");
+            mo.progress = [&](double f) { bar.update(f); };
+            mesh = marching_cubes(v, mo, &ms);
+        }
+        if (mesh.triangle_count() == 0) {
+            std::ostringstream s;
+            s << "no surface at iso " << iso << " (data range " << st.min << " .. " << st.max << ")";
+            throw InputError(a->in.path, s.str());
+        }
+        const std::size_t extracted = mesh.triangle_count();
+        ComponentReport cr;
+        mesh = filter_components(mesh, keep, &cr);
+        seconds["extract"] = now_since(t0);
+        const Field f(v);
+        const LevelSet ls{f, iso, inside};
+        t0 = std::chrono::steady_clock::now();
+        DecimateReport dr;
+        if (a->max_triangles && mesh.triangle_count() > a->max_triangles) {
+            Progress bar("decimate");
+            DecimateOptions d;
+            d.max_triangles = a->max_triangles;
+            d.max_error = a->max_error;
+            mesh = decimate(mesh, ls, d, &dr);
+        }
+        seconds["decimate"] = now_since(t0);
+        const SurfaceBoxInfo sb = surface_box(ls, a->in.path);
+
+        // Bake.
+        t0 = std::chrono::steady_clock::now();
+        std::optional<Volume> smoothed;
+        std::optional<Field> sf;
+        if (a->smooth > 0) {
+            smoothed = gaussian_smooth(v, a->smooth);
+            sf.emplace(*smoothed);
+        }
+        seconds["smooth"] = now_since(t0);
+        BakeParams bp;
+        bp.pattern_size = a->pattern_size;
+        bp.texel_size = a->texel_size;
+        bp.max_texture = a->max_texture;
+        bp.gutter = a->gutter;
+        bp.mapping = kind;
+        bp.box = sb.box;
+        bp.mapping_field = sf ? &*sf : nullptr;
+        std::map<std::string, std::unique_ptr<Progress>> bars;
+        bp.progress = [&](const std::string& stage, double fr) {
+            auto& b = bars[stage];
+            if (!b) b = std::make_unique<Progress>(stage);
+            b->update(fr);
+        };
+        bp.warn = [](const std::string& m) { std::fprintf(stderr, "homotex: warning: %s\n", m.c_str()); };
+        const BakeResult br = bake_surface(mesh, ls, pattern, bp, a->in.path);
+        bars.clear();
+        seconds["atlas"] = br.stats.seconds_atlas;
+        seconds["bake"] = br.stats.seconds_texels;
+        seconds["quality"] = br.stats.seconds_quality;
+
+        // Write.
+        t0 = std::chrono::steady_clock::now();
+        const MeshAnalysis an = analyze_mesh(mesh, false);
+        nlohmann::ordered_json params;
+        params["iso"] = iso;
+        params["inside"] = a->inside;
+        params["pattern"] = a->pattern;
+        params["pattern_size"] = a->pattern_size;
+        params["texel_size"] = br.stats.texel_size;
+        params["mapping"] = mapping_name(kind);
+        params["pattern_smooth"] = a->smooth;
+        params["fix_edges"] = a->fix_edges;
+        params["outer"] = a->outer;
+        params["keep"] = a->keep;
+        params["max_triangles"] = a->max_triangles;
+        params["max_texture"] = a->max_texture;
+        params["gutter"] = a->gutter;
+        params["units"] = units;
+        params["up"] = a->up;
+        params["box"] = {{"lo", vec(sb.box.lo)}, {"hi", vec(sb.box.hi)}};
+        g.generator = std::string("homotex ") + HOMOTEX_VERSION;
+        g.unlit = a->unlit;
+        g.jpeg = a->jpeg;
+        g.extras_json = nlohmann::ordered_json{{"homotex", params}}.dump();
+        GltfAsset asset;
+        asset.parts = br.parts;
+        asset.textures = br.texels.pages;
+        write_gltf(a->out, asset, g);
+        seconds["write"] = now_since(t0);
+        seconds["total"] = now_since(t_start);
+        std::size_t exported = 0;
+        for (const Mesh& p : br.parts) exported += p.vertex_count();
+
+        if (!a->report.empty()) {
+            nlohmann::ordered_json r;
+            r["tool"] = std::string("homotex ") + HOMOTEX_VERSION;
+            r["inputs"] = {{"volume", a->in.path},
+                           {"dims", {v.nx, v.ny, v.nz}},
+                           {"spacing", vec(v.spacing)},
+                           {"units", v.units},
+                           {"pattern", a->pattern},
+                           {"pattern_pixels", {pattern.width, pattern.height}},
+                           {"pattern_channels", pattern.channels},
+                           {"pattern_edge_mismatch", {{"max", em.max}, {"mean", em.mean}}}};
+            r["parameters"] = params;
+            r["parameters"]["threads"] = threads;
+            r["parameters"]["unlit"] = a->unlit;
+            r["parameters"]["jpeg"] = a->jpeg;
+            r["mesh"] = {{"filled_samples", fill.filled},
+                         {"extracted_triangles", extracted},
+                         {"components", cr.components},
+                         {"components_kept", cr.kept},
+                         {"triangles", mesh.triangle_count()},
+                         {"vertices", mesh.vertex_count()},
+                         {"exported_vertices", exported},
+                         {"closed_manifold", an.closed_manifold()},
+                         {"genus", an.genus},
+                         {"area", an.area},
+                         {"decimation_error_max", dr.error.max},
+                         {"decimation_error_mean", dr.error.mean}};
+            nlohmann::ordered_json pages = nlohmann::ordered_json::array();
+            for (const auto& [w, h] : br.atlas.pages) pages.push_back({w, h});
+            r["atlas"] = {{"pages", pages},
+                          {"charts", br.atlas.charts.size()},
+                          {"utilization", br.stats.utilization},
+                          {"inside_texels", br.texels.inside_texels},
+                          {"gutter_texels", br.texels.gutter_texels},
+                          {"planar_texels", br.texels.planar_texels},
+                          {"unfolded_edges", br.atlas.unfolded_edges},
+                          {"seam_edges", br.atlas.seam_edges},
+                          {"pattern_pixels_per_texel", br.stats.pattern_pixels_per_texel},
+                          {"prefiltered_pattern", {br.stats.prefiltered_width, br.stats.prefiltered_height}}};
+            r["texel_density"] = {{"min", br.stats.density_min},
+                                  {"p5", br.stats.density_p5},
+                                  {"median", br.stats.density_median},
+                                  {"p95", br.stats.density_p95},
+                                  {"max", br.stats.density_max}};
+            r["seam_error_8bit"] = {{"edges", br.stats.seams.edges},
+                                    {"samples", br.stats.seams.samples},
+                                    {"median", br.stats.seams.median},
+                                    {"p99", br.stats.seams.p99},
+                                    {"max", br.stats.seams.max}};
+            const ScaleStats& s = br.stats.scale;
+            r["scale"] = {{"samples", s.count},
+                          {"area_p5", s.area_p5},
+                          {"area_median", s.area_median},
+                          {"area_p95", s.area_p95},
+                          {"anisotropy_median", s.aniso_median},
+                          {"anisotropy_p95", s.aniso_p95}};
+            struct rusage ru {};
+            getrusage(RUSAGE_SELF, &ru);
+            r["peak_memory_mb"] = double(ru.ru_maxrss) / 1024.0;
+            r["seconds"] = seconds;
+            write_atomically(a->report, [&](const std::string& tmp) {
+                std::ofstream o(tmp);
+                o << r.dump(2) << "\n";
+                if (!o) throw InputError(a->report, "cannot write");
+            });
+        }
+        std::printf("%s: iso %g, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso, extracted, cr.kept,
+                    cr.components, mesh.triangle_count());
+        std::printf("atlas: %zu page%s (", br.atlas.pages.size(), br.atlas.pages.size() > 1 ? "s" : "");
+        for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
+        std::printf("), %zu charts, utilization %.3f, texel %.4g %s (%.1f per pattern instance)\n", br.atlas.charts.size(), br.stats.utilization,
+                    br.stats.texel_size, units.c_str(), a->pattern_size / br.stats.texel_size);
+        std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
+                    br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges, br.stats.scale.area_p5, br.stats.scale.area_median,
+                    br.stats.scale.area_p95, br.stats.scale.aniso_median);
+        std::printf("wrote %s in %.2f s (extract %.2f, decimate %.2f, atlas %.2f, bake %.2f) on %d thread%s\n", a->out.c_str(), seconds["total"],
+                    seconds["extract"], seconds["decimate"], seconds["atlas"], seconds["bake"], threads, threads > 1 ? "s" : "");
+    });
+}
+
+}  // namespace homotex::cli

@@ -1,0 +1,25 @@
+// The outer surface only: the volume with every cavity the outside air cannot reach filled in, so
+// the level set keeps the surface seen from outside (a head's skin, not the skull and brain within).
+#pragma once
+
+#include "core/frame.h"
+#include "core/volume.h"
+
+namespace homotex {
+
+struct FillReport {
+    double air_level = 0;       // samples beyond this (on the outside) count as air
+    std::size_t exterior = 0;   // outside samples kept: the air reached from the grid's border, and its rim
+    std::size_t filled = 0;     // outside samples the air does not reach: raised to just inside
+};
+
+// The exterior is the air reached from the grid's border: samples farther outside than a quarter of
+// the way from the data's extreme to iso ({v < min + (iso - min) / 4} for Inside::greater), 6-connected
+// to the border, plus every outside sample within two steps of it (the partial-volume rim of the
+// surface). Air is told apart from dark tissue this way: in a T1 MRI the skull and CSF lie below a
+// skin iso too, and connect the skin to the brain through the airways. Every other outside sample is
+// set just inside (iso + 1% of the range beyond iso), so the cavities have no surface and the
+// field near the exterior is unchanged. Deterministic, single pass.
+Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* report = nullptr);
+
+}  // namespace homotex
