@@ -5,8 +5,8 @@
 // third corner placed by its two other edge lengths), so every triangle keeps its exact shape and the
 // texture is continuous across that edge. A neighbour is refused when it would land on or within the
 // gutter of a chart triangle that shows a different part of the surface there: the two triangles'
-// maps from the plane to space, compared at their corners, may differ by at most a texel along the
-// surface (overlaps are allowed only between triangles sharing a vertex, where the angles around it
+// maps from the plane to space, compared at their corners, may differ by at most max_mismatch texels
+// along the surface (overlaps are allowed only between triangles sharing a vertex, where the angles around it
 // do not sum to 360 degrees). It is also refused when it turns too far from the seed's normal or
 // reaches beyond the chart radius. Refused triangles seed charts of their own later.
 //
@@ -184,7 +184,7 @@ struct Grower {
                 const bool over = overlap(q, qu, 1e-6);
                 if (!over && separation(q, qu) >= near) continue;
                 // Overlapping or close in the plane: allowed only where both show the same surface
-                // to within a texel (neighbours around a vertex whose angles do not sum to 360
+                // to within max_mismatch texels (neighbours around a vertex whose angles do not sum to 360
                 // degrees), so the texels there serve either.
                 bool shares = false;
                 for (int i = 0; i < 3; ++i)
@@ -197,7 +197,7 @@ struct Grower {
                 for (int j = 0; j < 6 && ok; ++j) {
                     const V2& p = j < 3 ? q[j] : qu[j - 3];
                     const V3 d = mt(p, q[0]) - maps[s](p, qu[0]);
-                    if ((d - d.dot(n) * n).norm() > opt.texel_size) ok = false;
+                    if ((d - d.dot(n) * n).norm() > opt.max_mismatch * opt.texel_size) ok = false;
                 }
                 if (!ok) return;
             }

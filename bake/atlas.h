@@ -21,6 +21,7 @@ struct AtlasOptions {
     int max_pages = 16;        // more pages than this is an error (raise the texel size)
     double chart_radius = 512; // texels a chart may reach from its seed triangle (at most half a page)
     double max_normal_angle = 90;   // degrees a chart's triangles may turn from its seed's normal
+    double max_mismatch = 0.5;      // texels two nearby chart triangles may disagree on the surface they show
     std::function<void(double)> progress;   // fraction done, from the calling thread
 };
 

@@ -20,11 +20,15 @@ std::vector<double> texel_density_ratios(const Mesh& m, const Atlas& atlas)
     std::vector<double> r;
     r.reserve(m.triangle_count());
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
-        const Vec3 p0 = vertex(m, m.indices[3 * t]), p1 = vertex(m, m.indices[3 * t + 1]), p2 = vertex(m, m.indices[3 * t + 2]);
-        const double a3 = 0.5 * (p1 - p0).cross(p2 - p0).norm() / (atlas.texel_size * atlas.texel_size);
-        const Eigen::Vector2d e0 = corner(atlas, t, 1) - corner(atlas, t, 0), e1 = corner(atlas, t, 2) - corner(atlas, t, 0);
-        const double a2 = 0.5 * std::abs(e0.x() * e1.y() - e0.y() * e1.x());
-        if (a3 > 1e-9) r.push_back(std::sqrt(a2 / a3));
+        double worst = 1;
+        for (int k = 0; k < 3; ++k) {
+            const double l3 = (vertex(m, m.indices[3 * t + std::size_t((k + 1) % 3)]) - vertex(m, m.indices[3 * t + std::size_t(k)])).norm() / atlas.texel_size;
+            const double l2 = (corner(atlas, t, (k + 1) % 3) - corner(atlas, t, k)).norm();
+            if (l3 < 0.5) continue;   // below half a texel, the float corners (1/2048 texel at 4096) dominate
+            const double q = l2 / l3;
+            if (std::abs(q - 1) > std::abs(worst - 1)) worst = q;
+        }
+        r.push_back(worst);
     }
     return r;
 }

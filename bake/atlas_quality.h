@@ -10,8 +10,9 @@
 
 namespace homotex {
 
-// Per triangle: its texel-space size over its target size, sqrt(area in texels^2 /
-// (area / texel_size^2)). 1 is the target; degenerate triangles are skipped.
+// Per triangle: texels per world unit along its edges over the target 1 / texel_size, the edge
+// farthest from 1 among those at least half a texel long (edges, unlike areas, stay well measured
+// on slivers). 1 is the target.
 std::vector<double> texel_density_ratios(const Mesh& m, const Atlas& atlas);
 
 // Bilinear sample of a page at page position (x, y) (texel centres at i + 0.5, as a glTF viewer

@@ -107,6 +107,8 @@ void add_bake(CLI::App& app)
         const auto t_start = std::chrono::steady_clock::now();
         // Everything that can be checked before work starts.
         if (!(ends_with_ci(a->out, ".glb") || ends_with_ci(a->out, ".gltf"))) throw InputError(a->out, "bake writes .glb or .gltf");
+        check_output_folder(a->out);
+        if (!a->report.empty()) check_output_folder(a->report);
         if (!(a->pattern_size > 0)) throw InputError("--pattern-size", "must be positive");
         if (a->texel_size < 0) throw InputError("--texel-size", "must be positive");
         if (a->max_texture < 64 || a->max_texture > 16384) throw InputError("--max-texture", "must be in 64 .. 16384");
@@ -319,7 +321,7 @@ void add_bake(CLI::App& app)
         std::printf("atlas: %zu page%s (", br.atlas.pages.size(), br.atlas.pages.size() > 1 ? "s" : "");
         for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
         std::printf("), %zu charts, utilization %.3f, texel %.4g %s (%.1f per pattern instance)\n", br.atlas.charts.size(), br.stats.utilization,
-                    br.stats.texel_size, units.c_str(), a->pattern_size / br.stats.texel_size);
+                    br.stats.texel_size, units == "unknown" ? "world units (mm assumed)" : units.c_str(), a->pattern_size / br.stats.texel_size);
         std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
                     br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges, br.stats.scale.area_p5, br.stats.scale.area_median,
                     br.stats.scale.area_p95, br.stats.scale.aniso_median);

@@ -30,6 +30,13 @@ std::string temp_path_for(const std::string& target)
     return (p.parent_path() / tmp).string();
 }
 
+void check_output_folder(const std::string& target)
+{
+    const std::filesystem::path dir = std::filesystem::path(target).parent_path();
+    std::error_code ec;
+    if (!dir.empty() && !std::filesystem::is_directory(dir, ec)) throw InputError(target, "cannot write: no folder " + dir.string());
+}
+
 void write_atomically(const std::string& target, const std::function<void(const std::string&)>& write)
 {
     const std::string tmp = temp_path_for(target);

@@ -16,6 +16,10 @@ std::string temp_path_for(const std::string& target);
 // it throws. Throws InputError naming target when the rename fails.
 void write_atomically(const std::string& target, const std::function<void(const std::string& tmp)>& write);
 
+// Throws InputError(target, "cannot write: no folder DIR") when target's folder does not exist, so a
+// command can refuse before it starts work.
+void check_output_folder(const std::string& target);
+
 bool ends_with_ci(const std::string& s, const std::string& suffix);
 
 }  // namespace homotex

@@ -132,6 +132,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     std::size_t triangles = 0;
     for (const Mesh& m : asset.parts) triangles += m.triangle_count();
     if (triangles == 0) throw InputError(path, "refusing to write an empty mesh");
+    check_output_folder(path);
     HOMOTEX_CHECK(asset.textures.empty() || asset.textures.size() == asset.parts.size(), "one texture per part");
     const bool textured = !asset.textures.empty();
     const Mat3 R = opt.to_gltf * opt.axes;
@@ -263,6 +264,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         cam.name = "view";
         cam.perspective.yfov = c.yfov_deg * M_PI / 180;
         cam.perspective.znear = std::max(1e-4, 0.01 * (eye - target).norm());
+        cam.perspective.zfar = 1000 * cam.perspective.znear;
         model.cameras.push_back(cam);
         tinygltf::Node cn;
         cn.name = "view";

@@ -6,6 +6,7 @@
 #include "test_util.h"
 
 #include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
 
 #include <catch2/catch.hpp>
 
@@ -236,4 +237,133 @@ TEST_CASE("extract writes a closed mesh and reports it, bad input gets one line"
         CHECK(count_lines(e.err) == 1);
         CHECK(dir.count() == files);
     }
+}
+
+TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a warning", "[cli][bake]")
+{
+    TempDir dir("bake");
+    const std::string ball = dir.file("ball.nii.gz"), ramp = dir.file("ramp.png"), out = dir.file("ball.glb"), report = dir.file("ball.json");
+    REQUIRE(run_homotex("models ball --size 41 -o '" + ball + "'").exit_code == 0);
+    REQUIRE(run_homotex("models ramp --size 128 -o '" + ramp + "'").exit_code == 0);
+    const auto r = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + ramp + "' --pattern-size 3 -o '" + out + "' --report '" + report +
+                               "' --unlit --camera eye=20,-40,20:target=20,20,20:fov=35 --threads 1");
+    INFO(r.out << r.err);
+    REQUIRE(r.exit_code == 0);
+    // The ramp does not meet itself along the box edges: one warning line, and the bake goes on.
+    CHECK(r.err.rfind("homotex: warning: " + ramp + ": bottom row and left column differ by up to 1 ", 0) == 0);
+    CHECK(count_lines(r.err) == 1);
+    CHECK(r.out.find("wrote " + out) != std::string::npos);
+    const nlohmann::json v = test::validate_gltf(out);
+    INFO(v.dump());
+    CHECK(v["errors"] == 0);
+    CHECK(v["warnings"] == 0);
+    std::ifstream in(report);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    CHECK(j["parameters"]["pattern_size"] == 3.0);
+    CHECK(j["parameters"]["texel_size"] == Approx(3.0 / 64));
+    CHECK(j["parameters"]["mapping"] == "homotopy");
+    CHECK(j["mesh"]["closed_manifold"] == true);
+    CHECK(j["atlas"]["pages"].size() == 1);
+    CHECK(j["atlas"]["utilization"].get<double>() > 0.3);
+    CHECK(j["texel_density"]["min"].get<double>() > 0.98);
+    CHECK(j["texel_density"]["max"].get<double>() < 1.02);
+    CHECK(j["seam_error_8bit"]["edges"].get<long>() > 100);
+    CHECK(j["scale"]["area_median"].get<double>() == Approx(1).margin(0.05));
+    for (const char* stage : {"read", "extract", "decimate", "atlas", "bake", "write", "total"}) CHECK(j["seconds"].contains(stage));
+    // --fix-edges reconciles instead, and says so on stdout.
+    const auto f = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + ramp + "' --pattern-size 3 --fix-edges -o '" + dir.file("fixed.gltf") + "'");
+    CHECK(f.exit_code == 0);
+    CHECK(f.err.empty());
+    CHECK(f.out.find("reconciled (--fix-edges)") != std::string::npos);
+    CHECK(dir.count() == 7);   // ball, ramp, .glb, report, .gltf, .bin, one page
+}
+
+TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and no output", "[cli][bake]")
+{
+    TempDir dir("badbake");
+    const std::string ball = dir.file("ball.nii"), skin = dir.file("skin.png"), junk = dir.file("junk.png"), flat = dir.file("flat.raw");
+    REQUIRE(run_homotex("models ball --size 21 -o '" + ball + "'").exit_code == 0);
+    REQUIRE(run_homotex("models skin --size 64 -o '" + skin + "'").exit_code == 0);
+    {
+        std::ofstream(junk) << "not an image";
+        std::ofstream f(flat, std::ios::binary);
+        for (int i = 0; i < 8 * 8 * 8; ++i) f.put(char(7));
+    }
+    const std::string out = dir.file("out.glb");
+    const std::string base = " --pattern '" + skin + "' --pattern-size 4 -o '" + out + "'";
+    struct Case {
+        std::string args, expect;
+    };
+    const std::vector<Case> cases = {
+        {"bake '" + ball + "' --iso 0 --pattern '" + junk + "' --pattern-size 4 -o '" + out + "'", junk + ": cannot read image"},
+        {"bake '" + ball + "' --iso 0 --pattern '" + dir.file("none.png") + "' --pattern-size 4 -o '" + out + "'", dir.file("none.png") + ": no such file"},
+        {"bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 0 -o '" + out + "'", "--pattern-size: must be positive"},
+        {"bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size -2 -o '" + out + "'", "--pattern-size: must be positive"},
+        {"bake '" + ball + "' --iso 99" + base, ball + ": iso 99 is outside the data range"},
+        {"bake '" + flat + "' --raw-dims 8,8,8 --iso 7 --inside less" + base, flat + ": no surface at iso 7"},
+        {"bake '" + ball + "' --iso 0 --texel-size 0.0005 --max-texture 64" + base, ball + ": triangle "},
+        {"bake '" + ball + "' --iso 0 --texel-size 0.05 --max-texture 64" + base, ball + ": the atlas needs more than 16 pages of 64 texels"},
+        {"bake '" + ball + "' --iso 0 -o '" + dir.file("out.obj") + "' --pattern '" + skin + "' --pattern-size 4", dir.file("out.obj") + ": bake writes .glb or .gltf"},
+        {"bake '" + ball + "' --iso 0 --camera eye=1,2,3" + base, "--camera: needs eye=x,y,z and target=x,y,z"},
+        {"bake '" + ball + "' --iso 0 --camera eye=1,2:target=0,0,0" + base, "--camera eye: expected 3 numbers"},
+        {"bake '" + ball + "' --iso 0 --up north" + base, "--up: 'north' is not an axis"},
+        {"bake '" + ball + "' --iso 0 --units inch" + base, "--units: unknown unit 'inch'"},
+        {"bake '" + ball + "' --iso 0 --mapping uv" + base, "--mapping: unknown mapping 'uv'"},
+        {"bake '" + ball + "' --iso 0 --pattern-smooth -1" + base, "--pattern-smooth: must be positive"},
+        {"bake '" + ball + "' --iso 0 --max-texture 32" + base, "--max-texture: must be in 64 .. 16384"},
+        {"bake '" + ball + "' --iso 0 -o '" + dir.file("sub/out.glb") + "' --pattern '" + skin + "' --pattern-size 4", dir.file("sub/out.glb") + ": cannot write: no folder " + dir.file("sub")},
+    };
+    const std::size_t files = dir.count();
+    for (const Case& c : cases) {
+        const auto e = run_homotex(c.args);
+        INFO(c.args << "\nstderr: " << e.err);
+        CHECK(e.exit_code != 0);
+        CHECK(e.err.rfind("homotex: " + c.expect, 0) == 0);
+        CHECK(count_lines(e.err) == 1);
+        CHECK(dir.count() == files);
+    }
+}
+
+TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized, seamless", "[cli][bake][mri]")
+{
+    TempDir dir("bakehead");
+    const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz", skin = dir.file("skin.png"), out = dir.file("head.glb"), rep = dir.file("head.json");
+    REQUIRE(run_homotex("models skin -o '" + skin + "'").exit_code == 0);
+    const auto r = run_homotex("bake '" + head + "' --outer --keep largest --pattern '" + skin + "' --pattern-size 12 --pattern-smooth 16 -o '" + out +
+                               "' --report '" + rep + "'");
+    INFO(r.out << r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.err.empty());
+    const nlohmann::json v = test::validate_gltf(out);
+    INFO(v.dump());
+    CHECK(v["errors"] == 0);
+    CHECK(v["warnings"] == 0);
+    std::ifstream in(rep);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    INFO(j.dump(1));
+    // The outer skin only: one closed surface of genus 0 (the raw iso-surface has genus > 300).
+    CHECK(j["mesh"]["closed_manifold"] == true);
+    CHECK(j["mesh"]["genus"] == 0);
+    CHECK(j["mesh"]["triangles"] == 200000);
+    CHECK(j["atlas"]["pages"].size() == 1);
+    CHECK(j["texel_density"]["min"].get<double>() > 0.98);
+    CHECK(j["texel_density"]["max"].get<double>() < 1.02);
+    // The acceptance on seams: median <= 1, p99 <= 8 (8-bit levels).
+    CHECK(j["seam_error_8bit"]["median"].get<double>() <= 1);
+    CHECK(j["seam_error_8bit"]["p99"].get<double>() <= 8);
+    CHECK(j["scale"]["area_median"].get<double>() == Approx(1).margin(0.02));
+    CHECK(j["scale"]["area_p5"].get<double>() > 0.65);
+    CHECK(j["scale"]["area_p95"].get<double>() < 1.25);
+    // Utilization: measured 0.45 (issue 4 asks for 0.6; see README.md).
+    CHECK(j["atlas"]["utilization"].get<double>() > 0.4);
+    // Upright and life-sized: the POSITION bounds in metres, +Y up (the crown), about 0.16 x 0.18 x 0.21 m.
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model model;
+    std::string err, warn;
+    REQUIRE(loader.LoadBinaryFromFile(&model, &err, &warn, out));
+    const tinygltf::Accessor& pos = model.accessors.at(std::size_t(model.meshes.at(0).primitives.at(0).attributes.at("POSITION")));
+    CHECK(pos.maxValues[0] - pos.minValues[0] == Approx(0.16).margin(0.03));
+    CHECK(pos.maxValues[1] - pos.minValues[1] == Approx(0.18).margin(0.03));
+    CHECK(pos.maxValues[2] - pos.minValues[2] == Approx(0.21).margin(0.03));
+    CHECK(pos.maxValues[1] > 0.05);   // the crown is up: superior z of the scanner is glTF +Y
 }

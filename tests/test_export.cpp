@@ -19,21 +19,6 @@
 using namespace homotex;
 
 namespace {
-// The validator's report for a file: {"errors":..,"warnings":..,"messages":[..]}.
-nlohmann::json validate(const std::string& file)
-{
-    const std::string out = file + ".report";
-    const std::string cmd = std::string("'") + HOMOTEX_NODE + "' '" + HOMOTEX_SOURCE_DIR + "/scripts/validate-gltf.js' '" + file + "' > '" + out + "'";
-    const int rc = std::system(cmd.c_str());
-    std::ifstream in(out);
-    std::string line;
-    std::getline(in, line);
-    std::remove(out.c_str());
-    INFO("validator exit " << rc << ": " << line);
-    REQUIRE(!line.empty());
-    return nlohmann::json::parse(line);
-}
-
 // Positions and indices of the first primitive, read back with tinygltf.
 Mesh read_back(const std::string& file, tinygltf::Model& model)
 {
@@ -75,7 +60,7 @@ TEST_CASE("a ball as .glb: valid, metres, +Y up, outward, and read back as writt
         if (mirrored) g.axes = Vec3(-1, 1, 1).asDiagonal();   // a grid stored right to left
         const std::string file = dir.file(mirrored ? "mirrored.glb" : "ball.glb");
         write_glb(file, m, g);
-        const nlohmann::json report = validate(file);
+        const nlohmann::json report = test::validate_gltf(file);
         INFO(report.dump());
         CHECK(report["errors"] == 0);
         CHECK(report["warnings"] == 0);
@@ -114,7 +99,7 @@ TEST_CASE("the MRI head as .glb: valid, upright and life-sized", "[export][mri]"
     g.axes = v.axes;
     g.metres_per_unit = metres_per_unit(v.units);
     write_glb(dir.file("head.glb"), skin, g);
-    const nlohmann::json report = validate(dir.file("head.glb"));
+    const nlohmann::json report = test::validate_gltf(dir.file("head.glb"));
     INFO(report.dump());
     CHECK(report["errors"] == 0);
     CHECK(report["warnings"] == 0);

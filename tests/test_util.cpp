@@ -1,7 +1,10 @@
 #include "test_util.h"
 
+#include <catch2/catch.hpp>
+
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <sys/wait.h>
@@ -55,6 +58,20 @@ RunResult run_homotex(const std::string& args, const std::string& stdin_text)
     r.out = slurp(out);
     r.err = slurp(err);
     return r;
+}
+
+nlohmann::json validate_gltf(const std::string& file)
+{
+    const std::string out = file + ".report";
+    const std::string cmd = std::string("'") + HOMOTEX_NODE + "' '" + HOMOTEX_SOURCE_DIR + "/scripts/validate-gltf.js' '" + file + "' > '" + out + "'";
+    const int rc = std::system(cmd.c_str());
+    std::ifstream in(out);
+    std::string line;
+    std::getline(in, line);
+    std::remove(out.c_str());
+    INFO("validator exit " << rc << ": " << line);
+    REQUIRE(!line.empty());
+    return nlohmann::json::parse(line);
 }
 
 }  // namespace homotex::test

@@ -3,6 +3,8 @@
 
 #include "core/frame.h"
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <string>
 
@@ -39,5 +41,8 @@ inline SurfaceFrame ball_frame(const Vec3& c, double r, const Vec3& n)
 
 // Runs the homotex executable with the given arguments (a shell-quoted string) and optional stdin.
 RunResult run_homotex(const std::string& args, const std::string& stdin_text = "");
+
+// The Khronos glTF validator's report for a file: {"errors":..,"warnings":..,"messages":[..]}.
+nlohmann::json validate_gltf(const std::string& file);
 
 }  // namespace homotex::test

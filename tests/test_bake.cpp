@@ -1,0 +1,306 @@
+// bake/: the atlas, texel evaluation and the quality of the result, measured from the atlas and its
+// pages alone; and the textured glTF it exports.
+#include "bake/bake.h"
+#include "bake/uv_mesh.h"
+#include "core/surface_box.h"
+#include "export/gltf_writer.h"
+#include "extract/marching_cubes.h"
+#include "models/patterns.h"
+#include "models/volumes.h"
+#include "test_util.h"
+
+#include <tiny_gltf.h>
+#include <oneapi/tbb/global_control.h>
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/SVD>
+
+#include <cstring>
+#include <memory>
+
+using namespace homotex;
+
+namespace {
+
+// A model volume, its surface and everything a bake needs, kept alive together.
+struct Scene {
+    models::VolumeModel model;
+    std::unique_ptr<Field> field;
+    std::unique_ptr<LevelSet> ls;
+    Mesh mesh;
+    Box box;
+
+    explicit Scene(models::VolumeModel m) : model(std::move(m))
+    {
+        field = std::make_unique<Field>(model.volume);
+        ls = std::make_unique<LevelSet>(LevelSet{*field, 0.0, Inside::greater});
+        MarchingCubesOptions o;
+        o.iso = 0;
+        mesh = marching_cubes(model.volume, o);
+        box = surface_box(*ls, "model").box;
+    }
+
+    BakeResult bake(const Image& pattern, double size, MappingKind kind = MappingKind::homotopy, int scale_every = 64) const
+    {
+        BakeParams p;
+        p.pattern_size = size;
+        p.mapping = kind;
+        p.box = box;
+        p.scale_every = scale_every;
+        return bake_surface(mesh, *ls, pattern, p, "model");
+    }
+};
+
+Eigen::Vector2d corner(const Atlas& a, std::size_t t, int k) { return {a.corners[6 * t + 2 * k], a.corners[6 * t + 2 * k + 1]}; }
+
+// Calls f(x, y, distance) for the page texels within distance g of triangle t.
+template <class F>
+void texels_near(const Atlas& a, std::size_t t, double g, F&& f)
+{
+    const Eigen::Vector2d q[3] = {corner(a, t, 0), corner(a, t, 1), corner(a, t, 2)};
+    const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
+    const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - g, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + g;
+    for (int y = int(std::floor(y0)); y <= int(std::ceil(y1)); ++y)
+        for (int x = int(std::floor(x0)); x <= int(std::ceil(x1)); ++x) {
+            double b[3];
+            const double d = texel_distance(Eigen::Vector2d(x + 0.5, y + 0.5), q, b);
+            if (d <= g) f(x, y, d);
+        }
+}
+
+// MATH.md §7 read from a baked ramp texture alone: at texels inside a triangle whose four
+// neighbours are inside it too, the pattern coordinates (red, green) differenced across texels,
+// divided by the texel size (the layout is isometric), give the Jacobian d(px,py)/ds. Texels near
+// the pattern's fold lines (px or py near 0 or 1, where the path turns back) or where it jumps
+// (a wall change) are skipped.
+std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, double density, int every)
+{
+    std::vector<ScaleSample> out;
+    long n = 0;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        const Image& page = r.texels.pages[std::size_t(r.atlas.charts[r.atlas.triangle_chart[t]].page)];
+        std::vector<std::pair<int, int>> inside;
+        texels_near(r.atlas, t, 0, [&](int x, int y, double) { inside.emplace_back(x, y); });
+        auto in = [&](int x, int y) { return std::find(inside.begin(), inside.end(), std::pair{x, y}) != inside.end(); };
+        for (const auto& [x, y] : inside) {
+            if (!in(x - 1, y) || !in(x + 1, y) || !in(x, y - 1) || !in(x, y + 1) || n++ % every) continue;
+            auto uv = [&](int i, int j) { return Eigen::Vector2d(page.at(i, j)[0], page.at(i, j)[1]); };
+            const Eigen::Vector2d s[5] = {uv(x, y), uv(x - 1, y), uv(x + 1, y), uv(x, y - 1), uv(x, y + 1)};
+            bool ok = true;
+            for (const auto& v : s) ok = ok && v.minCoeff() > 0.03 && v.maxCoeff() < 0.97;
+            Eigen::Matrix2d J;
+            J.col(0) = (s[2] - s[1]) / (2 * r.stats.texel_size);
+            J.col(1) = (s[4] - s[3]) / (2 * r.stats.texel_size);
+            if (!ok || J.norm() > 6 * density) continue;
+            const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues();
+            if (!(sv[1] > 0)) continue;
+            out.push_back({std::sqrt(sv[0] * sv[1]) / density, sv[0] / sv[1]});
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("atlas: no two charts overlap, gutters included, and every triangle is at the target density", "[bake]")
+{
+    for (const char* name : {"ball", "torus"}) {
+        models::VolumeModel vm;
+        REQUIRE(models::make_volume_model(name, 61, 1, vm));
+        MarchingCubesOptions o;
+        o.iso = 0;
+        const Mesh m = marching_cubes(vm.volume, o);
+        AtlasOptions ao;
+        ao.texel_size = 0.1;
+        ao.max_texture = 512;   // several pages
+        const Atlas a = build_atlas(m, ao, name);
+        INFO(name << ": " << a.charts.size() << " charts on " << a.pages.size() << " pages");
+        REQUIRE(a.pages.size() >= 2);
+        // Every texel within the gutter of a triangle belongs to that triangle's chart only.
+        std::vector<std::vector<std::int64_t>> owner;
+        for (const auto& [w, h] : a.pages) owner.emplace_back(std::size_t(w) * std::size_t(h), -1);
+        long clashes = 0, outside = 0, claimed = 0;
+        for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+            const std::uint32_t c = a.triangle_chart[t];
+            const auto [w, h] = a.pages[std::size_t(a.charts[c].page)];
+            texels_near(a, t, a.gutter, [&](int x, int y, double) {
+                if (x < 0 || y < 0 || x >= w || y >= h) return void(++outside);
+                std::int64_t& o = owner[std::size_t(a.charts[c].page)][std::size_t(y) * std::size_t(w) + std::size_t(x)];
+                if (o >= 0 && o != c) ++clashes;
+                if (o < 0) ++claimed;
+                o = c;
+            });
+        }
+        CHECK(claimed > 0);
+        CHECK(clashes == 0);
+        CHECK(outside == 0);
+        // Isometric layout: every triangle within 2% of the target texel density.
+        const std::vector<double> d = texel_density_ratios(m, a);
+        CHECK(d.size() == m.triangle_count());
+        CHECK(*std::min_element(d.begin(), d.end()) > 0.98);
+        CHECK(*std::max_element(d.begin(), d.end()) < 1.02);
+        // Every edge of the closed mesh is either laid out continuously or a seam.
+        CHECK(a.unfolded_edges + a.seam_edges == long(3 * m.triangle_count() / 2));
+        CHECK(a.unfolded_edges > a.seam_edges);
+    }
+}
+
+TEST_CASE("an atlas that cannot fit is one clear error", "[bake]")
+{
+    const models::VolumeModel vm = models::ball(41);
+    MarchingCubesOptions o;
+    o.iso = 0;
+    const Mesh m = marching_cubes(vm.volume, o);
+    AtlasOptions ao;
+    ao.texel_size = 0.001;
+    ao.max_texture = 64;
+    CHECK_THROWS_WITH(build_atlas(m, ao, "ball.nii"), Catch::StartsWith("ball.nii: triangle ") && Catch::Contains("more than a 64-texel page; raise --texel-size"));
+    ao.texel_size = 0.05;
+    ao.max_pages = 2;
+    CHECK_THROWS_WITH(build_atlas(m, ao, "ball.nii"), "ball.nii: the atlas needs more than 2 pages of 64 texels at texel size 0.05; raise --texel-size or --max-texture");
+}
+
+TEST_CASE("the ball with the ramp: the size read from the texture alone is MATH.md's, the baselines are worse", "[bake]")
+{
+    const Scene s(models::ball());   // radius 30 in a 101^3 grid at 1 mm
+    const Image ramp = models::ramp(512);
+    const BakeResult h = s.bake(ramp, 5);
+    REQUIRE(h.texels.planar_texels == 0);
+    const ScaleStats t = summarize(scale_from_texture(s.mesh, h, 0.2, 7));
+    INFO("texture: " << t.count << " samples, area " << t.area_p5 << " / " << t.area_median << " / " << t.area_p95 << ", anisotropy " << t.aniso_median
+                     << " / " << t.aniso_p95 << "; frames: area " << h.stats.scale.area_p5 << " / " << h.stats.scale.area_median << " / "
+                     << h.stats.scale.area_p95);
+    REQUIRE(t.count > 20000);
+    // The acceptance: median area scale within 3% of 1; and MATH.md §7's row for 5 units per
+    // instance (0.89 / 1.02 / 1.13, anisotropy 1.21).
+    CHECK(std::abs(t.area_median - 1) < 0.03);
+    CHECK(t.area_median == Approx(1.02).margin(0.02));
+    CHECK(t.area_p5 == Approx(0.89).margin(0.05));
+    CHECK(t.area_p95 == Approx(1.13).margin(0.03));
+    CHECK(t.aniso_median == Approx(1.21).margin(0.05));
+    // The report's figures (from the frame at each texel) agree with the texture's.
+    CHECK(h.stats.scale.area_median == Approx(t.area_median).margin(0.02));
+    CHECK(h.stats.scale.aniso_median == Approx(t.aniso_median).margin(0.05));
+
+    // Environment mapping, measured the same way: a fixed tiling per wall, too small on the ball and
+    // varying over it (on this tight box: median 1.33, p5 1.05, p95 1.86).
+    const BakeResult eb = s.bake(ramp, 5, MappingKind::envmap);
+    const ScaleStats e = summarize(scale_from_texture(s.mesh, eb, 0.2, 7));
+    INFO("envmap: area " << e.area_p5 << " / " << e.area_median << " / " << e.area_p95 << "; frames " << eb.stats.scale.area_p5 << " / "
+                         << eb.stats.scale.area_median << " / " << eb.stats.scale.area_p95);
+    CHECK(e.area_median > 1.25);
+    CHECK(e.area_p95 / e.area_p5 > 1.25 * t.area_p95 / t.area_p5);
+    CHECK(eb.stats.scale.area_median == Approx(e.area_median).margin(0.03));
+    // Triplanar: the blend of three projections leaves the coordinates mixed where walls meet.
+    const ScaleStats tp = summarize(scale_from_texture(s.mesh, s.bake(ramp, 5, MappingKind::triplanar), 0.2, 7));
+    INFO("triplanar: area " << tp.area_p5 << " / " << tp.area_median << " / " << tp.area_p95 << ", anisotropy " << tp.aniso_p95);
+    CHECK(std::abs(tp.area_median - 1) > std::abs(t.area_median - 1));
+    CHECK(tp.aniso_p95 > t.aniso_p95);
+}
+
+TEST_CASE("seams: both sides of every seam agree on the skin pattern, and the measure sees a broken atlas", "[bake]")
+{
+    const Scene s(models::ball(61));
+    BakeResult r = s.bake(models::skin(512), 5, MappingKind::homotopy, 0);
+    INFO("seams: " << r.stats.seams.edges << " edges, median " << r.stats.seams.median << ", p99 " << r.stats.seams.p99);
+    REQUIRE(r.stats.seams.edges > 1000);
+    CHECK(r.stats.seams.median <= 1);
+    CHECK(r.stats.seams.p99 <= 8);
+    CHECK(r.stats.utilization > 0.4);
+    // Paint one chart in another colour: its seams now disagree by that much.
+    const Chart& c = r.atlas.charts[0];
+    Image& page = r.texels.pages[std::size_t(c.page)];
+    for (int y = c.y; y < c.y + c.height; ++y)
+        for (int x = c.x; x < c.x + c.width; ++x) page.at(x, y)[0] = 0;
+    const SeamStats broken = measure_seams(s.mesh, r.atlas, r.texels.pages);
+    CHECK(broken.max > 100);
+}
+
+TEST_CASE("baking is deterministic: the same bytes at 1 and 2 threads", "[bake]")
+{
+    const Scene s(models::torus(48));
+    const Image skin = models::skin(256);
+    std::vector<BakeResult> r;
+    for (const int threads : {1, 2}) {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+        r.push_back(s.bake(skin, 4));
+    }
+    REQUIRE(r[0].texels.pages.size() == r[1].texels.pages.size());
+    CHECK(r[0].atlas.corners == r[1].atlas.corners);
+    for (std::size_t p = 0; p < r[0].texels.pages.size(); ++p) CHECK(r[0].texels.pages[p].pixels == r[1].texels.pages[p].pixels);
+    CHECK(r[0].stats.seams.p99 == r[1].stats.seams.p99);
+    CHECK(r[0].stats.scale.area_median == r[1].stats.scale.area_median);
+}
+
+TEST_CASE("textured glTF: ball, torus and dipole pass the validator and read back as written", "[bake][export]")
+{
+    test::TempDir dir("bakegltf");
+    const Image skin = models::skin(256);
+    std::size_t files = 0;
+    for (const char* name : {"ball", "torus", "dipole"}) {
+        models::VolumeModel vm;
+        REQUIRE(models::make_volume_model(name, 48, 1, vm));
+        const Scene s(std::move(vm));
+        const BakeResult r = s.bake(skin, 6);
+        files += 3 + r.texels.pages.size();   // .glb; .gltf, .bin and the images
+        GltfAsset asset{r.parts, r.texels.pages};
+        GltfOptions g;
+        g.unlit = std::string(name) == "torus";
+        g.camera = GltfCamera{Vec3(24, -60, 24), Vec3(24, 24, 24), Vec3::UnitZ(), 40};
+        g.extras_json = R"({"homotex":{"pattern_size":6}})";
+        for (const char* ext : {".glb", ".gltf"}) {
+            const std::string file = dir.file(std::string(name) + ext);
+            write_gltf(file, asset, g);
+            const nlohmann::json rep = test::validate_gltf(file);
+            INFO(file << ": " << rep.dump());
+            CHECK(rep["errors"] == 0);
+            CHECK(rep["warnings"] == 0);
+            tinygltf::TinyGLTF loader;
+            tinygltf::Model model;
+            std::string err, warn;
+            REQUIRE((std::string(ext) == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file)));
+            CHECK(err.empty());
+            const tinygltf::Mesh& mesh = model.meshes.at(0);
+            REQUIRE(mesh.primitives.size() == r.parts.size());
+            REQUIRE(model.images.size() == r.texels.pages.size());
+            for (std::size_t p = 0; p < r.parts.size(); ++p) {
+                const tinygltf::Primitive& prim = mesh.primitives[p];
+                const tinygltf::Accessor& uva = model.accessors[std::size_t(prim.attributes.at("TEXCOORD_0"))];
+                REQUIRE(uva.count == r.parts[p].vertex_count());
+                const tinygltf::BufferView& v = model.bufferViews[std::size_t(uva.bufferView)];
+                std::vector<float> uv(2 * uva.count);
+                std::memcpy(uv.data(), model.buffers[std::size_t(v.buffer)].data.data() + v.byteOffset + uva.byteOffset, 8 * uva.count);
+                CHECK(uv == r.parts[p].uvs);
+                CHECK(model.accessors[std::size_t(prim.attributes.at("NORMAL"))].count == uva.count);
+                // The texture: the page as 8 bits.
+                const tinygltf::Material& mat = model.materials[std::size_t(prim.material)];
+                const tinygltf::Image& img = model.images[std::size_t(model.textures[std::size_t(mat.pbrMetallicRoughness.baseColorTexture.index)].source)];
+                const Image& page = r.texels.pages[p];
+                REQUIRE(img.width == page.width);
+                REQUIRE(img.height == page.height);
+                long differ = 0;
+                for (int y = 0; y < page.height; ++y)
+                    for (int x = 0; x < page.width; ++x)
+                        for (int k = 0; k < 3; ++k)
+                            differ += img.image[(std::size_t(y) * std::size_t(page.width) + std::size_t(x)) * std::size_t(img.component) + std::size_t(k)] !=
+                                      std::lround(std::clamp(page.at(x, y)[k], 0.f, 1.f) * 255);
+                CHECK(differ == 0);
+                CHECK(mat.pbrMetallicRoughness.metallicFactor == 0);
+                CHECK(mat.pbrMetallicRoughness.roughnessFactor == 1);
+                CHECK(mat.extensions.count("KHR_materials_unlit") == (g.unlit ? 1u : 0u));
+            }
+            CHECK(model.samplers.at(0).minFilter == TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR);
+            CHECK(model.samplers.at(0).magFilter == TINYGLTF_TEXTURE_FILTER_LINEAR);
+            REQUIRE(model.cameras.size() == 1);
+            CHECK(model.cameras[0].perspective.yfov == Approx(40 * M_PI / 180));
+            CHECK(model.asset.extras.Get("homotex").Get("pattern_size").GetNumberAsDouble() == 6);
+        }
+    }
+    // .gltf: the JSON, its .bin and one image per page; nothing else left behind.
+    for (const char* name : {"ball", "torus", "dipole"}) {
+        CHECK(std::filesystem::exists(dir.file(std::string(name) + ".bin")));
+        CHECK(std::filesystem::exists(dir.file(std::string(name) + "_0.png")));
+    }
+    CHECK(dir.count() == files);
+}
