@@ -304,10 +304,11 @@ Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& u
         const V2* q = &uv[3 * t];
         const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
         const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - g, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + g;
+        const PlaneTriangle tri(q);
         for (int y = std::max(0, int(std::floor(y0 - 0.5))); y <= std::min(height - 1, int(std::ceil(y1 - 0.5))); ++y)
             for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(width - 1, int(std::ceil(x1 - 0.5))); ++x) {
                 double b[3];
-                if (texel_distance(V2(x + 0.5, y + 0.5), q, b) <= g) mk.bits[std::size_t(y) * std::size_t(mk.words) + std::size_t(x / 64)] |= std::uint64_t(1) << (x % 64);
+                if (tri.distance(V2(x + 0.5, y + 0.5), b, g) <= g) mk.bits[std::size_t(y) * std::size_t(mk.words) + std::size_t(x / 64)] |= std::uint64_t(1) << (x % 64);
             }
     }
     mk.first.assign(std::size_t(height), width);
@@ -325,18 +326,30 @@ Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& u
 
 }  // namespace
 
-double texel_distance(const Eigen::Vector2d& p, const Eigen::Vector2d* q, double* bary)
+PlaneTriangle::PlaneTriangle(const Eigen::Vector2d* q)
 {
-    const V2 e0 = q[1] - q[0], e1 = q[2] - q[0], d = p - q[0];
-    const double det = e0.x() * e1.y() - e0.y() * e1.x();
-    const double b1 = (d.x() * e1.y() - d.y() * e1.x()) / det;
-    const double b2 = (e0.x() * d.y() - e0.y() * d.x()) / det;
-    bary[0] = 1 - b1 - b2;
-    bary[1] = b1;
-    bary[2] = b2;
-    if (bary[0] >= 0 && b1 >= 0 && b2 >= 0) return 0;
+    for (int k = 0; k < 3; ++k) q_[k] = q[k];
+    for (int k = 0; k < 3; ++k) {
+        const V2 a = q[(k + 1) % 3], e = q[(k + 2) % 3] - a;   // the edge opposite corner k
+        const double len = e.norm();
+        n_[k] = len > 0 ? V2(-e.y() / len, e.x() / len) : V2(0, 0);   // inward for counter-clockwise
+        c_[k] = -n_[k].dot(a);
+        h_[k] = n_[k].dot(q[k]) + c_[k];
+    }
+}
+
+double PlaneTriangle::distance(const Eigen::Vector2d& p, double* bary, double limit) const
+{
+    double e[3], lower = 0;
+    for (int k = 0; k < 3; ++k) {
+        e[k] = n_[k].dot(p) + c_[k];
+        lower = std::max(lower, -e[k]);
+    }
+    if (lower > limit) return lower;
+    for (int k = 0; k < 3; ++k) bary[k] = h_[k] != 0 ? e[k] / h_[k] : 1.0 / 3;
+    if (lower == 0) return 0;
     double best = std::numeric_limits<double>::max();
-    for (int k = 0; k < 3; ++k) best = std::min(best, point_segment(p, q[k], q[(k + 1) % 3]));
+    for (int k = 0; k < 3; ++k) best = std::min(best, point_segment(p, q_[k], q_[(k + 1) % 3]));
     return best;
 }
 

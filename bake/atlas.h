@@ -50,9 +50,19 @@ struct Atlas {
 // the bake).
 Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& source);
 
-// Distance from p to a counter-clockwise triangle q[0..2] in the plane (0 inside), and p's
-// barycentric coordinates (extrapolated outside).
-double texel_distance(const Eigen::Vector2d& p, const Eigen::Vector2d* q, double* bary);
+// A counter-clockwise triangle laid out in the plane, ready for distance queries at many points.
+class PlaneTriangle {
+public:
+    explicit PlaneTriangle(const Eigen::Vector2d* q);
+    // Distance from p to the triangle (0 inside) and p's barycentric coordinates (extrapolated
+    // outside). Where the distance exceeds `limit`, a lower bound above limit may be returned
+    // instead (cheaply, from the edge lines alone) and bary is left unset.
+    double distance(const Eigen::Vector2d& p, double* bary, double limit = 1e300) const;
+
+private:
+    Eigen::Vector2d q_[3], n_[3];   // corners; unit inward normals of the edges opposite each corner
+    double c_[3], h_[3];            // edge lines n.p + c (distance, positive inside); altitudes
+};
 
 // The mesh's total triangle area (world units squared): texels inside triangles ~ area / texel_size^2.
 double surface_area(const Mesh& m);

@@ -47,13 +47,16 @@ Color mean_colour(const Image& img)
 
 }  // namespace
 
-std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Vec3& X)
+std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Vec3& X, const ProjectOptions& opt)
 {
-    std::optional<SurfaceFrame> fr = surface.frame_near(X);
-    if (!fr || !mapping_field) return fr;
-    const FieldSample s = mapping_field->sample(fr->P);
-    if (!(s.grad.norm() > 0)) return fr;
-    return frame_from_sample(fr->P, s, surface.inside);
+    if (!mapping_field) return surface.frame_near(X, opt);
+    // Only the position comes from the surface's field: no Hessian needed there.
+    const std::optional<Vec3> P = project_to_level(surface.field, surface.iso, X, opt);
+    if (!P) return std::nullopt;
+    FieldSample s = mapping_field->sample(*P);
+    if (!(s.grad.norm() > 0)) s = surface.field.sample(*P);
+    if (!(s.grad.norm() > 0)) return std::nullopt;
+    return frame_from_sample(*P, s, surface.inside);
 }
 
 TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt)
@@ -81,12 +84,18 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
     // The level set may reach a little beyond the box where the volume touches the grid's border
     // (the field's clamp continues it); such points are mapped from the box's nearest point.
     const Box& box = opt.map.box;
-    const FrameAt frame_at = [&](const Vec3& X) {
-        std::optional<SurfaceFrame> fr = mapping_frame(surface, opt.mapping_field, X);
+    // Cap texels (below) look for the level set only within a voxel: near the rim it continues
+    // there (the field's clamp extends it), farther in there is none to find.
+    ProjectOptions near_cap;
+    near_cap.max_distance = surface.field.min_spacing();
+    auto frame_with = [&](const Vec3& X, const ProjectOptions& po) {
+        std::optional<SurfaceFrame> fr = mapping_frame(surface, opt.mapping_field, X, po);
         if (fr) fr->P = fr->P.cwiseMax(box.lo).cwiseMin(box.hi);
         return fr;
     };
+    const FrameAt frame_at = [&](const Vec3& X) { return frame_with(X, ProjectOptions{}); };
     const double g = atlas.gutter;
+    const Vec3 grid_lo = surface.field.volume().lo(), grid_hi = surface.field.volume().hi();
     const double step = 0.5 * atlas.texel_size;
     std::atomic<long> done{0};
     std::mutex progress_mutex;
@@ -110,10 +119,11 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
                 for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j] - c.x, atlas.corners[6 * t + 2 * j + 1] - c.y);
                 const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
                 const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - g, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + g;
+                const PlaneTriangle tri(q);
                 for (int y = std::max(0, int(std::floor(y0 - 0.5))); y <= std::min(c.height - 1, int(std::ceil(y1 - 0.5))); ++y)
                     for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(c.width - 1, int(std::ceil(x1 - 0.5))); ++x) {
                         double b[3];
-                        const double d = texel_distance(V2(x + 0.5, y + 0.5), q, b);
+                        const double d = tri.distance(V2(x + 0.5, y + 0.5), b, g);
                         const std::size_t i = std::size_t(y) * std::size_t(c.width) + std::size_t(x);
                         if (d > g || !(float(d) < dist[i])) continue;
                         dist[i] = float(d);
@@ -130,8 +140,12 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
                     const Vec3 P[3] = {vertex(m, m.indices[3 * t]), vertex(m, m.indices[3 * t + 1]), vertex(m, m.indices[3 * t + 2])};
                     double b[3] = {bary[3 * i], bary[3 * i + 1], bary[3 * i + 2]};
                     Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
-                    std::optional<SurfaceFrame> fr = frame_at(X);
-                    if (!fr && dist[i] > 0) {
+                    // Triangles wholly outside the grid are the caps that close a surface at its
+                    // border: the field has no surface there, but near the rim.
+                    auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
+                    const bool cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
+                    std::optional<SurfaceFrame> fr = frame_with(X, cap ? near_cap : ProjectOptions{});
+                    if (!fr && !cap && dist[i] > 0) {
                         // Beyond a sharp feature the extrapolated point can miss: try the nearest
                         // point of the triangle.
                         for (double& v : b) v = std::max(v, 0.0);
@@ -140,8 +154,8 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
                     }
                     bool planar = false;
                     if (!fr) {
-                        // Off the level set: the caps that close a surface at the grid's border
-                        // (the field has no surface there). Mapped with the triangle's own plane.
+                        // Off the level set (caps, and texels no projection reaches): mapped with the
+                        // triangle's own plane.
                         SurfaceFrame pf;
                         pf.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
                         const Vec3 n = (P[1] - P[0]).cross(P[2] - P[0]);

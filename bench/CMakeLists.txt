@@ -4,3 +4,7 @@ target_link_libraries(bench_core PRIVATE homotex_core homotex_models TBB::tbb ho
 
 add_executable(bench_extract bench_extract.cpp)
 target_link_libraries(bench_extract PRIVATE homotex_core homotex_extract TBB::tbb homotex_warnings)
+
+add_executable(bench_bake bench_bake.cpp)
+target_compile_definitions(bench_bake PRIVATE HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}")
+target_link_libraries(bench_bake PRIVATE homotex_core homotex_extract homotex_bake homotex_models TBB::tbb homotex_warnings)

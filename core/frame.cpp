@@ -13,7 +13,7 @@ std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0,
     const double max_dist = opt.max_distance > 0 ? opt.max_distance : 4.0 * h;
     Vec3 P = P0;
     for (int step = 0; step <= opt.max_steps; ++step) {
-        const FieldSample s = f.sample(P);
+        const FieldSample s = f.value_gradient(P);
         const double g2 = s.grad.squaredNorm();
         const double g = std::sqrt(g2);
         if (!(g > 0) || !std::isfinite(g)) return std::nullopt;

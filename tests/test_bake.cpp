@@ -61,10 +61,11 @@ void texels_near(const Atlas& a, std::size_t t, double g, F&& f)
     const Eigen::Vector2d q[3] = {corner(a, t, 0), corner(a, t, 1), corner(a, t, 2)};
     const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
     const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - g, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + g;
+    const PlaneTriangle tri(q);
     for (int y = int(std::floor(y0)); y <= int(std::ceil(y1)); ++y)
         for (int x = int(std::floor(x0)); x <= int(std::ceil(x1)); ++x) {
             double b[3];
-            const double d = texel_distance(Eigen::Vector2d(x + 0.5, y + 0.5), q, b);
+            const double d = tri.distance(Eigen::Vector2d(x + 0.5, y + 0.5), b);
             if (d <= g) f(x, y, d);
         }
 }
