@@ -130,6 +130,7 @@ struct Grower {
     // Per chart state.
     std::vector<std::uint32_t> members;
     std::vector<PlaneMap> maps;            // parallel to members
+    std::vector<Eigen::AlignedBox2d> boxes;   // parallel to members: bounds in the plane
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;   // cell -> member slots
     std::vector<std::uint32_t> stamp;      // per member slot: last candidate checked
     std::uint32_t stamp_now = 0;
@@ -158,6 +159,7 @@ struct Grower {
         const auto slot = std::uint32_t(members.size());
         members.push_back(t);
         maps.push_back(plane_map(P, q));
+        boxes.emplace_back(q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2]));
         stamp.push_back(0);
         for_cells(q, opt.gutter + 2, [&](std::int64_t c) { grid[c].push_back(slot); });
     }
@@ -168,6 +170,7 @@ struct Grower {
         V3 P[3];
         for (int k = 0; k < 3; ++k) P[k] = vertex(m, m.indices[3 * t + k]);
         const PlaneMap mt = plane_map(P, q);
+        const Eigen::AlignedBox2d box(q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2]));
         ++stamp_now;
         const double near = opt.gutter + 2;
         bool ok = true;
@@ -178,6 +181,7 @@ struct Grower {
             for (const std::uint32_t s : it->second) {
                 if (stamp[s] == stamp_now) continue;
                 stamp[s] = stamp_now;
+                if (s == parent_slot || boxes[s].exteriorDistance(box) >= near) continue;   // too far to matter
                 const std::uint32_t u = members[s];
                 const V2* qu = &uv[3 * u];
                 if (s == parent_slot) continue;
@@ -209,6 +213,7 @@ struct Grower {
     {
         members.clear();
         maps.clear();
+        boxes.clear();
         grid.clear();
         stamp.clear();
         stamp_now = 0;
@@ -338,21 +343,6 @@ PlaneTriangle::PlaneTriangle(const Eigen::Vector2d* q)
     }
 }
 
-double PlaneTriangle::distance(const Eigen::Vector2d& p, double* bary, double limit) const
-{
-    double e[3], lower = 0;
-    for (int k = 0; k < 3; ++k) {
-        e[k] = n_[k].dot(p) + c_[k];
-        lower = std::max(lower, -e[k]);
-    }
-    if (lower > limit) return lower;
-    for (int k = 0; k < 3; ++k) bary[k] = h_[k] != 0 ? e[k] / h_[k] : 1.0 / 3;
-    if (lower == 0) return 0;
-    double best = std::numeric_limits<double>::max();
-    for (int k = 0; k < 3; ++k) best = std::min(best, point_segment(p, q_[k], q_[(k + 1) % 3]));
-    return best;
-}
-
 double surface_area(const Mesh& m)
 {
     double a = 0;
@@ -373,7 +363,7 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
     std::vector<V2> uv(3 * nt);
     AtlasOptions o = opt;
     o.chart_radius = std::min(o.chart_radius, 0.5 * (opt.max_texture - 2 * opt.gutter - 2) - 1);
-    Grower g{m, o, nb, chart_of, uv, {}, {}, {}, {}, 0};
+    Grower g{m, o, nb, chart_of, uv, {}, {}, {}, {}, {}, 0};
 
     Atlas at;
     at.texel_size = opt.texel_size;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -63,6 +64,29 @@ private:
     Eigen::Vector2d q_[3], n_[3];   // corners; unit inward normals of the edges opposite each corner
     double c_[3], h_[3];            // edge lines n.p + c (distance, positive inside); altitudes
 };
+
+inline double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b)
+{
+    const Eigen::Vector2d ab = b - a;
+    const double l2 = ab.squaredNorm();
+    const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    return (p - (a + s * ab)).norm();
+}
+
+inline double PlaneTriangle::distance(const Eigen::Vector2d& p, double* bary, double limit) const
+{
+    double e[3], lower = 0;
+    for (int k = 0; k < 3; ++k) {
+        e[k] = n_[k].dot(p) + c_[k];
+        lower = std::max(lower, -e[k]);
+    }
+    if (lower > limit) return lower;
+    for (int k = 0; k < 3; ++k) bary[k] = h_[k] != 0 ? e[k] / h_[k] : 1.0 / 3;
+    if (lower == 0) return 0;
+    double best = 1e300;
+    for (int k = 0; k < 3; ++k) best = std::min(best, segment_distance(p, q_[k], q_[(k + 1) % 3]));
+    return best;
+}
 
 // The mesh's total triangle area (world units squared): texels inside triangles ~ area / texel_size^2.
 double surface_area(const Mesh& m);

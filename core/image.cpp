@@ -72,7 +72,7 @@ Image read_image(const std::string& path, PixelDepth* stored_depth)
     return img;
 }
 
-void write_image(const std::string& path, const Image& img, PixelDepth depth)
+void write_image(const std::string& path, const Image& img, PixelDepth depth, int png_level)
 {
     if (img.width <= 0 || img.height <= 0 || img.channels <= 0) throw InputError(path, "refusing to write an empty image");
     write_atomically(path, [&](const std::string& tmp) {
@@ -80,6 +80,7 @@ void write_image(const std::string& path, const Image& img, PixelDepth depth)
         if (!out) throw InputError(path, "cannot write this image format: " + one_line(OIIO::geterror()));
         OIIO::TypeDesc t = depth == PixelDepth::u8 ? OIIO::TypeDesc::UINT8 : depth == PixelDepth::u16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT;
         OIIO::ImageSpec spec(img.width, img.height, img.channels, t);
+        if (png_level >= 0) spec.attribute("png:compressionLevel", png_level);
         if (!out->open(tmp, spec)) throw InputError(path, "cannot write image: " + one_line(out->geterror()));
         if (!out->write_image(OIIO::TypeDesc::FLOAT, img.pixels.data()))
             throw InputError(path, "cannot write image data: " + one_line(out->geterror()));

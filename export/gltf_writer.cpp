@@ -107,7 +107,7 @@ std::vector<unsigned char> encode(const std::string& path, const Image& img, boo
             for (std::size_t i = 0; i < std::size_t(img.width) * std::size_t(img.height); ++i)
                 for (int c = 0; c < 3; ++c) rgb.pixels[3 * i + std::size_t(c)] = img.pixels[4 * i + std::size_t(c)];
         }
-        write_image(tmp, rgb, PixelDepth::u8);
+        write_image(tmp, rgb, PixelDepth::u8, 1);   // zlib level 1: 2% larger than 6 on the head's atlas, and faster
         std::ifstream f(tmp, std::ios::binary);
         bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
     } catch (...) {
@@ -308,7 +308,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
                         for (int c = 0; c < 3; ++c) rgb.pixels[3 * p + std::size_t(c)] = im.pixels[4 * p + std::size_t(c)];
                     im = std::move(rgb);
                 }
-                write_image(tmp, im, PixelDepth::u8);
+                write_image(tmp, im, PixelDepth::u8, 1);
             });
             written.push_back(img);
         }
