@@ -94,14 +94,15 @@ tinygltf::Value to_value(const nlohmann::json& j)
     }
 }
 
-// The image encoded by OpenImageIO (through a temporary file beside `path`).
+// The image encoded by OpenImageIO as PNG or JPEG (JPEG drops alpha), through a temporary file
+// beside `path`.
 std::vector<unsigned char> encode(const std::string& path, const Image& img, bool jpeg)
 {
     const std::string tmp = temp_path_for(path + (jpeg ? ".jpg" : ".png"));
     std::vector<unsigned char> bytes;
     try {
         Image rgb = img;
-        if (jpeg && img.channels == 4) {   // JPEG has no alpha
+        if (jpeg && img.channels == 4) {
             rgb.channels = 3;
             rgb.pixels.resize(std::size_t(img.width) * std::size_t(img.height) * 3);
             for (std::size_t i = 0; i < std::size_t(img.width) * std::size_t(img.height); ++i)
@@ -119,6 +120,16 @@ std::vector<unsigned char> encode(const std::string& path, const Image& img, boo
     std::filesystem::remove(tmp, ec);
     if (bytes.empty()) throw InputError(path, "cannot encode the texture");
     return bytes;
+}
+
+// Writes bytes to path through a temporary name.
+void write_bytes(const std::string& path, const unsigned char* data, std::size_t size)
+{
+    write_atomically(path, [&](const std::string& tmp) {
+        std::ofstream f(tmp, std::ios::binary);
+        f.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+        if (!f) throw InputError(tmp, "cannot write");
+    });
 }
 
 bool no_image_writer(const std::string*, const std::string*, const tinygltf::Image*, bool, std::string*, void*) { return false; }
@@ -290,26 +301,12 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     try {
         const std::filesystem::path dir = out.parent_path();
         const std::string bin = stem + ".bin";
-        write_atomically((dir / bin).string(), [&](const std::string& tmp) {
-            std::ofstream f(tmp, std::ios::binary);
-            f.write(reinterpret_cast<const char*>(buf.data()), std::streamsize(buf.size()));
-            if (!f) throw InputError(tmp, "cannot write");
-        });
+        write_bytes((dir / bin).string(), buf.data(), buf.size());
         written.push_back(dir / bin);
         for (std::size_t i = 0; i < model.images.size(); ++i) {
             const std::filesystem::path img = dir / model.images[i].uri;
-            write_atomically(img.string(), [&](const std::string& tmp) {
-                Image im = asset.textures[i];
-                if (opt.jpeg && im.channels == 4) {
-                    Image rgb = im;
-                    rgb.channels = 3;
-                    rgb.pixels.resize(std::size_t(im.width) * std::size_t(im.height) * 3);
-                    for (std::size_t p = 0; p < std::size_t(im.width) * std::size_t(im.height); ++p)
-                        for (int c = 0; c < 3; ++c) rgb.pixels[3 * p + std::size_t(c)] = im.pixels[4 * p + std::size_t(c)];
-                    im = std::move(rgb);
-                }
-                write_image(tmp, im, PixelDepth::u8, 1);
-            });
+            const std::vector<unsigned char> bytes = encode(img.string(), asset.textures[i], opt.jpeg);
+            write_bytes(img.string(), bytes.data(), bytes.size());
             written.push_back(img);
         }
         // tinygltf writes a buffer with a uri to that file itself: give it the data and the name,

@@ -28,6 +28,29 @@ std::vector<nlohmann::ordered_json> json_lines(const std::string& out)
     return v;
 }
 
+int count_lines(const std::string& s);
+
+struct BadInput {
+    std::string args, stdin_text, expect;   // expect: the start of stderr after "homotex: "
+    BadInput(std::string a, std::string e) : args(std::move(a)), expect(std::move(e)) {}
+    BadInput(std::string a, std::string in, std::string e) : args(std::move(a)), stdin_text(std::move(in)), expect(std::move(e)) {}
+};
+
+// Each case fails with one line starting "homotex: " + expect, a non-zero exit, and leaves the
+// folder as it was (no output, no temporary).
+void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir)
+{
+    const std::size_t files = dir.count();
+    for (const BadInput& c : cases) {
+        const auto r = run_homotex(c.args, c.stdin_text);
+        INFO(c.args << "\nstderr: " << r.err);
+        CHECK(r.exit_code != 0);
+        CHECK(r.err.rfind("homotex: " + c.expect, 0) == 0);
+        CHECK(count_lines(r.err) == 1);
+        CHECK(dir.count() == files);
+    }
+}
+
 int count_lines(const std::string& s)
 {
     int n = 0;
@@ -152,10 +175,7 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
         std::ofstream(dir.file("junk.nii")) << "not a volume";
     }
     const std::string out = dir.file("out.png");
-    struct Case {
-        std::string args, stdin_text, expect;   // expect: the start of stderr after "homotex: "
-    };
-    const std::vector<Case> cases = {
+    const std::vector<BadInput> cases = {
         {"info '" + dir.file("nope.nii") + "'", "", dir.file("nope.nii") + ": no such file"},
         {"info '" + dir.file("junk.nii") + "'", "", dir.file("junk.nii") + ": truncated: 12 bytes"},
         {"info '" + ball + "' --raw-dims 2,2", "", "--raw-dims: expected 3 numbers"},
@@ -175,15 +195,7 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
         {"probe '" + ball + "' --iso 0 --pattern-size 5 --box 0,0,0,-1,5,5", "", "--box: needs x1 > x0"},
         {"probe '" + ball + "' --iso 0 --pattern-size 5 --box 0,0,0,20,20,20", "1 2\n", "stdin line 1: expected three numbers"},
     };
-    const std::size_t files_before = dir.count();
-    for (const Case& c : cases) {
-        const auto r = run_homotex(c.args, c.stdin_text);
-        INFO(c.args << "\nstderr: " << r.err);
-        CHECK(r.exit_code != 0);
-        CHECK(r.err.rfind("homotex: " + c.expect, 0) == 0);
-        CHECK(count_lines(r.err) == 1);
-        CHECK(dir.count() == files_before);   // nothing written, no temporary left behind
-    }
+    check_bad_input(cases, dir);
     // The edge-condition check fails (exit 3) on the ramp, which is not edge-compatible.
     REQUIRE(run_homotex("models ramp --size 64 -o '" + dir.file("ramp.png") + "'").exit_code == 0);
     const auto chk = run_homotex("pattern check '" + dir.file("ramp.png") + "'");
@@ -218,25 +230,14 @@ TEST_CASE("extract writes a closed mesh and reports it, bad input gets one line"
     g.read(magic, 4);
     CHECK(std::string(magic, 4) == "glTF");
 
-    const std::size_t files = dir.count();
-    struct Case {
-        std::string args, expect;
-    };
-    const std::vector<Case> cases = {
+    const std::vector<BadInput> cases = {
         {"extract '" + torus + "' --iso 0 -o '" + dir.file("t.stl") + "'", dir.file("t.stl") + ": extract writes .ply, .obj or .glb"},
         {"extract '" + torus + "' --iso 99 -o '" + dir.file("t.ply") + "'", torus + ": iso 99 is outside the data range"},
         {"extract '" + torus + "' --iso 0 --keep some -o '" + dir.file("t.ply") + "'", "--keep: use all, largest or a triangle count"},
         {"extract '" + torus + "' --iso 0 --decimate 2 -o '" + dir.file("t.ply") + "'", "--decimate: must be in (0, 1]"},
         {"extract '" + dir.file("none.nii") + "' -o '" + dir.file("t.ply") + "'", dir.file("none.nii") + ": no such file"},
     };
-    for (const Case& c : cases) {
-        const auto e = run_homotex(c.args);
-        INFO(c.args << "\nstderr: " << e.err);
-        CHECK(e.exit_code != 0);
-        CHECK(e.err.rfind("homotex: " + c.expect, 0) == 0);
-        CHECK(count_lines(e.err) == 1);
-        CHECK(dir.count() == files);
-    }
+    check_bad_input(cases, dir);
 }
 
 TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a warning", "[cli][bake]")
@@ -291,10 +292,7 @@ TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and
     }
     const std::string out = dir.file("out.glb");
     const std::string base = " --pattern '" + skin + "' --pattern-size 4 -o '" + out + "'";
-    struct Case {
-        std::string args, expect;
-    };
-    const std::vector<Case> cases = {
+    const std::vector<BadInput> cases = {
         {"bake '" + ball + "' --iso 0 --pattern '" + junk + "' --pattern-size 4 -o '" + out + "'", junk + ": cannot read image"},
         {"bake '" + ball + "' --iso 0 --pattern '" + dir.file("none.png") + "' --pattern-size 4 -o '" + out + "'", dir.file("none.png") + ": no such file"},
         {"bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 0 -o '" + out + "'", "--pattern-size: must be positive"},
@@ -313,15 +311,7 @@ TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and
         {"bake '" + ball + "' --iso 0 --max-texture 32" + base, "--max-texture: must be in 64 .. 16384"},
         {"bake '" + ball + "' --iso 0 -o '" + dir.file("sub/out.glb") + "' --pattern '" + skin + "' --pattern-size 4", dir.file("sub/out.glb") + ": cannot write: no folder " + dir.file("sub")},
     };
-    const std::size_t files = dir.count();
-    for (const Case& c : cases) {
-        const auto e = run_homotex(c.args);
-        INFO(c.args << "\nstderr: " << e.err);
-        CHECK(e.exit_code != 0);
-        CHECK(e.err.rfind("homotex: " + c.expect, 0) == 0);
-        CHECK(count_lines(e.err) == 1);
-        CHECK(dir.count() == files);
-    }
+    check_bad_input(cases, dir);
 }
 
 TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized, seamless", "[cli][bake][mri]")
