@@ -3,6 +3,7 @@
 #include "core/mapping_analysis.h"
 
 #include <Eigen/Dense>
+#include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -49,42 +50,59 @@ Color sample_page(const Image& page, double x, double y)
 
 SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Image>& pages)
 {
-    // The pages as a PNG stores them.
-    std::vector<Image> q = pages;
-    for (Image& img : q)
-        for (float& v : img.pixels) v = std::round(std::clamp(v, 0.f, 1.f) * 255.f);
+    // Bilinear on the texels as a PNG stores them (8-bit levels).
+    auto sample8 = [](const Image& page, double x, double y, double* out) {
+        x = std::clamp(x - 0.5, 0.0, double(page.width - 1));
+        y = std::clamp(y - 0.5, 0.0, double(page.height - 1));
+        const int x0 = std::min(int(x), page.width - 1), y0 = std::min(int(y), page.height - 1);
+        const int x1 = std::min(x0 + 1, page.width - 1), y1 = std::min(y0 + 1, page.height - 1);
+        const double fx = x - x0, fy = y - y0;
+        auto q = [](float v) { return std::round(std::clamp(v, 0.f, 1.f) * 255.f); };
+        for (int k = 0; k < std::min(3, page.channels); ++k)
+            out[k] = (q(page.at(x0, y0)[k]) * (1 - fx) + q(page.at(x1, y0)[k]) * fx) * (1 - fy) + (q(page.at(x0, y1)[k]) * (1 - fx) + q(page.at(x1, y1)[k]) * fx) * fy;
+    };
     std::unordered_map<std::uint64_t, std::uint32_t> directed;
     directed.reserve(3 * m.triangle_count());
     auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; };
     for (std::size_t t = 0; t < m.triangle_count(); ++t)
         for (int k = 0; k < 3; ++k) directed.emplace(key(m.indices[3 * t + k], m.indices[3 * t + (k + 1) % 3]), std::uint32_t(t));
+    // Per block of triangles, in order, so the samples do not depend on the thread count.
+    const std::size_t block = 4096, nblocks = (m.triangle_count() + block - 1) / block;
+    std::vector<std::vector<double>> diffs(nblocks);
+    std::vector<long> edges(nblocks, 0);
+    tbb::parallel_for(std::size_t(0), nblocks, [&](std::size_t bi) {
+        for (std::size_t t = bi * block; t < std::min(m.triangle_count(), (bi + 1) * block); ++t)
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t a = m.indices[3 * t + k], b = m.indices[3 * t + (k + 1) % 3];
+                const auto it = directed.find(key(b, a));
+                if (it == directed.end() || it->second <= t) continue;
+                const std::size_t u = it->second;
+                int ua = 0, ub = 0;
+                while (m.indices[3 * u + ua] != a) ++ua;
+                while (m.indices[3 * u + ub] != b) ++ub;
+                const Eigen::Vector2d ta = corner(atlas, t, k), tb = corner(atlas, t, (k + 1) % 3), va = corner(atlas, u, ua), vb = corner(atlas, u, ub);
+                const std::uint32_t ct = atlas.triangle_chart[t], cu = atlas.triangle_chart[u];
+                if (ct == cu && ta == va && tb == vb) continue;   // continuous: not a seam
+                const Image& pt = pages[std::size_t(atlas.charts[ct].page)];
+                const Image& pu = pages[std::size_t(atlas.charts[cu].page)];
+                const int n = std::max(2, int(std::ceil((vertex(m, b) - vertex(m, a)).norm() / atlas.texel_size)));
+                ++edges[bi];
+                for (int j = 0; j < n; ++j) {
+                    const double f = (j + 0.5) / n;
+                    const Eigen::Vector2d x = ta + f * (tb - ta), y = va + f * (vb - va);
+                    double c1[3] = {0, 0, 0}, c2[3] = {0, 0, 0};
+                    sample8(pt, x.x(), x.y(), c1);
+                    sample8(pu, y.x(), y.y(), c2);
+                    diffs[bi].push_back(std::max({std::abs(c1[0] - c2[0]), std::abs(c1[1] - c2[1]), std::abs(c1[2] - c2[2])}));
+                }
+            }
+    });
     SeamStats s;
     std::vector<double> d;
-    for (std::size_t t = 0; t < m.triangle_count(); ++t)
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t a = m.indices[3 * t + k], b = m.indices[3 * t + (k + 1) % 3];
-            const auto it = directed.find(key(b, a));
-            if (it == directed.end() || it->second <= t) continue;
-            const std::size_t u = it->second;
-            int ua = 0, ub = 0;
-            while (m.indices[3 * u + ua] != a) ++ua;
-            while (m.indices[3 * u + ub] != b) ++ub;
-            const Eigen::Vector2d ta = corner(atlas, t, k), tb = corner(atlas, t, (k + 1) % 3), va = corner(atlas, u, ua), vb = corner(atlas, u, ub);
-            const std::uint32_t ct = atlas.triangle_chart[t], cu = atlas.triangle_chart[u];
-            if (ct == cu && ta == va && tb == vb) continue;   // continuous: not a seam
-            const Image& pt = q[std::size_t(atlas.charts[ct].page)];
-            const Image& pu = q[std::size_t(atlas.charts[cu].page)];
-            const int n = std::max(2, int(std::ceil((vertex(m, b) - vertex(m, a)).norm() / atlas.texel_size)));
-            ++s.edges;
-            for (int j = 0; j < n; ++j) {
-                const double f = (j + 0.5) / n;
-                const Eigen::Vector2d x = ta + f * (tb - ta), y = va + f * (vb - va);
-                const Color c1 = sample_page(pt, x.x(), x.y()), c2 = sample_page(pu, y.x(), y.y());
-                double diff = 0;
-                for (int c = 0; c < std::min(3, pt.channels); ++c) diff = std::max(diff, double(std::abs(c1[std::size_t(c)] - c2[std::size_t(c)])));
-                d.push_back(diff);
-            }
-        }
+    for (std::size_t bi = 0; bi < nblocks; ++bi) {
+        s.edges += edges[bi];
+        d.insert(d.end(), diffs[bi].begin(), diffs[bi].end());
+    }
     s.samples = long(d.size());
     if (!d.empty()) {
         s.max = *std::max_element(d.begin(), d.end());

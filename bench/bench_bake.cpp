@@ -1,5 +1,5 @@
 // Texel evaluation throughput: the MRI head's outer skin (as the demo bakes it: --outer, largest
-// component, 200k triangles, 12 mm pattern, 16 mm pattern smoothing), its atlas built once, then
+// component, undecimated, 12 mm pattern, 16 mm pattern smoothing), its atlas built once, then
 // the texels evaluated at 1 thread and at all threads. Not a test: numbers for README.md.
 //
 //   build/bench/bench_bake [VOLUME] [ISO]     (default: ch2.nii.gz at iso 35)
@@ -10,7 +10,6 @@
 #include "core/surface_box.h"
 #include "core/volume_io.h"
 #include "extract/components.h"
-#include "extract/decimate.h"
 #include "extract/marching_cubes.h"
 #include "models/patterns.h"
 
@@ -32,9 +31,7 @@ int main(int argc, char** argv)
     const LevelSet ls{f, iso};
     MarchingCubesOptions mo;
     mo.iso = iso;
-    DecimateOptions d;
-    d.max_triangles = 200000;
-    const Mesh m = decimate(filter_components(marching_cubes(v, mo), parse_keep("largest")), ls, d);
+    const Mesh m = filter_components(marching_cubes(v, mo), parse_keep("largest"));
     const Volume smooth = gaussian_smooth(v, 16);
     const Field sf(smooth);
     AtlasOptions ao;

@@ -1,5 +1,6 @@
 // The "blurred and shrunk down version of the drawn volume" of the paper's §4.2: a Gaussian-
-// smoothed copy of a volume, so the mapping's normal and shape operator do not follow scanner noise.
+// smoothed, subsampled copy of a volume, so the mapping's normal and shape operator do not follow
+// scanner noise.
 #pragma once
 
 #include "core/volume.h"
@@ -7,8 +8,11 @@
 namespace homotex {
 
 // The volume convolved with a Gaussian of standard deviation sigma (world units) along each axis
-// (sigma / spacing samples), truncated at 3 sigma, edges clamped. sigma <= 0 returns a copy.
-// oneTBB-parallel; the result does not depend on the thread count.
+// (sigma / spacing samples, truncated at 3 sigma, edges clamped) and kept at every k-th sample
+// along that axis, k = max(1, floor(sigma / (2 spacing))): the blur removes what the finer grid
+// could hold, and the B-spline field over the coarser grid stays smooth at the scale of sigma.
+// The result covers the same world box from the same origin with spacing k * spacing. sigma <= 0
+// returns a copy. oneTBB-parallel; the result does not depend on the thread count.
 Volume gaussian_smooth(const Volume& v, double sigma);
 
 }  // namespace homotex

@@ -319,7 +319,7 @@ TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized
     TempDir dir("bakehead");
     const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz", skin = dir.file("skin.png"), out = dir.file("head.glb"), rep = dir.file("head.json");
     REQUIRE(run_homotex("models skin -o '" + skin + "'").exit_code == 0);
-    const auto r = run_homotex("bake '" + head + "' --outer --keep largest --pattern '" + skin + "' --pattern-size 12 --pattern-smooth 16 -o '" + out +
+    const auto r = run_homotex("bake '" + head + "' --outer --keep largest --max-triangles 0 --pattern '" + skin + "' --pattern-size 12 --pattern-smooth 16 -o '" + out +
                                "' --report '" + rep + "'");
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
@@ -334,7 +334,7 @@ TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized
     // The outer skin only: one closed surface of genus 0 (the raw iso-surface has genus > 300).
     CHECK(j["mesh"]["closed_manifold"] == true);
     CHECK(j["mesh"]["genus"] == 0);
-    CHECK(j["mesh"]["triangles"] == 200000);
+    CHECK(j["mesh"]["triangles"] == 370960);
     CHECK(j["atlas"]["pages"].size() == 1);
     CHECK(j["texel_density"]["min"].get<double>() > 0.98);
     CHECK(j["texel_density"]["max"].get<double>() < 1.02);
@@ -344,7 +344,7 @@ TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized
     CHECK(j["scale"]["area_median"].get<double>() == Approx(1).margin(0.02));
     CHECK(j["scale"]["area_p5"].get<double>() > 0.65);
     CHECK(j["scale"]["area_p95"].get<double>() < 1.25);
-    // Utilization: measured 0.45 (issue 4 asks for 0.6; see README.md).
+    // Utilization: measured 0.43 (issue 4 asks for 0.6; see README.md).
     CHECK(j["atlas"]["utilization"].get<double>() > 0.4);
     // Upright and life-sized: the POSITION bounds in metres, +Y up (the crown), about 0.16 x 0.18 x 0.21 m.
     tinygltf::TinyGLTF loader;
