@@ -334,7 +334,8 @@ TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized
     // The outer skin only: one closed surface of genus 0 (the raw iso-surface has genus > 300).
     CHECK(j["mesh"]["closed_manifold"] == true);
     CHECK(j["mesh"]["genus"] == 0);
-    CHECK(j["mesh"]["triangles"] == 370960);
+    CHECK(j["mesh"]["extracted_triangles"] == 370960);
+    CHECK(j["mesh"]["triangles"] == 370928);   // the largest of 2 components
     CHECK(j["atlas"]["pages"].size() == 1);
     CHECK(j["texel_density"]["min"].get<double>() > 0.98);
     CHECK(j["texel_density"]["max"].get<double>() < 1.02);
