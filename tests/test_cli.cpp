@@ -277,6 +277,19 @@ TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a w
     CHECK(f.err.empty());
     CHECK(f.out.find("reconciled (--fix-edges)") != std::string::npos);
     CHECK(dir.count() == 7);   // ball, ramp, .glb, report, .gltf, .bin, one page
+    // An atlas that would need more than 4 small pages at 64 texels per instance: the texel size
+    // is raised, with a warning, until it fits.
+    REQUIRE(run_homotex("models skin --size 64 -o '" + dir.file("skin.png") + "'").exit_code == 0);
+    const auto w = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 3 --max-texture 256 -o '" +
+                               dir.file("small.glb") + "' --report '" + dir.file("small.json") + "'");
+    INFO(w.err);
+    REQUIRE(w.exit_code == 0);
+    CHECK(w.err.rfind("homotex: warning: texel size raised to ", 0) == 0);
+    CHECK(count_lines(w.err) == 1);
+    std::ifstream sin(dir.file("small.json"));
+    const nlohmann::json sj = nlohmann::json::parse(sin);
+    CHECK(sj["atlas"]["pages"].size() <= 4);
+    CHECK(sj["parameters"]["texel_size"].get<double>() > 3.0 / 64);
 }
 
 TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and no output", "[cli][bake]")
