@@ -289,11 +289,12 @@ struct Grower {
 };
 
 // A chart's footprint for packing: the texels whose centre lies within the gutter of one of its
-// triangles (the texels the bake writes), as rows of bits.
+// triangles (the texels the bake writes), as rows of bits, and which triangle each belongs to.
 struct Mask {
     int width = 0, height = 0, words = 0;
     std::vector<std::uint64_t> bits;   // row r: bits[r * words ..]
     std::vector<int> first, last;      // per row: first and last set column (first > last: empty)
+    std::vector<std::int32_t> owner;   // per texel: the nearest triangle within the gutter, or -1
     std::size_t count = 0;
     const std::uint64_t* row(int r) const { return &bits[std::size_t(r) * std::size_t(words)]; }
 };
@@ -305,6 +306,8 @@ Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& u
     mk.height = height;
     mk.words = (width + 63) / 64;
     mk.bits.assign(std::size_t(mk.words) * std::size_t(height), 0);
+    mk.owner.assign(std::size_t(width) * std::size_t(height), -1);
+    std::vector<float> dist(mk.owner.size(), std::numeric_limits<float>::max());
     for (const std::uint32_t t : tris) {
         const V2* q = &uv[3 * t];
         const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
@@ -313,7 +316,14 @@ Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& u
         for (int y = std::max(0, int(std::floor(y0 - 0.5))); y <= std::min(height - 1, int(std::ceil(y1 - 0.5))); ++y)
             for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(width - 1, int(std::ceil(x1 - 0.5))); ++x) {
                 double b[3];
-                if (tri.distance(V2(x + 0.5, y + 0.5), b, g) <= g) mk.bits[std::size_t(y) * std::size_t(mk.words) + std::size_t(x / 64)] |= std::uint64_t(1) << (x % 64);
+                const double d = tri.distance(V2(x + 0.5, y + 0.5), b, g);
+                if (d > g) continue;
+                mk.bits[std::size_t(y) * std::size_t(mk.words) + std::size_t(x / 64)] |= std::uint64_t(1) << (x % 64);
+                const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
+                if (float(d) < dist[i]) {   // ties to the earlier triangle
+                    dist[i] = float(d);
+                    mk.owner[i] = std::int32_t(t);
+                }
             }
     }
     mk.first.assign(std::size_t(height), width);
@@ -497,6 +507,16 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
         if (opt.progress && n % 64 == 0) opt.progress(0.8 + 0.2 * double(n) / double(order.size()));
     }
     for (const int u : used) at.pages.push_back({width, std::min(opt.max_texture, (u + 3) / 4 * 4)});
+    for (const auto& [w, h] : at.pages) at.owner.emplace_back(std::size_t(w) * std::size_t(h), -1);
+    tbb::parallel_for(std::size_t(0), at.charts.size(), [&](std::size_t ci) {   // masks are disjoint
+        const Chart& c = at.charts[ci];
+        const Mask& mk = masks[ci];
+        std::vector<std::int32_t>& page = at.owner[std::size_t(c.page)];
+        for (int y = 0; y < mk.height; ++y)
+            for (int x = 0; x < mk.width; ++x)
+                if (const std::int32_t t = mk.owner[std::size_t(y) * std::size_t(mk.width) + std::size_t(x)]; t >= 0)
+                    page[std::size_t(c.y + y) * std::size_t(width) + std::size_t(c.x + x)] = t;
+    });
 
     for (std::size_t ci = 0; ci < at.charts.size(); ++ci) {
         const Chart& c = at.charts[ci];

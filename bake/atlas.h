@@ -42,6 +42,10 @@ struct Atlas {
     std::vector<Chart> charts;
     std::vector<std::uint32_t> triangle_chart; // per mesh triangle
     std::vector<float> corners;                // 6 per triangle: page positions of its 3 corners
+    // Per page, per texel (row-major): the triangle whose gutter-dilated footprint holds the texel
+    // centre nearest (0 inside; ties to the chart's earlier triangle), or -1. No texel is within
+    // the gutter of two charts.
+    std::vector<std::vector<std::int32_t>> owner;
     long unfolded_edges = 0;                   // mesh edges inside charts with both sides laid out continuously
     long seam_edges = 0;                       // mesh edges whose two sides are laid out apart
 };

@@ -94,7 +94,6 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
         return fr;
     };
     const FrameAt frame_at = [&](const Vec3& X) { return frame_with(X, ProjectOptions{}); };
-    const double g = atlas.gutter;
     const Vec3 grid_lo = surface.field.volume().lo(), grid_hi = surface.field.volume().hi();
     const double step = 0.5 * atlas.texel_size;
     std::atomic<long> done{0};
@@ -102,50 +101,35 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
     const long total = long(atlas.charts.size());
 
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, atlas.charts.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-        std::vector<float> dist;
-        std::vector<std::int32_t> owner;
-        std::vector<float> bary;
         for (std::size_t ci = r.begin(); ci != r.end(); ++ci) {
             const Chart& c = atlas.charts[ci];
             ChartOut& o = out[ci];
-            const std::size_t n = std::size_t(c.width) * std::size_t(c.height);
-            dist.assign(n, std::numeric_limits<float>::max());
-            owner.assign(n, -1);
-            bary.assign(3 * n, 0);
-            // Ownership: the nearest triangle within the gutter; ties to the earlier triangle.
-            for (std::size_t k = 0; k < c.triangles.size(); ++k) {
-                const std::uint32_t t = c.triangles[k];
-                V2 q[3];
-                for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j] - c.x, atlas.corners[6 * t + 2 * j + 1] - c.y);
-                const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
-                const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - g, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + g;
-                const PlaneTriangle tri(q);
-                for (int y = std::max(0, int(std::floor(y0 - 0.5))); y <= std::min(c.height - 1, int(std::ceil(y1 - 0.5))); ++y)
-                    for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(c.width - 1, int(std::ceil(x1 - 0.5))); ++x) {
-                        double b[3];
-                        const double d = tri.distance(V2(x + 0.5, y + 0.5), b, g);
-                        const std::size_t i = std::size_t(y) * std::size_t(c.width) + std::size_t(x);
-                        if (d > g || !(float(d) < dist[i])) continue;
-                        dist[i] = float(d);
-                        owner[i] = std::int32_t(t);
-                        for (int j = 0; j < 3; ++j) bary[3 * i + std::size_t(j)] = float(b[j]);
-                    }
-            }
+            const std::vector<std::int32_t>& owner = atlas.owner[std::size_t(c.page)];
+            const int pw = atlas.pages[std::size_t(c.page)][0], ph = atlas.pages[std::size_t(c.page)][1];
             Image& page = res.pages[std::size_t(c.page)];
-            for (int y = 0; y < c.height; ++y)
+            std::int64_t cached = -1;
+            std::optional<PlaneTriangle> tri;
+            for (int y = 0; y < std::min(c.height, ph - c.y); ++y)
                 for (int x = 0; x < c.width; ++x) {
-                    const std::size_t i = std::size_t(y) * std::size_t(c.width) + std::size_t(x);
-                    if (owner[i] < 0) continue;
-                    const auto t = std::uint32_t(owner[i]);
+                    const std::int32_t own = owner[std::size_t(c.y + y) * std::size_t(pw) + std::size_t(c.x + x)];
+                    if (own < 0 || atlas.triangle_chart[std::size_t(own)] != ci) continue;   // the rectangles of charts may overlap, their texels not
+                    const auto t = std::uint32_t(own);
+                    if (cached != own) {
+                        V2 q[3];
+                        for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j], atlas.corners[6 * t + 2 * j + 1]);
+                        tri.emplace(q);
+                        cached = own;
+                    }
+                    double b[3] = {0, 0, 0};
+                    const double dist = tri->distance(V2(c.x + x + 0.5, c.y + y + 0.5), b);
                     const Vec3 P[3] = {vertex(m, m.indices[3 * t]), vertex(m, m.indices[3 * t + 1]), vertex(m, m.indices[3 * t + 2])};
-                    double b[3] = {bary[3 * i], bary[3 * i + 1], bary[3 * i + 2]};
                     Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
                     // Triangles wholly outside the grid are the caps that close a surface at its
                     // border: the field has no surface there, but near the rim.
                     auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
                     const bool cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
                     std::optional<SurfaceFrame> fr = frame_with(X, cap ? near_cap : ProjectOptions{});
-                    if (!fr && !cap && dist[i] > 0) {
+                    if (!fr && !cap && dist > 0) {
                         // Beyond a sharp feature the extrapolated point can miss: try the nearest
                         // point of the triangle.
                         for (double& v : b) v = std::max(v, 0.0);
@@ -168,9 +152,9 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
                         o.max_move = std::max(o.max_move, (fr->P - X).norm());
                     }
                     const Color col = shade_frame(*fr, opt.map, pattern);
-                    if (!planar && dist[i] == 0 && opt.scale_every > 0 && picked(c.page, c.x + x, c.y + y, opt.scale_every))
+                    if (!planar && dist == 0 && opt.scale_every > 0 && picked(c.page, c.x + x, c.y + y, opt.scale_every))
                         if (auto sc = measure_scale(frame_at, *fr, opt.map, step)) o.scale.push_back(*sc);
-                    (dist[i] == 0 ? o.inside : o.gutter) += 1;
+                    (dist == 0 ? o.inside : o.gutter) += 1;
                     float* dst = page.at(c.x + x, c.y + y);
                     for (int k = 0; k < channels; ++k) dst[k] = col[std::size_t(k)];
                 }
