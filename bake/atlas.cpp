@@ -20,6 +20,7 @@
 
 #include <Eigen/Dense>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <bit>
@@ -39,21 +40,25 @@ using V3 = Eigen::Vector3d;
 
 V3 vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
 
-// Triangle across edge k (corners k, k+1) of each triangle, or -1.
+// Triangle across edge k (corners k, k+1) of each triangle, or -1: the directed edges sorted, and
+// each edge's reverse looked up (the lowest-numbered triangle where an edge is used twice).
 std::vector<std::int64_t> edge_neighbours(const Mesh& m)
 {
     const std::size_t nt = m.triangle_count();
-    std::unordered_map<std::uint64_t, std::uint32_t> directed;
-    directed.reserve(3 * nt);
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> directed(3 * nt);
     auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; };
-    for (std::size_t t = 0; t < nt; ++t)
-        for (int k = 0; k < 3; ++k) directed.emplace(key(m.indices[3 * t + k], m.indices[3 * t + (k + 1) % 3]), std::uint32_t(t));
+    tbb::parallel_for(std::size_t(0), nt, [&](std::size_t t) {
+        for (std::size_t k = 0; k < 3; ++k) directed[3 * t + k] = {key(m.indices[3 * t + k], m.indices[3 * t + (k + 1) % 3]), std::uint32_t(t)};
+    });
+    tbb::parallel_sort(directed.begin(), directed.end());
     std::vector<std::int64_t> nb(3 * nt, -1);
-    for (std::size_t t = 0; t < nt; ++t)
-        for (int k = 0; k < 3; ++k) {
-            const auto it = directed.find(key(m.indices[3 * t + (k + 1) % 3], m.indices[3 * t + k]));
-            if (it != directed.end() && it->second != t) nb[3 * t + k] = it->second;
+    tbb::parallel_for(std::size_t(0), nt, [&](std::size_t t) {
+        for (std::size_t k = 0; k < 3; ++k) {
+            const std::uint64_t rev = key(m.indices[3 * t + (k + 1) % 3], m.indices[3 * t + k]);
+            const auto it = std::lower_bound(directed.begin(), directed.end(), std::pair{rev, std::uint32_t(0)});
+            if (it != directed.end() && it->first == rev && it->second != t) nb[3 * t + k] = it->second;
         }
+    });
     return nb;
 }
 
@@ -395,7 +400,7 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
     std::vector<Mask> masks(at.charts.size());
     double reserved = 0;
     int widest = 0;
-    for (std::size_t ci = 0; ci < at.charts.size(); ++ci) {
+    tbb::parallel_for(std::size_t(0), at.charts.size(), [&](std::size_t ci) {   // each chart turns its own corners
         Chart& c = at.charts[ci];
         V2 mean = V2::Zero();
         for (const std::uint32_t t : c.triangles)
@@ -425,6 +430,8 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
             for (int k = 0; k < 3; ++k) uv[3 * t + k] += shift;
         c.width = int(std::ceil(hi.x() - lo.x() + 2 * opt.gutter + 1));
         c.height = int(std::ceil(hi.y() - lo.y() + 2 * opt.gutter + 1));
+    });
+    for (const Chart& c : at.charts) {
         if (c.width > opt.max_texture || c.height > opt.max_texture) {
             std::ostringstream s;
             s << "triangle " << c.triangles[0] << " spans " << c.width << " x " << c.height << " texels with its gutter, more than a "
