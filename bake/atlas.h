@@ -18,7 +18,7 @@ namespace homotex {
 struct AtlasOptions {
     double texel_size = 1;     // world units per texel; > 0
     int max_texture = 4096;    // page side limit, texels
-    int gutter = 4;            // texels around every chart (bilinear filtering and mip levels 1-2)
+    int gutter = 4;            // texels around every chart (bilinear filtering and the first mip level)
     int max_pages = 16;        // more pages than this is an error (raise the texel size)
     double chart_radius = 512; // texels a chart may reach from its seed triangle (at most half a page)
     double max_normal_angle = 90;   // degrees a chart's triangles may turn from its seed's normal
@@ -51,8 +51,8 @@ struct Atlas {
 };
 
 // Lays out every triangle of m. Throws InputError naming `source` when a triangle does not fit a
-// page or the atlas needs more than max_pages pages. Deterministic (single-threaded; cheap next to
-// the bake).
+// page or the atlas needs more than max_pages pages. Deterministic: the same atlas at any thread
+// count (chart growth and packing run on the calling thread; masks and turns in parallel).
 Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& source);
 
 // A counter-clockwise triangle laid out in the plane, ready for distance queries at many points.
