@@ -38,30 +38,6 @@ namespace {
 using V2 = Eigen::Vector2d;
 using V3 = Eigen::Vector3d;
 
-V3 vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
-
-// Triangle across edge k (corners k, k+1) of each triangle, or -1: the directed edges sorted, and
-// each edge's reverse looked up (the lowest-numbered triangle where an edge is used twice).
-std::vector<std::int64_t> edge_neighbours(const Mesh& m)
-{
-    const std::size_t nt = m.triangle_count();
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> directed(3 * nt);
-    auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; };
-    tbb::parallel_for(std::size_t(0), nt, [&](std::size_t t) {
-        for (std::size_t k = 0; k < 3; ++k) directed[3 * t + k] = {key(m.indices[3 * t + k], m.indices[3 * t + (k + 1) % 3]), std::uint32_t(t)};
-    });
-    tbb::parallel_sort(directed.begin(), directed.end());
-    std::vector<std::int64_t> nb(3 * nt, -1);
-    tbb::parallel_for(std::size_t(0), nt, [&](std::size_t t) {
-        for (std::size_t k = 0; k < 3; ++k) {
-            const std::uint64_t rev = key(m.indices[3 * t + (k + 1) % 3], m.indices[3 * t + k]);
-            const auto it = std::lower_bound(directed.begin(), directed.end(), std::pair{rev, std::uint32_t(0)});
-            if (it != directed.end() && it->first == rev && it->second != t) nb[3 * t + k] = it->second;
-        }
-    });
-    return nb;
-}
-
 // Interiors of two counter-clockwise triangles overlap by more than tol (separating axes).
 bool overlap(const V2* a, const V2* b, double tol)
 {
@@ -160,7 +136,7 @@ struct Grower {
         chart_of[t] = chart;
         for (int k = 0; k < 3; ++k) uv[3 * t + k] = q[k];
         V3 P[3];
-        for (int k = 0; k < 3; ++k) P[k] = vertex(m, m.indices[3 * t + k]);
+        for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * t + k]);
         const auto slot = std::uint32_t(members.size());
         members.push_back(t);
         maps.push_back(plane_map(P, q));
@@ -173,7 +149,7 @@ struct Grower {
     bool fits(std::uint32_t t, const V2* q, std::uint32_t parent_slot)
     {
         V3 P[3];
-        for (int k = 0; k < 3; ++k) P[k] = vertex(m, m.indices[3 * t + k]);
+        for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * t + k]);
         const PlaneMap mt = plane_map(P, q);
         const Eigen::AlignedBox2d box(q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2]));
         ++stamp_now;
@@ -224,7 +200,7 @@ struct Grower {
         stamp_now = 0;
         const double s = 1.0 / opt.texel_size;
         V3 P[3];
-        for (int k = 0; k < 3; ++k) P[k] = vertex(m, m.indices[3 * seed + k]);
+        for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * seed + k]);
         const double l01 = (P[1] - P[0]).norm() * s, l02 = (P[2] - P[0]).norm() * s, l12 = (P[2] - P[1]).norm() * s;
         V2 q[3];
         q[0] = V2(0, 0);
@@ -265,7 +241,7 @@ struct Grower {
             const int tb = (ta + 1) % 3, tc = (ta + 2) % 3;
             if (m.indices[3 * t + tb] != a) continue;  // inconsistent orientation: not unfolded
             const V2 A = uv[3 * p + (k + 1) % 3], B = uv[3 * p + k];   // t's first two corners: b, a
-            const V3 Pa = vertex(m, b), Pb = vertex(m, a), Pc = vertex(m, m.indices[3 * t + tc]);
+            const V3 Pa = mesh_vertex(m, b), Pb = mesh_vertex(m, a), Pc = mesh_vertex(m, m.indices[3 * t + tc]);
             const V2 e = B - A;
             const double lab = e.norm();
             if (!(lab > 0)) continue;
@@ -281,7 +257,7 @@ struct Grower {
             for (int j = 0; j < 3; ++j) inside = inside && (qt[j] - centre).norm() <= opt.chart_radius;
             if (!inside) continue;
             V3 Pt[3];
-            for (int j = 0; j < 3; ++j) Pt[j] = vertex(m, m.indices[3 * t + j]);
+            for (int j = 0; j < 3; ++j) Pt[j] = mesh_vertex(m, m.indices[3 * t + j]);
             const V3 nt = (Pt[1] - Pt[0]).cross(Pt[2] - Pt[0]);
             if (!(nt.norm() > 0) || nt.normalized().dot(seed_n) < min_cos) continue;
             if (!fits(t, qt, slot)) continue;
@@ -346,6 +322,27 @@ Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& u
 
 }  // namespace
 
+// The directed edges sorted, and each edge's reverse looked up.
+std::vector<std::int64_t> edge_neighbours(const Mesh& m)
+{
+    const std::size_t nt = m.triangle_count();
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> directed(3 * nt);
+    auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; };
+    tbb::parallel_for(std::size_t(0), nt, [&](std::size_t t) {
+        for (std::size_t k = 0; k < 3; ++k) directed[3 * t + k] = {key(m.indices[3 * t + k], m.indices[3 * t + (k + 1) % 3]), std::uint32_t(t)};
+    });
+    tbb::parallel_sort(directed.begin(), directed.end());
+    std::vector<std::int64_t> nb(3 * nt, -1);
+    tbb::parallel_for(std::size_t(0), nt, [&](std::size_t t) {
+        for (std::size_t k = 0; k < 3; ++k) {
+            const std::uint64_t rev = key(m.indices[3 * t + (k + 1) % 3], m.indices[3 * t + k]);
+            const auto it = std::lower_bound(directed.begin(), directed.end(), std::pair{rev, std::uint32_t(0)});
+            if (it != directed.end() && it->first == rev && it->second != t) nb[3 * t + k] = it->second;
+        }
+    });
+    return nb;
+}
+
 PlaneTriangle::PlaneTriangle(const Eigen::Vector2d* q)
 {
     for (int k = 0; k < 3; ++k) q_[k] = q[k];
@@ -362,7 +359,7 @@ double surface_area(const Mesh& m)
 {
     double a = 0;
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
-        const V3 p0 = vertex(m, m.indices[3 * t]), p1 = vertex(m, m.indices[3 * t + 1]), p2 = vertex(m, m.indices[3 * t + 2]);
+        const V3 p0 = mesh_vertex(m, m.indices[3 * t]), p1 = mesh_vertex(m, m.indices[3 * t + 1]), p2 = mesh_vertex(m, m.indices[3 * t + 2]);
         a += 0.5 * (p1 - p0).cross(p2 - p0).norm();
     }
     return a;

@@ -12,7 +12,6 @@
 namespace homotex {
 
 namespace {
-Vec3 vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
 Eigen::Vector2d corner(const Atlas& a, std::size_t t, int k) { return {a.corners[6 * t + 2 * k], a.corners[6 * t + 2 * k + 1]}; }
 }  // namespace
 
@@ -23,7 +22,7 @@ std::vector<double> texel_density_ratios(const Mesh& m, const Atlas& atlas)
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
         double worst = 1;
         for (int k = 0; k < 3; ++k) {
-            const double l3 = (vertex(m, m.indices[3 * t + std::size_t((k + 1) % 3)]) - vertex(m, m.indices[3 * t + std::size_t(k)])).norm() / atlas.texel_size;
+            const double l3 = (mesh_vertex(m, m.indices[3 * t + std::size_t((k + 1) % 3)]) - mesh_vertex(m, m.indices[3 * t + std::size_t(k)])).norm() / atlas.texel_size;
             const double l2 = (corner(atlas, t, (k + 1) % 3) - corner(atlas, t, k)).norm();
             if (l3 < 0.5) continue;   // below half a texel, the float corners (1/2048 texel at 4096) dominate
             const double q = l2 / l3;
@@ -61,11 +60,7 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
         for (int k = 0; k < std::min(3, page.channels); ++k)
             out[k] = (q(page.at(x0, y0)[k]) * (1 - fx) + q(page.at(x1, y0)[k]) * fx) * (1 - fy) + (q(page.at(x0, y1)[k]) * (1 - fx) + q(page.at(x1, y1)[k]) * fx) * fy;
     };
-    std::unordered_map<std::uint64_t, std::uint32_t> directed;
-    directed.reserve(3 * m.triangle_count());
-    auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(a) << 32) | b; };
-    for (std::size_t t = 0; t < m.triangle_count(); ++t)
-        for (int k = 0; k < 3; ++k) directed.emplace(key(m.indices[3 * t + k], m.indices[3 * t + (k + 1) % 3]), std::uint32_t(t));
+    const std::vector<std::int64_t> nb = edge_neighbours(m);
     // Per block of triangles, in order, so the samples do not depend on the thread count.
     const std::size_t block = 4096, nblocks = (m.triangle_count() + block - 1) / block;
     std::vector<std::vector<double>> diffs(nblocks);
@@ -74,9 +69,8 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
         for (std::size_t t = bi * block; t < std::min(m.triangle_count(), (bi + 1) * block); ++t)
             for (int k = 0; k < 3; ++k) {
                 const std::uint32_t a = m.indices[3 * t + k], b = m.indices[3 * t + (k + 1) % 3];
-                const auto it = directed.find(key(b, a));
-                if (it == directed.end() || it->second <= t) continue;
-                const std::size_t u = it->second;
+                if (nb[3 * t + k] <= std::int64_t(t)) continue;   // each edge once, boundaries not at all
+                const auto u = std::size_t(nb[3 * t + k]);
                 int ua = 0, ub = 0;
                 while (m.indices[3 * u + ua] != a) ++ua;
                 while (m.indices[3 * u + ub] != b) ++ub;
@@ -85,7 +79,7 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
                 if (ct == cu && ta == va && tb == vb) continue;   // continuous: not a seam
                 const Image& pt = pages[std::size_t(atlas.charts[ct].page)];
                 const Image& pu = pages[std::size_t(atlas.charts[cu].page)];
-                const int n = std::max(2, int(std::ceil((vertex(m, b) - vertex(m, a)).norm() / atlas.texel_size)));
+                const int n = std::max(2, int(std::ceil((mesh_vertex(m, b) - mesh_vertex(m, a)).norm() / atlas.texel_size)));
                 ++edges[bi];
                 for (int j = 0; j < n; ++j) {
                     const double f = (j + 0.5) / n;

@@ -19,7 +19,6 @@ namespace {
 
 using V2 = Eigen::Vector2d;
 
-Vec3 vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
 
 // A deterministic thinning of texels, without the aliasing a regular grid would have.
 bool picked(int page, int x, int y, int every)
@@ -122,7 +121,7 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
                     }
                     double b[3] = {0, 0, 0};
                     const double dist = tri->distance(V2(c.x + x + 0.5, c.y + y + 0.5), b);
-                    const Vec3 P[3] = {vertex(m, m.indices[3 * t]), vertex(m, m.indices[3 * t + 1]), vertex(m, m.indices[3 * t + 2])};
+                    const Vec3 P[3] = {mesh_vertex(m, m.indices[3 * t]), mesh_vertex(m, m.indices[3 * t + 1]), mesh_vertex(m, m.indices[3 * t + 2])};
                     Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
                     // Triangles wholly outside the grid are the caps that close a surface at its
                     // border: the field has no surface there, but near the rim.
