@@ -365,7 +365,17 @@ TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized
     tinygltf::Model model;
     std::string err, warn;
     REQUIRE(loader.LoadBinaryFromFile(&model, &err, &warn, out));
-    const tinygltf::Accessor& pos = model.accessors.at(std::size_t(model.meshes.at(0).primitives.at(0).attributes.at("POSITION")));
+    // Read back as written: one primitive per page, its vertices, triangles and texture as the report has them.
+    REQUIRE(model.meshes.at(0).primitives.size() == 1);
+    const tinygltf::Primitive& prim = model.meshes[0].primitives[0];
+    const tinygltf::Accessor& pos = model.accessors.at(std::size_t(prim.attributes.at("POSITION")));
+    CHECK(pos.count == j["mesh"]["exported_vertices"].get<std::size_t>());
+    CHECK(model.accessors.at(std::size_t(prim.indices)).count == 3 * j["mesh"]["triangles"].get<std::size_t>());
+    CHECK(model.accessors.at(std::size_t(prim.attributes.at("TEXCOORD_0"))).count == pos.count);
+    REQUIRE(model.images.size() == 1);
+    CHECK(model.images[0].width == j["atlas"]["pages"][0][0].get<int>());
+    CHECK(model.images[0].height == j["atlas"]["pages"][0][1].get<int>());
+    CHECK(model.asset.extras.Get("homotex").Get("pattern_smooth").GetNumberAsDouble() == 16);
     CHECK(pos.maxValues[0] - pos.minValues[0] == Approx(0.16).margin(0.03));
     CHECK(pos.maxValues[1] - pos.minValues[1] == Approx(0.18).margin(0.03));
     CHECK(pos.maxValues[2] - pos.minValues[2] == Approx(0.21).margin(0.03));
