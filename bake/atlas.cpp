@@ -1,9 +1,9 @@
 // Charts by unfolding, packing by a skyline of column profiles.
 //
 // Growth: a chart starts at the lowest-numbered free triangle, laid flat with its true edge lengths.
-// Neighbours join breadth-first, each unfolded across the edge it shares with a chart triangle (its
-// third corner placed by its two other edge lengths), so every triangle keeps its exact shape and the
-// texture is continuous across that edge. A neighbour is refused when it would land on or within the
+// Neighbours join nearest the seed first (by their shared edge's midpoint), each unfolded across the
+// edge it shares with a chart triangle (its third corner placed by its two other edge lengths), so
+// every triangle keeps its exact shape and the texture is continuous across that edge. A neighbour is refused when it would land on or within the
 // gutter of a chart triangle that shows a different part of the surface there: the two triangles'
 // maps from the plane to space, compared at their corners, may differ by at most max_mismatch texels
 // along the surface (overlaps are allowed only between triangles sharing a vertex, where the angles around it
@@ -162,10 +162,9 @@ struct Grower {
             for (const std::uint32_t s : it->second) {
                 if (stamp[s] == stamp_now) continue;
                 stamp[s] = stamp_now;
-                if (s == parent_slot || boxes[s].exteriorDistance(box) >= near) continue;   // too far to matter
+                if (s == parent_slot || boxes[s].exteriorDistance(box) >= near) continue;   // the parent, or too far to matter
                 const std::uint32_t u = members[s];
                 const V2* qu = &uv[3 * u];
-                if (s == parent_slot) continue;
                 const bool over = overlap(q, qu, 1e-6);
                 if (!over && separation(q, qu) >= near) continue;
                 // Overlapping or close in the plane: allowed only where both show the same surface

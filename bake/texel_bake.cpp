@@ -19,7 +19,6 @@ namespace {
 
 using V2 = Eigen::Vector2d;
 
-
 // A deterministic thinning of texels, without the aliasing a regular grid would have.
 bool picked(int page, int x, int y, int every)
 {
@@ -106,8 +105,14 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
             const std::vector<std::int32_t>& owner = atlas.owner[std::size_t(c.page)];
             const int pw = atlas.pages[std::size_t(c.page)][0], ph = atlas.pages[std::size_t(c.page)][1];
             Image& page = res.pages[std::size_t(c.page)];
+            // The owning triangle changes rarely from one texel to the next: its layout, corners and
+            // whether it is a cap are kept until it does. Triangles wholly outside the grid are the
+            // caps that close a surface at its border: the field has no surface there, but near the rim.
             std::int64_t cached = -1;
             std::optional<PlaneTriangle> tri;
+            Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+            bool cap = false;
+            auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
             for (int y = 0; y < std::min(c.height, ph - c.y); ++y)
                 for (int x = 0; x < c.width; ++x) {
                     const std::int32_t own = owner[std::size_t(c.y + y) * std::size_t(pw) + std::size_t(c.x + x)];
@@ -117,16 +122,13 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
                         V2 q[3];
                         for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j], atlas.corners[6 * t + 2 * j + 1]);
                         tri.emplace(q);
+                        for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(m, m.indices[3 * t + std::size_t(j)]);
+                        cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
                         cached = own;
                     }
                     double b[3] = {0, 0, 0};
                     const double dist = tri->distance(V2(c.x + x + 0.5, c.y + y + 0.5), b);
-                    const Vec3 P[3] = {mesh_vertex(m, m.indices[3 * t]), mesh_vertex(m, m.indices[3 * t + 1]), mesh_vertex(m, m.indices[3 * t + 2])};
-                    Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
-                    // Triangles wholly outside the grid are the caps that close a surface at its
-                    // border: the field has no surface there, but near the rim.
-                    auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
-                    const bool cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
+                    const Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
                     std::optional<SurfaceFrame> fr = frame_with(X, cap ? near_cap : ProjectOptions{});
                     if (!fr && !cap && dist > 0) {
                         // Beyond a sharp feature the extrapolated point can miss: try the nearest

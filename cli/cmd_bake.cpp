@@ -285,6 +285,7 @@ void add_bake(CLI::App& app)
                           {"inside_texels", br.texels.inside_texels},
                           {"gutter_texels", br.texels.gutter_texels},
                           {"planar_texels", br.texels.planar_texels},
+                          {"max_projection", br.texels.max_move},
                           {"unfolded_edges", br.atlas.unfolded_edges},
                           {"seam_edges", br.atlas.seam_edges},
                           {"pattern_pixels_per_texel", br.stats.pattern_pixels_per_texel},
