@@ -219,7 +219,6 @@ void add_bake(CLI::App& app)
 
         // Write.
         t0 = std::chrono::steady_clock::now();
-        const MeshAnalysis an = analyze_mesh(mesh, false);
         nlohmann::ordered_json params;
         params["iso"] = iso;
         params["inside"] = a->inside;
@@ -251,6 +250,7 @@ void add_bake(CLI::App& app)
         for (const Mesh& p : br.parts) exported += p.vertex_count();
 
         if (!a->report.empty()) {
+            const MeshAnalysis an = analyze_mesh(mesh, false);
             nlohmann::ordered_json r;
             r["tool"] = std::string("homotex ") + HOMOTEX_VERSION;
             r["inputs"] = {{"volume", a->in.path},
