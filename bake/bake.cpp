@@ -56,7 +56,12 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
     // instance, which the size-preserving mapping keeps nearly constant over the surface.
     t0 = std::chrono::steady_clock::now();
     r.stats.pattern_pixels_per_texel = texel / p.pattern_size * (pattern.width - 1);
-    const Image filtered = prefilter_pattern(pattern, r.stats.pattern_pixels_per_texel);
+    // The average spans 2.5 texels: a box at least two wide passes almost nothing at the texel
+    // grid's Nyquist frequency, where bilinear filtering would rebuild the pattern differently on
+    // the two sides of a chart border. Seam error p99 on the head: 11.4 with a one-texel box, 8.2
+    // with two, 6.7 with 2.5 (docs/bake.md).
+    constexpr double footprint_texels = 2.5;
+    const Image filtered = prefilter_pattern(pattern, r.stats.pattern_pixels_per_texel, footprint_texels);
     r.stats.prefiltered_width = filtered.width;
     r.stats.prefiltered_height = filtered.height;
     TexelBakeOptions to;

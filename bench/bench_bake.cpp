@@ -37,7 +37,7 @@ int main(int argc, char** argv)
     AtlasOptions ao;
     ao.texel_size = 12.0 / 64;
     const Atlas atlas = build_atlas(m, ao, path);
-    const Image pattern = prefilter_pattern(models::skin(512), ao.texel_size / 12 * 511);
+    const Image pattern = prefilter_pattern(models::skin(512), ao.texel_size / 12 * 511, 2.5);   // as bake_surface
     TexelBakeOptions to;
     to.map.box = surface_box(ls, path).box;
     to.map.density = 1.0 / 12;

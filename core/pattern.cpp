@@ -109,7 +109,7 @@ Image reconcile_edges(const Image& src, int band)
     return out;
 }
 
-Image prefilter_pattern(const Image& img, double pixels_per_texel)
+Image prefilter_pattern(const Image& img, double pixels_per_texel, double footprint)
 {
     if (!(pixels_per_texel > 1)) return img;
     const int W = std::max(2, int(std::ceil((img.width - 1) / pixels_per_texel)) + 1);
@@ -120,7 +120,7 @@ Image prefilter_pattern(const Image& img, double pixels_per_texel)
     out.channels = img.channels;
     out.pixels.assign(std::size_t(W) * std::size_t(H) * std::size_t(img.channels), 0.f);
     // Cell half-widths in source pixels, and supersamples per axis (at least one per source pixel).
-    const double hx = 0.5 * (img.width - 1) / double(W - 1), hy = 0.5 * (img.height - 1) / double(H - 1);
+    const double hx = 0.5 * footprint * (img.width - 1) / double(W - 1), hy = 0.5 * footprint * (img.height - 1) / double(H - 1);
     const int nx = int(std::ceil(2 * hx)) + 1, ny = int(std::ceil(2 * hy)) + 1;
     auto mirror = [](double v, double n) { return v < 0 ? -v : (v > n ? 2 * n - v : v); };
     std::vector<float> v(std::size_t(img.channels));

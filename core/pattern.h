@@ -32,10 +32,11 @@ EdgeMismatch edge_mismatch(const Image& img);
 Image reconcile_edges(const Image& img, int band = 0);
 
 // The pattern averaged over a texel's footprint, for baking at a texel size that covers more than
-// one pattern pixel: each output pixel is the mean of the image over its own cell of pattern
-// coordinates (corner-aligned like the input, mirrored beyond the edges as the mapping's 0..1..0
-// path is). pixels_per_texel: image pixels one texel spans along x (the same factor is used along
-// y); at most 1 returns the image unchanged. The output keeps the aspect ratio and is at least 2x2.
-Image prefilter_pattern(const Image& img, double pixels_per_texel);
+// one pattern pixel: output pixels one texel apart in pattern coordinates (corner-aligned like the
+// input), each the mean of the image over a box `footprint` texels wide around it (mirrored
+// beyond the edges as the mapping's 0..1..0 path is). pixels_per_texel: image pixels one texel
+// spans along x (the same factor is used along y); at most 1 returns the image unchanged. The
+// output keeps the aspect ratio and is at least 2x2.
+Image prefilter_pattern(const Image& img, double pixels_per_texel, double footprint = 1);
 
 }  // namespace homotex

@@ -126,3 +126,23 @@ TEST_CASE("bad images: one line naming the file", "[pattern][io]")
         CHECK(std::string(e.what()).find('\n') == std::string::npos);
     }
 }
+
+TEST_CASE("prefilter: a box of two texels keeps linear gradients and removes detail at the texel Nyquist frequency", "[pattern]")
+{
+    // 257 pixels, 4 per texel: 65 output pixels, one every 4 pixels. Vertical stripes 4 pixels
+    // wide, their edges halfway between output pixels: a period of exactly 2 texels.
+    Image stripes{257, 33, 1, {}};
+    stripes.pixels.resize(std::size_t(257 * 33));
+    for (int y = 0; y < 33; ++y)
+        for (int x = 0; x < 257; ++x) stripes.at(x, y)[0] = float(((x + 2) / 4) % 2);
+    const Image one = prefilter_pattern(stripes, 4, 1), two = prefilter_pattern(stripes, 4, 2);
+    REQUIRE(one.width == 65);
+    REQUIRE(two.width == 65);
+    for (int i = 8; i < 56; ++i) {
+        CHECK(std::abs(one.at(i + 1, 4)[0] - one.at(i, 4)[0]) > 0.7f);   // a one-texel box passes the stripes
+        CHECK(two.at(i, 4)[0] == Approx(0.5f).margin(0.07));                // a two-texel box averages them out
+    }
+    // A linear ramp comes through unchanged away from the mirrored edges.
+    const Image ramp = prefilter_pattern(models::ramp(257), 4, 2);
+    for (int i = 2; i < ramp.width - 2; ++i) CHECK(sample_pattern(ramp, double(i) / (ramp.width - 1), 0.5)[0] == Approx(double(i) / (ramp.width - 1)).margin(1e-4));
+}
