@@ -1,2 +1,3 @@
-add_library(homotex_bake bake.cpp atlas.cpp atlas_quality.cpp texel_bake.cpp uv_mesh.cpp)
-target_link_libraries(homotex_bake PUBLIC homotex_core PRIVATE TBB::tbb homotex_warnings)
+find_package(CGAL REQUIRED)
+add_library(homotex_bake bake.cpp atlas.cpp chart_param.cpp atlas_quality.cpp texel_bake.cpp uv_mesh.cpp)
+target_link_libraries(homotex_bake PUBLIC homotex_core PRIVATE TBB::tbb CGAL::CGAL homotex_warnings)

@@ -1,21 +1,35 @@
-// Charts by unfolding, packing by a skyline of column profiles.
+// Charts: conformal disks first, then unfolding; packing by a skyline of column profiles, small
+// charts into the gaps.
 //
-// Growth: a chart starts at the lowest-numbered free triangle, laid flat with its true edge lengths.
-// Neighbours join nearest the seed first (by their shared edge's midpoint), each unfolded across the
-// edge it shares with a chart triangle (its third corner placed by its two other edge lengths), so
-// every triangle keeps its exact shape and the texture is continuous across that edge. A neighbour is refused when it would land on or within the
-// gutter of a chart triangle that shows a different part of the surface there: the two triangles'
-// maps from the plane to space, compared at their corners, may differ by at most max_mismatch texels
-// along the surface (overlaps are allowed only between triangles sharing a vertex, where the angles around it
-// do not sum to 360 degrees). It is also refused when it turns too far from the seed's normal or
-// reaches beyond the chart radius. Refused triangles seed charts of their own later.
+// Conformal charts: seeds about disk_spacing texels apart along the surface grow together into
+// compact topological disks (each triangle to the seed that reaches it first), bounded by the
+// curvature they hold; each disk is flattened by least-squares conformal maps (CGAL) and scaled to
+// texels. Its triangles are then checked in the order they joined: one stays when its edges keep
+// their length to within max_stretch, it is counter-clockwise, and it agrees with the nearby
+// triangles kept before it (as below). The conformal layout bends each triangle a little, so texel
+// density varies by up to max_stretch, and keeps the texture continuous across every interior edge.
+// Refused triangles go to the next round, or to unfolding.
+//
+// Unfolding: a chart grows from its members (a conformal chart's, or one free triangle laid flat
+// with its true edge lengths). Neighbours join nearest the seed first (by their shared edge's
+// midpoint), each unfolded across the edge it shares with a chart triangle (its third corner placed
+// by its two other edge lengths), so it keeps its exact shape and the texture is continuous across
+// that edge. A neighbour is refused when it would land on or within the gutter of a chart triangle
+// that shows a different part of the surface there: the two triangles' maps from the plane to
+// space, compared at their corners, may differ by at most max_mismatch texels along the surface
+// (overlaps are allowed only between triangles sharing a vertex, where the angles around it do not
+// sum to 360 degrees). It is also refused when it turns too far from the seed's normal or reaches
+// beyond the chart radius. Refused triangles seed charts of their own later.
 //
 // Packing: each chart is turned so its principal axis runs along x and described by its mask (the
 // texels within the gutter of its triangles), then per column by the first and last row the mask
 // covers. Charts, tallest first, drop onto a skyline (per page column, the first free row) at the
-// column offset where they come to rest lowest, so their outlines nest against each other.
+// column offset where they come to rest lowest, so their outlines nest against each other. Charts
+// at most gap_chart texels across come last and go first into a gap the others left (a place
+// where every row of their mask finds free texels), else onto the skyline.
 #include "bake/atlas.h"
 
+#include "bake/chart_param.h"
 #include "core/error.h"
 
 #include <Eigen/Dense>
@@ -28,6 +42,7 @@
 #include <queue>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -99,6 +114,18 @@ PlaneMap plane_map(const V3* P, const V2* Q)
     pm.A = F * E.inverse();
     pm.n = F.col(0).cross(F.col(1)).normalized();
     return pm;
+}
+
+// Whether a triangle with corners P in space (world units) and q in the plane (texels; s texels
+// per world unit) keeps the length of every edge to within `stretch` (below half a texel: within
+// `stretch` of half a texel, where float page corners dominate anyway).
+bool even_edges(const V3* P, const V2* q, double s, double stretch)
+{
+    for (int k = 0; k < 3; ++k) {
+        const double l3 = (P[(k + 1) % 3] - P[k]).norm() * s, l2 = (q[(k + 1) % 3] - q[k]).norm();
+        if (std::abs(l2 - l3) > stretch * std::max(l3, 0.5)) return false;
+    }
+    return true;
 }
 
 struct Grower {
@@ -189,7 +216,7 @@ struct Grower {
         return ok;
     }
 
-    void grow(std::uint32_t seed, std::int64_t chart)
+    void clear()
     {
         members.clear();
         maps.clear();
@@ -197,6 +224,23 @@ struct Grower {
         grid.clear();
         stamp.clear();
         stamp_now = 0;
+    }
+
+    // A chart laid out already (uv set for `tris`) grown further by unfolding.
+    void extend(const std::vector<std::uint32_t>& tris, std::int64_t chart)
+    {
+        clear();
+        V2 centre = V2::Zero();
+        for (const std::uint32_t t : tris) {
+            add(t, &uv[3 * std::size_t(t)], chart);
+            centre += (uv[3 * t] + uv[3 * t + 1] + uv[3 * t + 2]) / 3;
+        }
+        spread(maps[0].n, centre / double(tris.size()), chart, true);
+    }
+
+    void grow(std::uint32_t seed, std::int64_t chart)
+    {
+        clear();
         const double s = 1.0 / opt.texel_size;
         V3 P[3];
         for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * seed + k]);
@@ -207,8 +251,13 @@ struct Grower {
         const double x = l01 > 0 ? (l02 * l02 - l12 * l12 + l01 * l01) / (2 * l01) : 0;
         q[2] = V2(x, std::sqrt(std::max(0.0, l02 * l02 - x * x)));
         add(seed, q, chart);
-        const V3 seed_n = maps[0].n;
-        const V2 centre = (q[0] + q[1] + q[2]) / 3;
+        spread(maps[0].n, (q[0] + q[1] + q[2]) / 3, chart, false);
+    }
+
+    // Unfolding from the members' edges, nearest `centre` first.
+    void spread(const V3 seed_n, const V2 centre, std::int64_t chart, bool all_edges)   // by value: add() moves maps
+    {
+        const double s = 1.0 / opt.texel_size;
         const double min_cos = std::cos(opt.max_normal_angle * M_PI / 180);
 
         // Nearest edges first (by the distance of their midpoint from the seed), so charts grow round.
@@ -225,7 +274,8 @@ struct Grower {
             const V2 mid = 0.5 * (uv[3 * tri + e] + uv[3 * tri + (e + 1) % 3]);
             queue.push({(mid - centre).norm(), pushed++, sl, e});
         };
-        for (std::uint32_t k = 0; k < 3; ++k) push(0, k);
+        for (std::uint32_t sl = 0; sl < (all_edges ? members.size() : 1); ++sl)
+            for (std::uint32_t k = 0; k < 3; ++k) push(sl, k);
         while (!queue.empty()) {
             const auto [dist_, order_, slot, k] = queue.top();
             queue.pop();
@@ -257,6 +307,9 @@ struct Grower {
             if (!inside) continue;
             V3 Pt[3];
             for (int j = 0; j < 3; ++j) Pt[j] = mesh_vertex(m, m.indices[3 * t + j]);
+            // Unfolded across an edge of a conformally laid out triangle, whose length is off by up
+            // to max_stretch, t is bent too (much, if it is a sliver): it has to keep its edges as well.
+            if (!even_edges(Pt, qt, s, opt.max_stretch)) continue;
             const V3 nt = (Pt[1] - Pt[0]).cross(Pt[2] - Pt[0]);
             if (!(nt.norm() > 0) || nt.normalized().dot(seed_n) < min_cos) continue;
             if (!fits(t, qt, slot)) continue;
@@ -267,6 +320,219 @@ struct Grower {
         }
     }
 };
+
+// Conformal charts, phase 1: a disk grown from a seed, nearest its centroid first, through free
+// triangles, keeping the set a topological disk (a triangle joins only where it meets the set in
+// one edge, or in two edges around one corner), within disk_radius texels of the seed in space.
+// Per vertex: its triangles (compressed rows) and its angle defect (2 pi minus the angles around
+// it: the Gaussian curvature it carries).
+struct VertexFans {
+    std::vector<std::uint32_t> start, tris;   // vertex v's triangles: tris[start[v] .. start[v + 1])
+    std::vector<double> defect;
+};
+
+VertexFans vertex_fans(const Mesh& m)
+{
+    VertexFans f;
+    const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
+    f.start.assign(nv + 1, 0);
+    for (const std::uint32_t v : m.indices) ++f.start[v + 1];
+    for (std::size_t v = 0; v < nv; ++v) f.start[v + 1] += f.start[v];
+    f.tris.resize(m.indices.size());
+    std::vector<std::uint32_t> fill(f.start.begin(), f.start.end() - 1);
+    f.defect.assign(nv, 2 * M_PI);
+    for (std::size_t t = 0; t < nt; ++t)
+        for (std::size_t k = 0; k < 3; ++k) {
+            const std::uint32_t v = m.indices[3 * t + k];
+            f.tris[fill[v]++] = std::uint32_t(t);
+            const V3 a = mesh_vertex(m, m.indices[3 * t + (k + 1) % 3]) - mesh_vertex(m, v), b = mesh_vertex(m, m.indices[3 * t + (k + 2) % 3]) - mesh_vertex(m, v);
+            f.defect[v] -= std::atan2(a.cross(b).norm(), a.dot(b));
+        }
+    return f;
+}
+
+// Conformal charts, phase 1: disks grown together from seeds about `spacing` apart along the
+// surface, each triangle going to the seed that reaches it first (distance along the dual graph,
+// from centroid to centroid), so the disks come out compact. A triangle joins a disk only where it
+// meets it in one edge, or in two edges around one corner, so every disk stays a topological disk;
+// and only while its normal stays within max_normal_angle of the seed's. A disk stops growing once
+// the curvature of its interior vertices, summed as absolute angle defects, would pass
+// disk_curvature: where the surface is bumpy or strongly curved, a conformal layout's scale drifts
+// across the disk, and the disk has to stay small. `taken[t]` >= 0 marks triangles that are not
+// free. Returns the disks, in seed order, each in the order its triangles joined.
+std::vector<std::vector<std::uint32_t>> grow_disks(const Mesh& m, const AtlasOptions& opt, const std::vector<std::int64_t>& nb, const VertexFans& fans,
+                                                   const std::vector<std::int64_t>& taken, double spacing)
+{
+    const std::size_t nt = m.triangle_count();
+    auto corner = [&](std::size_t t, int k) { return m.indices[3 * t + std::size_t(k)]; };
+    std::vector<V3> centroid(nt), normal(nt);
+    tbb::parallel_for(std::size_t(0), nt, [&](std::size_t t) {
+        const V3 p0 = mesh_vertex(m, corner(t, 0)), p1 = mesh_vertex(m, corner(t, 1)), p2 = mesh_vertex(m, corner(t, 2));
+        centroid[t] = (p0 + p1 + p2) / 3;
+        const V3 n = (p1 - p0).cross(p2 - p0);
+        normal[t] = n.norm() > 0 ? V3(n.normalized()) : V3(0, 0, 0);
+    });
+    struct Front {
+        double dist;
+        std::uint32_t tri, disk;
+        bool operator<(const Front& o) const { return dist != o.dist ? dist > o.dist : tri != o.tri ? tri > o.tri : disk > o.disk; }
+    };
+    // Seeds: the lowest-numbered free triangle not within `spacing` of an earlier seed.
+    std::vector<std::uint32_t> seeds;
+    {
+        std::vector<double> reach(nt, std::numeric_limits<double>::max());
+        for (std::size_t s = 0; s < nt; ++s) {
+            if (taken[s] >= 0 || reach[s] < spacing || normal[s].norm() == 0) continue;
+            seeds.push_back(std::uint32_t(s));
+            std::priority_queue<Front> q;
+            q.push({0, std::uint32_t(s), 0});
+            reach[s] = 0;
+            while (!q.empty()) {
+                const Front f = q.top();
+                q.pop();
+                if (f.dist > reach[f.tri]) continue;
+                for (int k = 0; k < 3; ++k) {
+                    const std::int64_t n = nb[3 * std::size_t(f.tri) + std::size_t(k)];
+                    if (n < 0 || taken[std::size_t(n)] >= 0) continue;
+                    const double d = f.dist + (centroid[std::size_t(n)] - centroid[f.tri]).norm();
+                    if (d < spacing && d < reach[std::size_t(n)]) {
+                        reach[std::size_t(n)] = d;
+                        q.push({d, std::uint32_t(n), 0});
+                    }
+                }
+            }
+        }
+    }
+    std::vector<std::vector<std::uint32_t>> disks(seeds.size());
+    std::vector<double> curvature(seeds.size(), 0), bumpiness(seeds.size(), 0);
+    std::vector<char> closed(seeds.size(), 0);
+    std::vector<std::int64_t> disk_of(nt, -1);
+    auto in = [&](std::int64_t t, std::uint32_t d) { return t >= 0 && disk_of[std::size_t(t)] == std::int64_t(d); };
+    auto vertex_in = [&](std::uint32_t v, std::uint32_t d, std::uint32_t except, bool all) {   // any / all of v's triangles but `except` in d
+        for (std::uint32_t i = fans.start[v]; i < fans.start[v + 1]; ++i) {
+            const std::uint32_t t = fans.tris[i];
+            if (t == except) continue;
+            if (in(t, d) != all) return !all;
+        }
+        return all;
+    };
+    const double min_cos = std::cos(opt.max_normal_angle * M_PI / 180);
+    const double limit = opt.disk_radius * opt.texel_size;
+    std::priority_queue<Front> queue;
+    for (std::size_t d = 0; d < seeds.size(); ++d) queue.push({0, seeds[d], std::uint32_t(d)});
+    while (!queue.empty()) {
+        const auto [dist, t, d] = queue.top();
+        queue.pop();
+        if (taken[t] >= 0 || disk_of[t] >= 0 || dist > limit) continue;
+        if (!disks[d].empty()) {
+            if (normal[t].dot(normal[seeds[d]]) < min_cos) continue;
+            int shared = 0;
+            for (int k = 0; k < 3; ++k) shared += in(nb[3 * std::size_t(t) + std::size_t(k)], d);
+            if (shared == 0 || shared == 3) continue;
+            if (shared == 1) {   // the corner opposite the shared edge must be new to the disk (no pinch)
+                int k = 0;
+                while (!in(nb[3 * std::size_t(t) + std::size_t(k)], d)) ++k;
+                if (vertex_in(corner(t, (k + 2) % 3), d, t, false)) continue;
+            }
+            if (closed[d]) continue;
+            double more = 0, more_abs = 0;   // the curvature of the corners t closes
+            for (int k = 0; k < 3; ++k)
+                if (vertex_in(corner(t, k), d, t, true)) {
+                    more += fans.defect[corner(t, k)];
+                    more_abs += std::abs(fans.defect[corner(t, k)]);
+                }
+            if (std::abs(curvature[d] + more) > opt.disk_curvature || bumpiness[d] + more_abs > opt.disk_bumpiness) {
+                closed[d] = 1;   // full: the disk stops growing, so it stays round
+                continue;
+            }
+            curvature[d] += more;
+            bumpiness[d] += more_abs;
+        }
+        disk_of[t] = std::int64_t(d);
+        disks[d].push_back(t);
+        for (int k = 0; k < 3; ++k) {
+            const std::int64_t n = nb[3 * std::size_t(t) + std::size_t(k)];
+            if (n >= 0 && taken[std::size_t(n)] < 0 && disk_of[std::size_t(n)] < 0)
+                queue.push({dist + (centroid[std::size_t(n)] - centroid[t]).norm(), std::uint32_t(n), d});
+        }
+    }
+    return disks;
+}
+
+// Conformal charts, phase 2: the layout checked triangle by triangle, in the order they joined.
+// A triangle stays when it is counter-clockwise, each of its edges is within max_stretch of its
+// length in texels (or, below half a texel, within max_stretch of half a texel), and it agrees with the nearby triangles kept before it on the
+// surface they show (as for unfolded charts). The others return to the free triangles.
+std::vector<std::uint32_t> check_disk(const Mesh& m, const AtlasOptions& opt, const std::vector<std::uint32_t>& tris, const std::vector<V2>& uv)
+{
+    std::vector<std::uint32_t> kept;
+    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;   // cell -> kept slots
+    std::vector<PlaneMap> maps;
+    std::vector<Eigen::AlignedBox2d> boxes;
+    std::vector<std::uint32_t> stamp;
+    std::uint32_t stamp_now = 0;
+    const double cell = 16, near = opt.gutter + 2, s = 1.0 / opt.texel_size;
+    auto key = [](std::int64_t cx, std::int64_t cy) { return (cx << 32) ^ (cy & 0xffffffff); };
+    for (const std::uint32_t t : tris) {
+        const V2* q = &uv[3 * std::size_t(t)];
+        V3 P[3];
+        for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * std::size_t(t) + std::size_t(k)]);
+        const double area = (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
+        if (!(area > 0)) continue;
+        const PlaneMap mt = plane_map(P, q);
+        if (!even_edges(P, q, s, opt.max_stretch)) continue;
+        const Eigen::AlignedBox2d box(q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2]));
+        const auto cx0 = std::int64_t(std::floor((box.min().x() - near) / cell)), cx1 = std::int64_t(std::floor((box.max().x() + near) / cell));
+        const auto cy0 = std::int64_t(std::floor((box.min().y() - near) / cell)), cy1 = std::int64_t(std::floor((box.max().y() + near) / cell));
+        ++stamp_now;
+        bool ok = true;
+        for (auto cx = cx0; cx <= cx1 && ok; ++cx)
+            for (auto cy = cy0; cy <= cy1 && ok; ++cy) {
+                const auto it = grid.find(key(cx, cy));
+                if (it == grid.end()) continue;
+                for (const std::uint32_t sl : it->second) {
+                    if (stamp[sl] == stamp_now) continue;
+                    stamp[sl] = stamp_now;
+                    if (boxes[sl].exteriorDistance(box) >= near) continue;
+                    const std::uint32_t u = kept[sl];
+                    const V2* qu = &uv[3 * std::size_t(u)];
+                    const bool over = overlap(q, qu, 1e-6);
+                    if (!over && separation(q, qu) >= near) continue;
+                    bool shares = false;
+                    for (int i = 0; i < 3; ++i)
+                        for (int j = 0; j < 3; ++j) shares = shares || m.indices[3 * std::size_t(t) + std::size_t(i)] == m.indices[3 * std::size_t(u) + std::size_t(j)];
+                    if (shares) continue;   // the layout is continuous through their common corner
+                    if (over) {
+                        ok = false;
+                        break;
+                    }
+                    // Close in the plane, apart in the mesh: fine where they are as close on the
+                    // surface (the layout keeps distances to within max_stretch), not where the
+                    // disk folds far-apart surface together.
+                    double d2 = std::numeric_limits<double>::max(), d3 = d2;
+                    for (int i = 0; i < 3; ++i)
+                        for (int j = 0; j < 3; ++j) {
+                            d2 = std::min(d2, (q[i] - qu[j]).norm());
+                            d3 = std::min(d3, (P[i] - mesh_vertex(m, m.indices[3 * std::size_t(u) + std::size_t(j)])).norm() * s);
+                        }
+                    if (d3 > (1 + 2 * opt.max_stretch) * d2 + opt.max_mismatch) {
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+        if (!ok) continue;
+        const auto slot = std::uint32_t(kept.size());
+        kept.push_back(t);
+        maps.push_back(mt);
+        boxes.push_back(box);
+        stamp.push_back(0);
+        for (auto cx = std::int64_t(std::floor((box.min().x() - near) / cell)); cx <= std::int64_t(std::floor((box.max().x() + near) / cell)); ++cx)
+            for (auto cy = std::int64_t(std::floor((box.min().y() - near) / cell)); cy <= std::int64_t(std::floor((box.max().y() + near) / cell)); ++cy)
+                grid[key(cx, cy)].push_back(slot);
+    }
+    return kept;
+}
 
 // A chart's footprint for packing: the texels whose centre lies within the gutter of one of its
 // triangles (the texels the bake writes), as rows of bits, and which triangle each belongs to.
@@ -318,6 +584,91 @@ Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& u
     }
     return mk;
 }
+
+// The free texels of a page below a given height, for dropping small charts into the gaps the big
+// ones leave: per texel, the length of the free (> 0) or taken (< 0) run that starts there, to the
+// right. A mask fits where, in each of its rows, the span from its first to its last texel is free.
+class GapFiller {
+public:
+    GapFiller(int width, int height)
+        : width_(width), height_(height), taken_(std::size_t(width) * std::size_t(height), 0), run_(taken_.size()), longest_(std::size_t(height))
+    {
+        for (int y = 0; y < height; ++y) update(y);
+    }
+
+    void occupy(const Mask& mk, int x0, int y0)
+    {
+        for (int r = 0; r < mk.height; ++r) {
+            const int y = y0 + r;
+            if (y >= height_ || mk.first[std::size_t(r)] > mk.last[std::size_t(r)]) continue;
+            for (int x = mk.first[std::size_t(r)]; x <= mk.last[std::size_t(r)]; ++x) taken_[std::size_t(y) * std::size_t(width_) + std::size_t(x0 + x)] = 1;
+            update(y, x0 + mk.first[std::size_t(r)], x0 + mk.last[std::size_t(r)]);
+        }
+    }
+
+    // The first place where the mask fits wholly inside the page's height, rows scanned from the
+    // row the last chart found (charts come largest first, so gaps fill from the top down), then
+    // leftmost.
+    std::optional<std::pair<int, int>> find(const Mask& mk)
+    {
+        int r0 = 0;
+        while (r0 < mk.height && mk.first[std::size_t(r0)] > mk.last[std::size_t(r0)]) ++r0;
+        if (r0 == mk.height) return std::nullopt;
+        const int f0 = mk.first[std::size_t(r0)], len0 = mk.last[std::size_t(r0)] - f0 + 1;
+        for (int i = 0; i + mk.height <= height_; ++i) {
+            const int y = (i + hint_) % (height_ - mk.height + 1);   // from where the last chart went, then round
+            if (longest_[std::size_t(y + r0)] < len0) continue;
+            const std::int32_t* row = &run_[std::size_t(y + r0) * std::size_t(width_)];
+            for (int x = 0; x < width_;) {
+                const std::int32_t len = row[x];
+                if (len >= len0 && x >= f0) {
+                    const int x0 = x - f0;   // the mask's first row starts where the free run does
+                    if (x0 + mk.width <= width_ && fits(mk, x0, y)) {
+                        hint_ = y;
+                        return std::pair{x0, y};
+                    }
+                }
+                x += std::abs(len);
+            }
+        }
+        return std::nullopt;
+    }
+
+private:
+    bool fits(const Mask& mk, int x0, int y0) const
+    {
+        for (int r = 0; r < mk.height; ++r) {
+            const int f = mk.first[std::size_t(r)], l = mk.last[std::size_t(r)];
+            if (f > l) continue;
+            if (run_[std::size_t(y0 + r) * std::size_t(width_) + std::size_t(x0 + f)] < l - f + 1) return false;
+        }
+        return true;
+    }
+
+    // Row y's runs again from column `to` leftwards: through `from` (the span just taken, which may
+    // hold texels taken before), then as far as they change. `longest_` stays an upper bound (runs
+    // only shrink).
+    void update(int y, int from = -1, int to = -1)
+    {
+        const std::uint8_t* t = &taken_[std::size_t(y) * std::size_t(width_)];
+        std::int32_t* r = &run_[std::size_t(y) * std::size_t(width_)];
+        std::int32_t longest = 0;
+        for (int x = to < 0 ? width_ - 1 : to; x >= 0; --x) {
+            const bool same = x + 1 < width_ && t[x + 1] == t[x];
+            const std::int32_t v = t[x] ? (same ? r[x + 1] - 1 : -1) : (same ? r[x + 1] + 1 : 1);
+            if (x < from && v == r[x] && t[x]) break;   // left of a taken texel that did not change, nothing does
+            r[x] = v;
+            longest = std::max(longest, v);
+        }
+        if (from < 0) longest_[std::size_t(y)] = longest;
+    }
+
+    int width_, height_;
+    std::vector<std::uint8_t> taken_;
+    std::vector<std::int32_t> run_;
+    std::vector<std::int32_t> longest_;   // per row: its longest free run
+    int hint_ = 0;
+};
 
 }  // namespace
 
@@ -374,6 +725,7 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
     std::vector<V2> uv(3 * nt);
     AtlasOptions o = opt;
     o.chart_radius = std::min(o.chart_radius, 0.5 * (opt.max_texture - 2 * opt.gutter - 2) - 1);
+    o.disk_radius = std::min(o.disk_radius, 0.9 * o.chart_radius);   // a disk laid out stays within half a page of its seed
     Grower g{m, o, nb, chart_of, uv, {}, {}, {}, {}, {}, 0};
 
     Atlas at;
@@ -382,6 +734,37 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
     at.triangle_chart.resize(nt);
     at.corners.resize(6 * nt);
     std::size_t done = 0;
+    // Conformal charts first, in rounds: the triangles one round's layouts refuse, and the disks too
+    // small to lay out, go to the next round's disks, seeded twice as densely. Then each conformal
+    // chart grows by unfolding into the free triangles around it (the ones its layout refused), and
+    // what remains forms unfolded charts of its own.
+    const VertexFans fans = opt.disk_radius > 0 ? vertex_fans(m) : VertexFans{};
+    for (int round = 0; opt.disk_radius > 0 && round < opt.disk_rounds; ++round) {
+        std::vector<std::vector<std::uint32_t>> disks = grow_disks(m, o, nb, fans, chart_of, opt.disk_spacing * opt.texel_size / double(1 << round));
+        std::erase_if(disks, [&](const std::vector<std::uint32_t>& d) { return d.size() < std::size_t(opt.min_disk); });
+        std::vector<std::vector<std::uint32_t>> kept(disks.size());
+        tbb::parallel_for(std::size_t(0), disks.size(), [&](std::size_t i) {   // each disk writes its own triangles' uv
+            if (conformal_layout(m, disks[i], opt.texel_size, opt.max_stretch, uv)) kept[i] = check_disk(m, o, disks[i], uv);
+        });
+        std::size_t kept_n = 0;
+        for (std::vector<std::uint32_t>& k : kept) {
+            if (k.size() < std::size_t(opt.min_disk)) continue;
+            kept_n += k.size();
+            for (const std::uint32_t t : k) chart_of[t] = std::int64_t(at.charts.size());
+            Chart c;
+            c.triangles = std::move(k);
+            at.charts.push_back(std::move(c));
+            done += at.charts.back().triangles.size();
+        }
+        if (opt.progress) opt.progress(0.5 * double(done) / double(nt));
+        if (kept_n == 0) break;
+    }
+    for (std::size_t ci = 0; ci < at.charts.size(); ++ci) {
+        const std::size_t before = at.charts[ci].triangles.size();
+        g.extend(at.charts[ci].triangles, std::int64_t(ci));
+        at.charts[ci].triangles = g.members;
+        done += g.members.size() - before;
+    }
     for (std::size_t seed = 0; seed < nt; ++seed) {
         if (chart_of[seed] >= 0) continue;
         g.grow(std::uint32_t(seed), std::int64_t(at.charts.size()));
@@ -469,10 +852,40 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return at.charts[a].height > at.charts[b].height; });
     std::vector<std::vector<int>> sky;
     std::vector<int> used;
+    // Small charts, after the others: first into a gap the big charts left (GapFiller), else the skyline.
+    const auto small = std::stable_partition(order.begin(), order.end(), [&](std::size_t ci) {
+        return std::max(at.charts[ci].width, at.charts[ci].height) > opt.gap_chart;
+    });
+    const std::size_t first_small = std::size_t(small - order.begin());
+    std::vector<GapFiller> gaps;
+    std::vector<std::pair<int, int>> no_gap;   // sizes of charts that found no gap
     for (std::size_t n = 0; n < order.size(); ++n) {
         const std::size_t ci = order[n];
         Chart& c = at.charts[ci];
         const std::vector<int>&l = lo[ci], &h = hi[ci];
+        if (n == first_small)
+            for (std::size_t pg = 0; pg < sky.size(); ++pg) gaps.emplace_back(width, used[pg]);
+        if (n == first_small)
+            for (std::size_t k = 0; k < first_small; ++k) gaps[std::size_t(at.charts[order[k]].page)].occupy(masks[order[k]], at.charts[order[k]].x, at.charts[order[k]].y);
+        // A chart at least as wide and as tall as one that found no gap will hardly find one (gaps
+        // only fill up): it goes straight to the skyline, so a full atlas is not searched again.
+        const bool hopeless = std::any_of(no_gap.begin(), no_gap.end(), [&](const std::pair<int, int>& f) { return c.width >= f.first && c.height >= f.second; });
+        if (n >= first_small && !hopeless) {
+            bool placed = false;
+            for (std::size_t pg = 0; pg < gaps.size() && !placed; ++pg)
+                if (const auto xy = gaps[pg].find(masks[ci])) {
+                    c.page = int(pg);
+                    c.x = xy->first;
+                    c.y = xy->second;
+                    gaps[pg].occupy(masks[ci], c.x, c.y);
+                    std::vector<int>& s = sky[pg];
+                    for (int col = 0; col < c.width; ++col)
+                        if (h[std::size_t(col)] >= 0) s[std::size_t(c.x + col)] = std::max(s[std::size_t(c.x + col)], c.y + h[std::size_t(col)] + 1);
+                    placed = true;
+                }
+            if (placed) continue;
+            no_gap.emplace_back(c.width, c.height);
+        }
         int best_page = -1, best_x = 0, best_y = 0, best_top = std::numeric_limits<int>::max();
         for (std::size_t pg = 0; best_page < 0; ++pg) {
             if (pg == sky.size()) {
@@ -507,6 +920,7 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
         c.page = best_page;
         c.x = best_x;
         c.y = best_y;
+        if (std::size_t(best_page) < gaps.size()) gaps[std::size_t(best_page)].occupy(masks[ci], c.x, c.y);
         if (opt.progress && n % 64 == 0) opt.progress(0.8 + 0.2 * double(n) / double(order.size()));
     }
     for (const int u : used) at.pages.push_back({width, std::min(opt.max_texture, (u + 3) / 4 * 4)});

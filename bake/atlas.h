@@ -1,5 +1,6 @@
-// The texture atlas: every triangle laid out isometrically at one texel size, grouped into charts
-// by unfolding neighbours across shared edges, charts packed into pages with a gutter.
+// The texture atlas: every triangle laid out at one texel size (isometrically, or within
+// max_stretch of it), grouped into charts (conformal disks, and unfolding neighbours across shared
+// edges), charts packed into pages with a gutter.
 #pragma once
 
 #include "core/mesh.h"
@@ -23,6 +24,15 @@ struct AtlasOptions {
     double chart_radius = 512; // texels a chart may reach from its seed triangle (at most half a page)
     double max_normal_angle = 90;   // degrees a chart's triangles may turn from its seed's normal
     double max_mismatch = 0.5;      // texels two nearby chart triangles may disagree on the surface they show
+    // Conformal charts (0 disk_radius: unfolded charts only).
+    double disk_spacing = 200;      // texels between the seeds of one round's disks, along the surface (halved each round)
+    double disk_radius = 400;       // texels a disk may reach from its seed, along the surface
+    double disk_curvature = 0.3;    // radians of Gaussian curvature (angle defect) a disk's interior vertices may hold
+    double disk_bumpiness = 2;      // radians of absolute angle defect they may hold
+    int disk_rounds = 6;            // rounds of disks over the triangles earlier rounds refused
+    int min_disk = 64;              // triangles a disk (and what its layout keeps) needs to become a chart
+    double max_stretch = 0.019;     // relative error in edge length a conformally laid out triangle may have
+    int gap_chart = 64;             // charts at most this many texels wide and high go into gaps between bigger ones
     std::function<void(double)> progress;   // fraction done, from the calling thread
 };
 

@@ -8,3 +8,7 @@ target_link_libraries(bench_extract PRIVATE homotex_core homotex_extract TBB::tb
 add_executable(bench_bake bench_bake.cpp)
 target_compile_definitions(bench_bake PRIVATE HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}")
 target_link_libraries(bench_bake PRIVATE homotex_core homotex_extract homotex_bake homotex_models TBB::tbb homotex_warnings)
+
+add_executable(bench_atlas bench_atlas.cpp)
+target_compile_definitions(bench_atlas PRIVATE HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}")
+target_link_libraries(bench_atlas PRIVATE homotex_core homotex_extract homotex_bake TBB::tbb homotex_warnings)

@@ -72,7 +72,8 @@ void texels_near(const Atlas& a, std::size_t t, double g, F&& f)
 
 // MATH.md §7 read from a baked ramp texture alone: at texels inside a triangle whose four
 // neighbours are inside it too, the pattern coordinates (red, green) differenced across texels,
-// divided by the texel size (the layout is isometric), give the Jacobian d(px,py)/ds. Texels near
+// divided by the texel size (the layout is isometric to within AtlasOptions::max_stretch), give
+// the Jacobian d(px,py)/ds. Texels near
 // the pattern's fold lines (px or py near 0 or 1, where the path turns back) or where it jumps
 // (a wall change) are skipped.
 std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, double density, int every)
@@ -136,7 +137,8 @@ TEST_CASE("atlas: no two charts overlap, gutters included, and every triangle is
         CHECK(claimed > 0);
         CHECK(clashes == 0);
         CHECK(outside == 0);
-        // Isometric layout: every triangle within 2% of the target texel density.
+        // Every triangle within 2% of the target texel density (conformal charts bend triangles by
+        // up to max_stretch, unfolded ones not at all).
         const std::vector<double> d = texel_density_ratios(m, a);
         CHECK(d.size() == m.triangle_count());
         CHECK(*std::min_element(d.begin(), d.end()) > 0.98);
@@ -145,6 +147,36 @@ TEST_CASE("atlas: no two charts overlap, gutters included, and every triangle is
         CHECK(a.unfolded_edges + a.seam_edges == long(3 * m.triangle_count() / 2));
         CHECK(a.unfolded_edges > a.seam_edges);
     }
+}
+
+TEST_CASE("atlas: conformal charts on the ball keep most edges continuous and fill more of the page than unfolding alone", "[bake]")
+{
+    models::VolumeModel vm;
+    REQUIRE(models::make_volume_model("ball", 61, 1, vm));
+    MarchingCubesOptions o;
+    o.iso = 0;
+    const Mesh m = marching_cubes(vm.volume, o);
+    AtlasOptions conformal;
+    conformal.texel_size = 0.2;
+    AtlasOptions unfolded = conformal;
+    unfolded.disk_radius = 0;
+    const double inside = surface_area(m) / (conformal.texel_size * conformal.texel_size);
+    auto utilization = [&](const Atlas& a) {
+        double texels = 0;
+        for (const auto& [w, h] : a.pages) texels += double(w) * double(h);
+        return inside / texels;
+    };
+    const Atlas c = build_atlas(m, conformal, "ball"), u = build_atlas(m, unfolded, "ball");
+    INFO("conformal: " << c.charts.size() << " charts, " << c.seam_edges << " seam edges, utilization " << utilization(c) << "; unfolded: " << u.charts.size()
+                       << " charts, " << u.seam_edges << " seam edges, utilization " << utilization(u));
+    // Measured: 92 charts, 2,019 seam edges of 18,084, utilization 0.446; unfolding alone: 87
+    // charts, 6,115 seam edges, 0.378.
+    CHECK(double(c.seam_edges) < 0.12 * double(c.seam_edges + c.unfolded_edges));
+    CHECK(c.seam_edges < u.seam_edges / 2);
+    CHECK(utilization(c) > utilization(u) + 0.05);
+    const std::vector<double> d = texel_density_ratios(m, c);
+    CHECK(*std::min_element(d.begin(), d.end()) > 0.98);
+    CHECK(*std::max_element(d.begin(), d.end()) < 1.02);
 }
 
 TEST_CASE("an atlas that cannot fit is one clear error", "[bake]")
