@@ -6,6 +6,7 @@
 
 #include "core/bspline.h"
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "extract/mc_tables.h"
 
 #include <oneapi/tbb/blocked_range.h>
@@ -15,14 +16,16 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <thread>
 
 namespace homotex {
 
 namespace {
-constexpr std::uint32_t kNone = 0xffffffffu;
 constexpr std::uint32_t kCenterFlag = 0x80000000u;
+template <class T>
+using Buffer = std::vector<T, HugePageAllocator<T>>;   // written once: huge pages (core/huge_pages.h)
 constexpr std::uint32_t kNextFlag = 0x40000000u;
 
 // The padded grid's geometry: dims, and which samples are padding (outside, value -1).
@@ -127,13 +130,22 @@ inline bool in(float x) { return x >= 0; }
 
 // Crossing edges of plane r (values cur; next: plane r + 1 or null), in the canonical order: for
 // q, for p: the x edge, the y edge, the z edge (to plane r + 1) at (p, q). Fills ids (3 entries per
-// point of the plane, kNone where no crossing), the crossings in id order as 3 * point + axis,
+// point of the plane, written only where the edge crosses), the crossings in id order as 3 * point + axis,
 // and each row's first and last point with a crossing (rmin > rmax: none). Returns the count.
 struct PlaneEdges {
     std::vector<std::uint32_t> ids;
     std::vector<std::uint32_t> list;
     std::vector<int> rmin, rmax;
+    std::vector<std::uint8_t> flags;   // per point: bit 0, 1, 2 for a crossing x, y, z edge; 8 bytes of slack at the end
 };
+
+// Whether any of the 8 bytes at p is non-zero (one load; the buffers have 8 bytes of slack).
+inline bool any8(const std::uint8_t* p)
+{
+    std::uint64_t w;
+    std::memcpy(&w, p, 8);
+    return w != 0;
+}
 
 std::uint32_t number_plane(const Grid& G, const float* cur, const float* next, std::uint32_t base, PlaneEdges& E)
 {
@@ -141,25 +153,28 @@ std::uint32_t number_plane(const Grid& G, const float* cur, const float* next, s
     const int N0 = G.N[0], N1 = G.N[1];
     E.list.clear();
     for (int q = 0; q < N1; ++q) {
+        const float* c = cur + std::size_t(q) * N0;
+        std::uint8_t* f = &E.flags[std::size_t(q) * N0];
+        // Branch-free per row, so the compiler vectorizes it; then only the flagged points.
+        for (int p = 0; p + 1 < N0; ++p) f[p] = std::uint8_t(in(c[p + 1]) != in(c[p]));
+        f[N0 - 1] = 0;
+        if (q + 1 < N1)
+            for (int p = 0; p < N0; ++p) f[p] |= std::uint8_t((in(c[p + N0]) != in(c[p])) << 1);
+        if (next)
+            for (int p = 0; p < N0; ++p) f[p] |= std::uint8_t((in(next[std::size_t(q) * N0 + p]) != in(c[p])) << 2);
         int lo = N0, hi = -1;
-        for (int p = 0; p < N0; ++p) {
-            const std::size_t at = std::size_t(q) * N0 + p;
-            const bool a = in(cur[at]);
-            const bool ex = p + 1 < N0 && in(cur[at + 1]) != a;
-            const bool ey = q + 1 < N1 && in(cur[at + N0]) != a;
-            const bool ez = next && in(next[at]) != a;
-            std::uint32_t* o = &E.ids[3 * at];
-            if (!(ex || ey || ez)) {
-                o[0] = o[1] = o[2] = kNone;
-                continue;
+        for (int p0 = 0; p0 < N0; p0 += 8) {
+            if (!any8(f + p0)) continue;
+            for (int p = p0; p < std::min(p0 + 8, N0); ++p) {
+                const int e = f[p];
+                if (!e) continue;   // ids are read only for crossing edges: none to write
+                const std::size_t at = std::size_t(q) * N0 + p;
+                std::uint32_t* o = &E.ids[3 * at];
+                lo = std::min(lo, p), hi = p;
+                if (e & 1) o[0] = n++, E.list.push_back(std::uint32_t(3 * at));
+                if (e & 2) o[1] = n++, E.list.push_back(std::uint32_t(3 * at + 1));
+                if (e & 4) o[2] = n++, E.list.push_back(std::uint32_t(3 * at + 2));
             }
-            lo = std::min(lo, p), hi = p;
-            o[0] = ex ? n : kNone;
-            o[1] = ey ? n + ex : kNone;
-            o[2] = ez ? n + ex + ey : kNone;
-            for (int axis = 0; axis < 3; ++axis)
-                if (o[axis] != kNone) E.list.push_back(std::uint32_t(3 * at + std::size_t(axis)));
-            n += std::uint32_t(ex) + std::uint32_t(ey) + std::uint32_t(ez);
         }
         E.rmin[std::size_t(q)] = lo, E.rmax[std::size_t(q)] = hi;
     }
@@ -190,9 +205,9 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     const int slabs = std::max(N2 - 1, 0);
     const int chunks = (slabs + kChunk - 1) / kChunk;
     struct Chunk {
-        std::vector<float> positions;
-        std::vector<std::uint64_t> info;   // edge: lower sample's grid id | axis << 48 | inside << 50 | pad code << 51
-        std::vector<std::uint32_t> tris;   // local ids, kNextFlag / kCenterFlag marked
+        Buffer<float> positions;
+        Buffer<std::uint64_t> info;   // edge: lower sample's grid id | axis << 48 | inside << 50 | pad code << 51
+        Buffer<std::uint32_t> tris;   // local ids, kNextFlag / kCenterFlag marked
         std::uint32_t centers = 0;         // loop-centre vertices, placed after projection
         std::size_t crossed = 0;
     };
@@ -201,11 +216,13 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         PlaneStream stream;
         std::vector<float> P0, P1, P2;
         PlaneEdges lo, hi;
+        std::vector<std::uint8_t> cand;   // per cell of a row: could it be crossed; 8 bytes of slack
         Scratch(const Volume& v, const Grid& G, const MarchingCubesOptions& opt, std::size_t n)
-            : stream(v, G, opt), P0(n), P1(n), P2(n)
+            : stream(v, G, opt), P0(n), P1(n), P2(n), cand(std::size_t(G.N[0]) + 8, 0)
         {
             for (PlaneEdges* e : {&lo, &hi}) {
                 e->ids.resize(3 * n);
+                e->flags.assign(n + 8, 0);
                 e->rmin.resize(std::size_t(G.N[1]));
                 e->rmax.resize(std::size_t(G.N[1]));
             }
@@ -255,13 +272,13 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                     C.positions.insert(C.positions.end(), {float(pos.x()), float(pos.y()), float(pos.z())});
                     // Pad code: 0 none, else 1 + 2 axis + (1 when the padding is on the high side).
                     const std::uint64_t padcode = pa || pb ? std::uint64_t(1 + 2 * axis + (pb ? 1 : 0)) : 0;
-                    C.info.push_back(std::uint64_t(G.id(p, q, r)) | std::uint64_t(axis) << 48 | std::uint64_t(in(xa)) << 50 | padcode << 51);
+                    if (opt.project) C.info.push_back(std::uint64_t(G.id(p, q, r)) | std::uint64_t(axis) << 48 | std::uint64_t(in(xa)) << 50 | padcode << 51);
                 }
             };
 
             C.tris.reserve(std::size_t(next_local) * 2 * kChunk * 3);
             C.positions.reserve(std::size_t(next_local) * kChunk * 3);
-            C.info.reserve(std::size_t(next_local) * kChunk);
+            if (opt.project) C.info.reserve(std::size_t(next_local) * kChunk);
             for (int r = s0; r != s1; ++r) {
                 const bool top = r + 2 >= N2;   // plane r + 1 is the last: no z edges above it
                 const bool foreign = r + 1 == s1 && !last_chunk;   // plane r + 1 is the next chunk's
@@ -277,7 +294,18 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                     const std::size_t q0 = std::size_t(q), q1 = q0 + 1;
                     const int pmin = std::max(0, std::min({lo.rmin[q0], lo.rmin[q1], hi.rmin[q0], hi.rmin[q1]}) - 1);
                     const int pmax = std::min(N0 - 2, std::max({lo.rmax[q0], lo.rmax[q1], hi.rmax[q0], hi.rmax[q1]}));
+                    // A cell can be crossed only where a flag of one of its 8 corners is set (each
+                    // of its edges is flagged at one of them): cand[p] = the flags of cells p's
+                    // corners, or-ed, scanned 8 cells at a time.
+                    const std::uint8_t *l0 = &lo.flags[q0 * N0], *l1 = &lo.flags[q1 * N0], *h0 = &hi.flags[q0 * N0], *h1 = &hi.flags[q1 * N0];
+                    for (int p = pmin; p <= pmax; ++p)
+                        S.cand[std::size_t(p)] = l0[p] | l0[p + 1] | l1[p] | l1[p + 1] | h0[p] | h0[p + 1] | h1[p] | h1[p + 1];
                     for (int p = pmin; p <= pmax; ++p) {
+                        if ((p - pmin) % 8 == 0 && !any8(&S.cand[std::size_t(p)])) {
+                            p += 7;
+                            continue;
+                        }
+                        if (!S.cand[std::size_t(p)]) continue;
                         float cx[8];
                         int mask = 0;
                         for (int k = 0; k < 8; ++k) {
@@ -328,12 +356,14 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         }
     });
 
-    // Global ids: chunk bases by prefix sum; centre vertices after all edge vertices.
+    // Global ids: chunk bases by prefix sum; centre vertices after all edge vertices. The chunks'
+    // arrays are appended, not copied into arrays sized (and zeroed) first: first touching fresh
+    // memory is most of the cost here.
     std::vector<std::uint32_t> base(std::size_t(chunks) + 1, 0), center_base(std::size_t(chunks) + 1, 0);
     std::size_t total = 0, crossed = 0;
     for (int c = 0; c < chunks; ++c) {
         const Chunk& C = out[std::size_t(c)];
-        base[std::size_t(c) + 1] = base[std::size_t(c)] + std::uint32_t(C.info.size());
+        base[std::size_t(c) + 1] = base[std::size_t(c)] + std::uint32_t(C.positions.size() / 3);
         center_base[std::size_t(c) + 1] = center_base[std::size_t(c)] + C.centers;
         total += C.tris.size();
         crossed += C.crossed;
@@ -341,33 +371,36 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     const std::uint32_t edge_vertices = base[std::size_t(chunks)];
     const std::size_t centers_total = center_base[std::size_t(chunks)];
     Mesh mesh;
-    mesh.positions.resize(3 * (std::size_t(edge_vertices) + centers_total));
-    mesh.indices.resize(total);
-    std::vector<std::uint64_t> info(std::size_t(edge_vertices) + centers_total, std::uint64_t(3) << 48);
-    std::vector<std::size_t> tri_base(std::size_t(chunks) + 1, 0);
-    for (int c = 0; c < chunks; ++c) tri_base[std::size_t(c) + 1] = tri_base[std::size_t(c)] + out[std::size_t(c)].tris.size();
-    tbb::parallel_for(0, chunks, [&](int c) {
+    reserve_huge(mesh.positions, 3 * (std::size_t(edge_vertices) + centers_total));
+    reserve_huge(mesh.indices, total);
+    std::vector<std::uint64_t> info;
+    if (opt.project) reserve_huge(info, std::size_t(edge_vertices) + centers_total);
+    for (int c = 0; c < chunks; ++c) {
         Chunk& C = out[std::size_t(c)];
-        std::copy(C.positions.begin(), C.positions.end(), mesh.positions.begin() + 3 * std::ptrdiff_t(base[std::size_t(c)]));
-        std::copy(C.info.begin(), C.info.end(), info.begin() + std::ptrdiff_t(base[std::size_t(c)]));
+        mesh.positions.insert(mesh.positions.end(), C.positions.begin(), C.positions.end());
+        info.insert(info.end(), C.info.begin(), C.info.end());
         const std::uint32_t own = base[std::size_t(c)], next = base[std::size_t(c) + 1], cen = edge_vertices + center_base[std::size_t(c)];
-        std::uint32_t* dst = &mesh.indices[tri_base[std::size_t(c)]];
-        for (std::size_t k = 0; k < C.tris.size(); ++k) {
-            const std::uint32_t id = C.tris[k];
-            dst[k] = id & kCenterFlag ? cen + (id & ~kCenterFlag) : id & kNextFlag ? next + (id & ~kNextFlag) : own + id;
-        }
-        std::vector<float>().swap(C.positions);
-        std::vector<std::uint64_t>().swap(C.info);
-        std::vector<std::uint32_t>().swap(C.tris);
-    });
+        for (const std::uint32_t id : C.tris)
+            mesh.indices.push_back(id & kCenterFlag ? cen + (id & ~kCenterFlag) : id & kNextFlag ? next + (id & ~kNextFlag) : own + id);
+        Buffer<float>().swap(C.positions);
+        Buffer<std::uint64_t>().swap(C.info);
+        Buffer<std::uint32_t>().swap(C.tris);
+    }
+    mesh.positions.resize(3 * (std::size_t(edge_vertices) + centers_total));   // centre vertices, placed below
+    if (opt.project) info.resize(std::size_t(edge_vertices) + centers_total, std::uint64_t(3) << 48);
 
     // Onto the level set (MATH.md §2), normals from the gradient. An edge vertex moves along its
     // own edge: f equals the grid's values at the samples, so f - iso changes sign along the edge
     // and a safeguarded Newton iteration inside that bracket finds the root. The vertex never
     // leaves its edge, so projection cannot fold the mesh. Cap vertices keep their place and the
     // boundary plane's normal; centre vertices are placed afterwards, at the mean of their loop.
-    const std::size_t nv = mesh.vertex_count();
-    mesh.normals.assign(nv * 3, 0.f);
+    // Without projection (opt.project false: the bare pass) the vertices stay on the grid's linear
+    // crossings and get no normals.
+    const std::size_t nv = opt.project ? mesh.vertex_count() : 0;
+    if (opt.project) {
+        reserve_huge(mesh.normals, nv * 3);
+        mesh.normals.assign(nv * 3, 0.f);
+    }
     const Field f(v);
     const double sign = opt.inside == Inside::greater ? 1.0 : -1.0;
     const double h = f.min_spacing();
@@ -456,6 +489,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
         for (std::size_t c = 0; c < centers_total; ++c) {
             float* P = &mesh.positions[3 * (edge_vertices + c)];
             for (int d = 0; d < 3; ++d) P[d] = float(sum[3 * c + std::size_t(d)] / n[c]);
+            if (!opt.project) continue;
             const Vec3 nn = outward_normal(f.value_gradient(Vec3(P[0], P[1], P[2])).grad, opt.inside);
             float* Nrm = &mesh.normals[3 * (edge_vertices + c)];
             Nrm[0] = float(nn.x()), Nrm[1] = float(nn.y()), Nrm[2] = float(nn.z());

@@ -16,7 +16,10 @@ struct MarchingCubesOptions {
     // closed by a cap half a voxel outside the grid (normal: the boundary plane's). false: such
     // surfaces stay open.
     bool pad = true;
-    bool project = true;   // move vertices onto the exact level set (MATH.md §2) and take normals from the gradient
+    // Move vertices onto the exact level set (MATH.md §2) and take normals from the gradient.
+    // false: the bare pass, vertices at the grid's linear crossings and no normals (cap_vertices
+    // is not counted then).
+    bool project = true;
     // Progress callback: fraction done in [0,1]; called from the calling thread only.
     std::function<void(double)> progress;
 };
