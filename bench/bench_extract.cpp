@@ -1,5 +1,5 @@
 // Marching Cubes throughput, not a test: the core pass (cases, vertices, triangles on the field's
-// grid, no projection) and the full extract (plus projection onto the level set and normals), in
+// grid, no projection, no normals) and the full extract (plus projection onto the level set and normals), in
 // voxels/s and triangles/s, at 1 and 2 threads. Prints one line per run; bench/compare_mc.py runs
 // VTK and scikit-image on the same volume and iso and puts the lines side by side.
 //
