@@ -295,7 +295,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
                     const int pmin = std::max(0, std::min({lo.rmin[q0], lo.rmin[q1], hi.rmin[q0], hi.rmin[q1]}) - 1);
                     const int pmax = std::min(N0 - 2, std::max({lo.rmax[q0], lo.rmax[q1], hi.rmax[q0], hi.rmax[q1]}));
                     // A cell can be crossed only where a flag of one of its 8 corners is set (each
-                    // of its edges is flagged at one of them): cand[p] = the flags of cells p's
+                    // of its edges is flagged at one of them): cand[p] = the flags of cell p's
                     // corners, or-ed, scanned 8 cells at a time.
                     const std::uint8_t *l0 = &lo.flags[q0 * N0], *l1 = &lo.flags[q1 * N0], *h0 = &hi.flags[q0 * N0], *h1 = &hi.flags[q1 * N0];
                     for (int p = pmin; p <= pmax; ++p)
