@@ -31,6 +31,7 @@
 
 #include "bake/chart_param.h"
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 #include <Eigen/Dense>
 #include <oneapi/tbb/parallel_for.h>
@@ -924,7 +925,11 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
         if (opt.progress && n % 64 == 0) opt.progress(0.8 + 0.2 * double(n) / double(order.size()));
     }
     for (const int u : used) at.pages.push_back({width, std::min(opt.max_texture, (u + 3) / 4 * 4)});
-    for (const auto& [w, h] : at.pages) at.owner.emplace_back(std::size_t(w) * std::size_t(h), -1);
+    for (const auto& [w, h] : at.pages) {
+        at.owner.emplace_back();
+        reserve_huge(at.owner.back(), std::size_t(w) * std::size_t(h));
+        at.owner.back().assign(std::size_t(w) * std::size_t(h), -1);
+    }
     tbb::parallel_for(std::size_t(0), at.charts.size(), [&](std::size_t ci) {   // masks are disjoint
         const Chart& c = at.charts[ci];
         const Mask& mk = masks[ci];

@@ -4,6 +4,7 @@
 #include "bake/texel_bake.h"
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 #include <oneapi/tbb/parallel_for.h>
 
@@ -68,6 +69,7 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
         img.width = w;
         img.height = h;
         img.channels = channels;
+        reserve_huge(img.pixels, std::size_t(w) * std::size_t(h) * std::size_t(channels));   // written once, 100 MB on the head
         img.pixels.resize(std::size_t(w) * std::size_t(h) * std::size_t(channels));
         for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = background[i % std::size_t(channels)];
         res.pages.push_back(std::move(img));

@@ -101,16 +101,22 @@ std::vector<unsigned char> encode(const std::string& path, const Image& img, boo
     const std::string tmp = temp_path_for(path + (jpeg ? ".jpg" : ".png"));
     std::vector<unsigned char> bytes;
     try {
-        Image rgb = img;
-        if (jpeg && img.channels == 4) {
+        if (jpeg && img.channels == 4) {   // a copy without alpha only where JPEG needs one
+            Image rgb;
+            rgb.width = img.width;
+            rgb.height = img.height;
             rgb.channels = 3;
             rgb.pixels.resize(std::size_t(img.width) * std::size_t(img.height) * 3);
             for (std::size_t i = 0; i < std::size_t(img.width) * std::size_t(img.height); ++i)
                 for (int c = 0; c < 3; ++c) rgb.pixels[3 * i + std::size_t(c)] = img.pixels[4 * i + std::size_t(c)];
+            write_image(tmp, rgb, PixelDepth::u8, 1);
+        } else {
+            write_image(tmp, img, PixelDepth::u8, 1);   // zlib level 1: 2% larger than 6 on the head's atlas, and faster
         }
-        write_image(tmp, rgb, PixelDepth::u8, 1);   // zlib level 1: 2% larger than 6 on the head's atlas, and faster
-        std::ifstream f(tmp, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+        std::ifstream f(tmp, std::ios::binary | std::ios::ate);
+        bytes.resize(std::size_t(f.tellg()));
+        f.seekg(0);
+        f.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
     } catch (...) {
         std::error_code ec;
         std::filesystem::remove(tmp, ec);
