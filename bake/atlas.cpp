@@ -864,10 +864,10 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
         const std::size_t ci = order[n];
         Chart& c = at.charts[ci];
         const std::vector<int>&l = lo[ci], &h = hi[ci];
-        if (n == first_small)
+        if (n == first_small) {   // the big charts are placed: their pages' gaps, up to the rows in use
             for (std::size_t pg = 0; pg < sky.size(); ++pg) gaps.emplace_back(width, used[pg]);
-        if (n == first_small)
             for (std::size_t k = 0; k < first_small; ++k) gaps[std::size_t(at.charts[order[k]].page)].occupy(masks[order[k]], at.charts[order[k]].x, at.charts[order[k]].y);
+        }
         // A chart at least as wide and as tall as one that found no gap will hardly find one (gaps
         // only fill up): it goes straight to the skyline, so a full atlas is not searched again.
         const bool hopeless = std::any_of(no_gap.begin(), no_gap.end(), [&](const std::pair<int, int>& f) { return c.width >= f.first && c.height >= f.second; });
