@@ -5,9 +5,10 @@
 // compact topological disks (each triangle to the seed that reaches it first), bounded by the
 // curvature they hold; each disk is flattened by least-squares conformal maps (CGAL) and scaled to
 // texels. Its triangles are then checked in the order they joined: one stays when its edges keep
-// their length to within max_stretch, it is counter-clockwise, and it agrees with the nearby
-// triangles kept before it (as below). The conformal layout bends each triangle a little, so texel
-// density varies by up to max_stretch, and keeps the texture continuous across every interior edge.
+// their length to within max_stretch, it is counter-clockwise, and the disk has not folded onto
+// itself there (a kept triangle near it in the plane but not on the surface). The conformal
+// layout bends each triangle a little, so texel density varies by up to max_stretch, and keeps the
+// texture continuous across every interior edge.
 // Refused triangles go to the next round, or to unfolding.
 //
 // Unfolding: a chart grows from its members (a conformal chart's, or one free triangle laid flat
@@ -129,6 +130,76 @@ bool even_edges(const V3* P, const V2* q, double s, double stretch)
     return true;
 }
 
+// A laid-out triangle's bounds in the plane.
+Eigen::AlignedBox2d plane_box(const V2* q) { return {q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2])}; }
+
+// Whether triangles t and u of m have a corner in common.
+bool share_corner(const Mesh& m, std::size_t t, std::size_t u)
+{
+    for (std::size_t i = 0; i < 3; ++i)
+        for (std::size_t j = 0; j < 3; ++j)
+            if (m.indices[3 * t + i] == m.indices[3 * u + j]) return true;
+    return false;
+}
+
+// Triangles laid out in one chart, bucketed in 16-texel cells by their bounds grown by `reach`,
+// so that the ones within `reach` of a new triangle are found without looking at the rest.
+struct PlaneGrid {
+    double reach = 0;
+    std::vector<Eigen::AlignedBox2d> boxes;   // per slot
+    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells;
+    std::vector<std::uint32_t> stamp;         // per slot: the last query that saw it
+    std::uint32_t query = 0;
+    static constexpr double cell = 16;
+
+    void clear()
+    {
+        boxes.clear();
+        cells.clear();
+        stamp.clear();
+        query = 0;
+    }
+    template <class F>
+    static void for_cells(const Eigen::AlignedBox2d& box, double pad, F&& f)
+    {
+        for (auto cx = std::int64_t(std::floor((box.min().x() - pad) / cell)); cx <= std::int64_t(std::floor((box.max().x() + pad) / cell)); ++cx)
+            for (auto cy = std::int64_t(std::floor((box.min().y() - pad) / cell)); cy <= std::int64_t(std::floor((box.max().y() + pad) / cell)); ++cy)
+                f((cx << 32) ^ (cy & 0xffffffff));
+    }
+    // The next slot, for a triangle with these bounds.
+    std::uint32_t add(const Eigen::AlignedBox2d& box)
+    {
+        const auto slot = std::uint32_t(boxes.size());
+        boxes.push_back(box);
+        stamp.push_back(0);
+        for_cells(box, reach, [&](std::int64_t c) { cells[c].push_back(slot); });
+        return slot;
+    }
+    // f(slot) once for every slot whose bounds come within `reach` of `box`, until f returns false.
+    // Returns whether no call returned false.
+    template <class F>
+    bool near(const Eigen::AlignedBox2d& box, F&& f)
+    {
+        ++query;
+        bool go = true;
+        for_cells(box, 0, [&](std::int64_t c) {
+            if (!go) return;
+            const auto it = cells.find(c);
+            if (it == cells.end()) return;
+            for (const std::uint32_t s : it->second) {
+                if (stamp[s] == query) continue;
+                stamp[s] = query;
+                if (boxes[s].exteriorDistance(box) >= reach) continue;
+                if (!f(s)) {
+                    go = false;
+                    return;
+                }
+            }
+        });
+        return go;
+    }
+};
+
 struct Grower {
     const Mesh& m;
     const AtlasOptions& opt;
@@ -139,25 +210,7 @@ struct Grower {
     // Per chart state.
     std::vector<std::uint32_t> members;
     std::vector<PlaneMap> maps;            // parallel to members
-    std::vector<Eigen::AlignedBox2d> boxes;   // parallel to members: bounds in the plane
-    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;   // cell -> member slots
-    std::vector<std::uint32_t> stamp;      // per member slot: last candidate checked
-    std::uint32_t stamp_now = 0;
-    static constexpr double cell = 16;
-
-    std::int64_t cell_key(std::int64_t cx, std::int64_t cy) const { return (cx << 32) ^ (cy & 0xffffffff); }
-
-    template <class F>
-    void for_cells(const V2* q, double pad, F&& f) const
-    {
-        double x0 = q[0].x(), x1 = x0, y0 = q[0].y(), y1 = y0;
-        for (int k = 1; k < 3; ++k) {
-            x0 = std::min(x0, q[k].x()); x1 = std::max(x1, q[k].x());
-            y0 = std::min(y0, q[k].y()); y1 = std::max(y1, q[k].y());
-        }
-        for (auto cx = std::int64_t(std::floor((x0 - pad) / cell)); cx <= std::int64_t(std::floor((x1 + pad) / cell)); ++cx)
-            for (auto cy = std::int64_t(std::floor((y0 - pad) / cell)); cy <= std::int64_t(std::floor((y1 + pad) / cell)); ++cy) f(cell_key(cx, cy));
-    }
+    PlaneGrid grid;                        // slots parallel to members
 
     void add(std::uint32_t t, const V2* q, std::int64_t chart)
     {
@@ -165,12 +218,9 @@ struct Grower {
         for (int k = 0; k < 3; ++k) uv[3 * t + k] = q[k];
         V3 P[3];
         for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * t + k]);
-        const auto slot = std::uint32_t(members.size());
         members.push_back(t);
         maps.push_back(plane_map(P, q));
-        boxes.emplace_back(q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2]));
-        stamp.push_back(0);
-        for_cells(q, opt.gutter + 2, [&](std::int64_t c) { grid[c].push_back(slot); });
+        grid.add(plane_box(q));
     }
 
     // Whether triangle t, laid out at q and joining across its edge with member `parent`, fits.
@@ -179,52 +229,33 @@ struct Grower {
         V3 P[3];
         for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * t + k]);
         const PlaneMap mt = plane_map(P, q);
-        const Eigen::AlignedBox2d box(q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2]));
-        ++stamp_now;
         const double near = opt.gutter + 2;
-        bool ok = true;
-        for_cells(q, 0, [&](std::int64_t c) {
-            if (!ok) return;
-            const auto it = grid.find(c);
-            if (it == grid.end()) return;
-            for (const std::uint32_t s : it->second) {
-                if (stamp[s] == stamp_now) continue;
-                stamp[s] = stamp_now;
-                if (s == parent_slot || boxes[s].exteriorDistance(box) >= near) continue;   // the parent, or too far to matter
-                const std::uint32_t u = members[s];
-                const V2* qu = &uv[3 * u];
-                const bool over = overlap(q, qu, 1e-6);
-                if (!over && separation(q, qu) >= near) continue;
-                // Overlapping or close in the plane: allowed only where both show the same surface
-                // to within max_mismatch texels (neighbours around a vertex whose angles do not sum to 360
-                // degrees), so the texels there serve either.
-                bool shares = false;
-                for (int i = 0; i < 3; ++i)
-                    for (int j = 0; j < 3; ++j) shares = shares || m.indices[3 * t + i] == m.indices[3 * u + j];
-                if (over && !shares) {
-                    ok = false;
-                    return;
-                }
-                const V3 n = (mt.n + maps[s].n).normalized();
-                for (int j = 0; j < 6 && ok; ++j) {
-                    const V2& p = j < 3 ? q[j] : qu[j - 3];
-                    const V3 d = mt(p, q[0]) - maps[s](p, qu[0]);
-                    if ((d - d.dot(n) * n).norm() > opt.max_mismatch * opt.texel_size) ok = false;
-                }
-                if (!ok) return;
+        return grid.near(plane_box(q), [&](std::uint32_t s) {
+            if (s == parent_slot) return true;
+            const std::uint32_t u = members[s];
+            const V2* qu = &uv[3 * u];
+            const bool over = overlap(q, qu, 1e-6);
+            if (!over && separation(q, qu) >= near) return true;
+            // Overlapping or close in the plane: allowed only where both show the same surface
+            // to within max_mismatch texels (neighbours around a vertex whose angles do not sum to 360
+            // degrees), so the texels there serve either.
+            if (over && !share_corner(m, t, u)) return false;
+            const V3 n = (mt.n + maps[s].n).normalized();
+            for (int j = 0; j < 6; ++j) {
+                const V2& p = j < 3 ? q[j] : qu[j - 3];
+                const V3 d = mt(p, q[0]) - maps[s](p, qu[0]);
+                if ((d - d.dot(n) * n).norm() > opt.max_mismatch * opt.texel_size) return false;
             }
+            return true;
         });
-        return ok;
     }
 
     void clear()
     {
         members.clear();
         maps.clear();
-        boxes.clear();
         grid.clear();
-        stamp.clear();
-        stamp_now = 0;
+        grid.reach = opt.gutter + 2;
     }
 
     // A chart laid out already (uv set for `tris`) grown further by unfolding.
@@ -462,75 +493,43 @@ std::vector<std::vector<std::uint32_t>> grow_disks(const Mesh& m, const AtlasOpt
 
 // Conformal charts, phase 2: the layout checked triangle by triangle, in the order they joined.
 // A triangle stays when it is counter-clockwise, each of its edges is within max_stretch of its
-// length in texels (or, below half a texel, within max_stretch of half a texel), and it agrees with the nearby triangles kept before it on the
-// surface they show (as for unfolded charts). The others return to the free triangles.
+// length in texels (or, below half a texel, within max_stretch of half a texel), and every kept
+// triangle within the gutter of it in the plane either shares a corner with it or is about as
+// near on the surface (no fold, no overlap). The others return to the free triangles.
 std::vector<std::uint32_t> check_disk(const Mesh& m, const AtlasOptions& opt, const std::vector<std::uint32_t>& tris, const std::vector<V2>& uv)
 {
     std::vector<std::uint32_t> kept;
-    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;   // cell -> kept slots
-    std::vector<PlaneMap> maps;
-    std::vector<Eigen::AlignedBox2d> boxes;
-    std::vector<std::uint32_t> stamp;
-    std::uint32_t stamp_now = 0;
-    const double cell = 16, near = opt.gutter + 2, s = 1.0 / opt.texel_size;
-    auto key = [](std::int64_t cx, std::int64_t cy) { return (cx << 32) ^ (cy & 0xffffffff); };
+    PlaneGrid grid;   // slots parallel to kept
+    grid.reach = opt.gutter + 2;
+    const double s = 1.0 / opt.texel_size;
     for (const std::uint32_t t : tris) {
         const V2* q = &uv[3 * std::size_t(t)];
         V3 P[3];
         for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * std::size_t(t) + std::size_t(k)]);
         const double area = (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[1] - q[0]).y() * (q[2] - q[0]).x();
-        if (!(area > 0)) continue;
-        const PlaneMap mt = plane_map(P, q);
-        if (!even_edges(P, q, s, opt.max_stretch)) continue;
-        const Eigen::AlignedBox2d box(q[0].cwiseMin(q[1]).cwiseMin(q[2]), q[0].cwiseMax(q[1]).cwiseMax(q[2]));
-        const auto cx0 = std::int64_t(std::floor((box.min().x() - near) / cell)), cx1 = std::int64_t(std::floor((box.max().x() + near) / cell));
-        const auto cy0 = std::int64_t(std::floor((box.min().y() - near) / cell)), cy1 = std::int64_t(std::floor((box.max().y() + near) / cell));
-        ++stamp_now;
-        bool ok = true;
-        for (auto cx = cx0; cx <= cx1 && ok; ++cx)
-            for (auto cy = cy0; cy <= cy1 && ok; ++cy) {
-                const auto it = grid.find(key(cx, cy));
-                if (it == grid.end()) continue;
-                for (const std::uint32_t sl : it->second) {
-                    if (stamp[sl] == stamp_now) continue;
-                    stamp[sl] = stamp_now;
-                    if (boxes[sl].exteriorDistance(box) >= near) continue;
-                    const std::uint32_t u = kept[sl];
-                    const V2* qu = &uv[3 * std::size_t(u)];
-                    const bool over = overlap(q, qu, 1e-6);
-                    if (!over && separation(q, qu) >= near) continue;
-                    bool shares = false;
-                    for (int i = 0; i < 3; ++i)
-                        for (int j = 0; j < 3; ++j) shares = shares || m.indices[3 * std::size_t(t) + std::size_t(i)] == m.indices[3 * std::size_t(u) + std::size_t(j)];
-                    if (shares) continue;   // the layout is continuous through their common corner
-                    if (over) {
-                        ok = false;
-                        break;
-                    }
-                    // Close in the plane, apart in the mesh: fine where they are as close on the
-                    // surface (the layout keeps distances to within max_stretch), not where the
-                    // disk folds far-apart surface together.
-                    double d2 = std::numeric_limits<double>::max(), d3 = d2;
-                    for (int i = 0; i < 3; ++i)
-                        for (int j = 0; j < 3; ++j) {
-                            d2 = std::min(d2, (q[i] - qu[j]).norm());
-                            d3 = std::min(d3, (P[i] - mesh_vertex(m, m.indices[3 * std::size_t(u) + std::size_t(j)])).norm() * s);
-                        }
-                    if (d3 > (1 + 2 * opt.max_stretch) * d2 + opt.max_mismatch) {
-                        ok = false;
-                        break;
-                    }
+        if (!(area > 0) || !even_edges(P, q, s, opt.max_stretch)) continue;
+        const Eigen::AlignedBox2d box = plane_box(q);
+        const bool ok = grid.near(box, [&](std::uint32_t sl) {
+            const std::uint32_t u = kept[sl];
+            const V2* qu = &uv[3 * std::size_t(u)];
+            const bool over = overlap(q, qu, 1e-6);
+            if (!over && separation(q, qu) >= grid.reach) return true;
+            if (share_corner(m, t, u)) return true;   // the layout is continuous through their common corner
+            if (over) return false;
+            // Close in the plane, apart in the mesh: fine where they are as close on the surface
+            // (the layout keeps distances to within max_stretch), not where the disk folds
+            // far-apart surface together.
+            double d2 = std::numeric_limits<double>::max(), d3 = d2;
+            for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 3; ++j) {
+                    d2 = std::min(d2, (q[i] - qu[j]).norm());
+                    d3 = std::min(d3, (P[i] - mesh_vertex(m, m.indices[3 * std::size_t(u) + std::size_t(j)])).norm() * s);
                 }
-            }
+            return d3 <= (1 + 2 * opt.max_stretch) * d2 + opt.max_mismatch;
+        });
         if (!ok) continue;
-        const auto slot = std::uint32_t(kept.size());
         kept.push_back(t);
-        maps.push_back(mt);
-        boxes.push_back(box);
-        stamp.push_back(0);
-        for (auto cx = std::int64_t(std::floor((box.min().x() - near) / cell)); cx <= std::int64_t(std::floor((box.max().x() + near) / cell)); ++cx)
-            for (auto cy = std::int64_t(std::floor((box.min().y() - near) / cell)); cy <= std::int64_t(std::floor((box.max().y() + near) / cell)); ++cy)
-                grid[key(cx, cy)].push_back(slot);
+        grid.add(box);
     }
     return kept;
 }
@@ -727,7 +726,7 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
     AtlasOptions o = opt;
     o.chart_radius = std::min(o.chart_radius, 0.5 * (opt.max_texture - 2 * opt.gutter - 2) - 1);
     o.disk_radius = std::min(o.disk_radius, 0.9 * o.chart_radius);   // a disk laid out stays within half a page of its seed
-    Grower g{m, o, nb, chart_of, uv, {}, {}, {}, {}, {}, 0};
+    Grower g{m, o, nb, chart_of, uv, {}, {}, {}};
 
     Atlas at;
     at.texel_size = opt.texel_size;
