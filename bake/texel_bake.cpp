@@ -46,18 +46,6 @@ Color mean_colour(const Image& img)
 
 }  // namespace
 
-std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Vec3& X, const ProjectOptions& opt)
-{
-    if (!mapping_field) return surface.frame_near(X, opt);
-    // Only the position comes from the surface's field: no Hessian needed there.
-    const std::optional<Vec3> P = project_to_level(surface.field, surface.iso, X, opt);
-    if (!P) return std::nullopt;
-    FieldSample s = mapping_field->sample(*P);
-    if (!(s.grad.norm() > 0)) s = surface.field.sample(*P);
-    if (!(s.grad.norm() > 0)) return std::nullopt;
-    return frame_from_sample(*P, s, surface.inside);
-}
-
 TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt)
 {
     HOMOTEX_CHECK(pattern.width > 0 && pattern.channels > 0, "empty pattern");
@@ -88,11 +76,7 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
     // there (the field's clamp extends it), farther in there is none to find.
     ProjectOptions near_cap;
     near_cap.max_distance = surface.field.min_spacing();
-    auto frame_with = [&](const Vec3& X, const ProjectOptions& po) {
-        std::optional<SurfaceFrame> fr = mapping_frame(surface, opt.mapping_field, X, po);
-        if (fr) fr->P = fr->P.cwiseMax(box.lo).cwiseMin(box.hi);
-        return fr;
-    };
+    auto frame_with = [&](const Vec3& X, const ProjectOptions& po) { return mapping_frame(surface, opt.mapping_field, box, X, po); };
     const FrameAt frame_at = [&](const Vec3& X) { return frame_with(X, ProjectOptions{}); };
     const Vec3 grid_lo = surface.field.volume().lo(), grid_hi = surface.field.volume().hi();
     const double step = 0.5 * atlas.texel_size;

@@ -30,10 +30,6 @@ struct TexelBakeResult {
     std::vector<ScaleSample> scale;     // MATH.md §7 at a deterministic sample of inside texels
 };
 
-// The surface frame the mapping sees at a point of space near the surface: projected onto the
-// level set, then (with a mapping field) the normal and shape operator taken from that field.
-std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Vec3& X, const ProjectOptions& opt = {});
-
 // Bakes the pattern into the atlas's pages. `pattern` is sampled as is: prefilter it for the
 // texel footprint first (prefilter_pattern). oneTBB-parallel over charts; the bytes do not depend
 // on the thread count. Texels no chart reaches get the pattern's mean colour.

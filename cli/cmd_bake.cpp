@@ -3,6 +3,7 @@
 #include "bake/bake.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
+#include "cli/view_args.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/fill.h"
@@ -40,35 +41,6 @@ struct BakeArgs {
     int max_texture = 4096, gutter = 4, threads = 0;
     bool unlit = false, fix_edges = false, jpeg = false, outer = false;
 };
-
-// "eye=x,y,z:target=x,y,z:up=x,y,z:fov=deg" (up and fov optional: +z and 45).
-GltfCamera parse_camera(const std::string& s)
-{
-    GltfCamera c;
-    bool eye = false, target = false;
-    std::stringstream ss(s);
-    std::string part;
-    while (std::getline(ss, part, ':')) {
-        const std::size_t eq = part.find('=');
-        if (eq == std::string::npos) throw InputError("--camera", "'" + part + "' is not key=value (keys: eye, target, up, fov)");
-        const std::string key = part.substr(0, eq), val = part.substr(eq + 1);
-        if (key == "fov") {
-            const std::vector<double> f = parse_list(val, 1, "--camera fov");
-            if (!(f[0] > 0 && f[0] < 180)) throw InputError("--camera", "fov must be in (0, 180) degrees");
-            c.yfov_deg = f[0];
-            continue;
-        }
-        const std::vector<double> v = parse_list(val, 3, "--camera " + key);
-        const Vec3 p(v[0], v[1], v[2]);
-        if (key == "eye") c.eye = p, eye = true;
-        else if (key == "target") c.target = p, target = true;
-        else if (key == "up") c.up = p;
-        else throw InputError("--camera", "unknown key '" + key + "' (keys: eye, target, up, fov)");
-    }
-    if (!eye || !target) throw InputError("--camera", "needs eye=x,y,z and target=x,y,z");
-    if (!((c.eye - c.target).norm() > 0)) throw InputError("--camera", "eye and target coincide");
-    return c;
-}
 
 double now_since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
 
@@ -236,6 +208,7 @@ void add_bake(CLI::App& app)
         params["units"] = units;
         params["up"] = a->up;
         params["box"] = {{"lo", vec(sb.box.lo)}, {"hi", vec(sb.box.hi)}};
+        params["surface_box"] = {{"lo", vec(sb.surface.lo)}, {"hi", vec(sb.surface.hi)}};   // what --view frames
         g.generator = std::string("homotex ") + HOMOTEX_VERSION;
         g.unlit = a->unlit;
         g.jpeg = a->jpeg;

@@ -29,6 +29,9 @@ void add_pattern(CLI::App& app);
 void add_probe(CLI::App& app);
 void add_extract(CLI::App& app);
 void add_bake(CLI::App& app);
+void add_raycast(CLI::App& app);
+void add_render(CLI::App& app);
+void add_compare(CLI::App& app);
 
 // Parses --inside: "greater" ({f >= iso}) or "less" ({f <= iso}); throws InputError otherwise.
 Inside parse_inside(const std::string& s);

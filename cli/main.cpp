@@ -16,6 +16,9 @@ int main(int argc, char** argv)
     homotex::cli::add_probe(app);
     homotex::cli::add_extract(app);
     homotex::cli::add_bake(app);
+    homotex::cli::add_raycast(app);
+    homotex::cli::add_render(app);
+    homotex::cli::add_compare(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -19,6 +19,15 @@ public:
         : std::runtime_error(file + ": " + problem) {}
 };
 
+// The first line of a library's error message (OpenImageIO and tinygltf stack one line per layer;
+// the first says what), trailing spaces cut: what an InputError quotes.
+inline std::string one_line(const std::string& s)
+{
+    std::string t = s.substr(0, s.find_first_of("\r\n"));
+    while (!t.empty() && t.back() == ' ') t.pop_back();
+    return t.empty() ? "unknown error" : t;
+}
+
 namespace detail {
 [[noreturn]] inline void check_failed(const char* cond, const char* file, int line, const std::string& msg)
 {

@@ -14,14 +14,6 @@
 namespace homotex {
 
 namespace {
-// The first line of an OpenImageIO error (it stacks one line per layer; the first says what).
-std::string one_line(const std::string& s)
-{
-    std::string t = s.substr(0, s.find_first_of("\r\n"));
-    while (!t.empty() && t.back() == ' ') t.pop_back();
-    return t.empty() ? "unknown error" : t;
-}
-
 // libpng prints its own "libpng error: ..." lines to stderr before OpenImageIO reports the same
 // error; silence fd 2 while a file is decoded so the user sees homotex's one line only.
 class QuietStderr {

@@ -97,4 +97,22 @@ Color shade_frame(const SurfaceFrame& fr, const MappingParams& p, const Image& p
     return out;
 }
 
+std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X, const ProjectOptions& opt)
+{
+    std::optional<SurfaceFrame> fr;
+    if (!mapping_field) {
+        fr = surface.frame_near(X, opt);
+    } else {
+        // Only the position comes from the surface's field: no Hessian needed there.
+        const std::optional<Vec3> P = project_to_level(surface.field, surface.iso, X, opt);
+        if (!P) return std::nullopt;
+        FieldSample s = mapping_field->sample(*P);
+        if (!(s.grad.norm() > 0)) s = surface.field.sample(*P);
+        if (!(s.grad.norm() > 0)) return std::nullopt;
+        fr = frame_from_sample(*P, s, surface.inside);
+    }
+    if (fr) fr->P = fr->P.cwiseMax(box.lo).cwiseMin(box.hi);
+    return fr;
+}
+
 }  // namespace homotex

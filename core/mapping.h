@@ -5,6 +5,8 @@
 #include "core/box.h"
 #include "core/pattern.h"
 
+#include <optional>
+
 namespace homotex {
 
 enum class MappingKind {
@@ -31,6 +33,15 @@ struct MapResult {
     Vec2 uv = Vec2::Zero(); // pattern coordinates (px, py) in [0,1]
     bool clamped = false;
 };
+
+// The surface frame the mapping sees at a point X of space near the surface: X projected onto the
+// level set, the normal and shape operator there taken from `mapping_field` when given (the
+// smoothed copy of --pattern-smooth; the surface's own field where its gradient vanishes), and the
+// position clamped into `box` (the level set may reach a little beyond the box where the volume
+// touches the grid's border). Nothing where the projection fails. The baker calls it at texel
+// centres, the ray-caster at ray hits: one code path, so the two agree.
+std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X,
+                                          const ProjectOptions& opt = {});
 
 // Pattern coordinates at a surface frame. For triplanar, uv is the dominant projection's.
 MapResult map_frame(const SurfaceFrame& fr, const MappingParams& p);

@@ -161,7 +161,14 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     tinygltf::Model model;
     model.asset.version = "2.0";
     model.asset.generator = opt.generator;
-    if (!opt.extras_json.empty()) model.asset.extras = to_value(nlohmann::json::parse(opt.extras_json));
+    {
+        nlohmann::json extras = opt.extras_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(opt.extras_json);
+        nlohmann::json rot = nlohmann::json::array();
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) rot.push_back(R(r, c));
+        extras["world_to_gltf"] = {{"rotation", rot}, {"metres_per_unit", opt.metres_per_unit}};
+        model.asset.extras = to_value(extras);
+    }
     model.buffers.resize(1);
     std::vector<unsigned char>& buf = model.buffers[0].data;
     tinygltf::Mesh mesh;
@@ -265,7 +272,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     tinygltf::Scene scene;
     scene.nodes.push_back(0);
     if (opt.camera) {
-        const GltfCamera& c = *opt.camera;
+        const Camera& c = *opt.camera;
         const Vec3 eye = opt.metres_per_unit * (R * c.eye), target = opt.metres_per_unit * (R * c.target);
         const Vec3 up = R * c.up;
         const Vec3 z = (eye - target).normalized();

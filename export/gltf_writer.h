@@ -3,6 +3,7 @@
 // superior). The writer converts both, so a head is life-sized, upright and faces the viewer.
 #pragma once
 
+#include "core/camera.h"
 #include "core/image.h"
 #include "core/mesh.h"
 #include "core/volume.h"
@@ -12,12 +13,6 @@
 #include <vector>
 
 namespace homotex {
-
-// A camera for the scene, in world units and the volume's frame (like the mesh).
-struct GltfCamera {
-    Vec3 eye = Vec3::Zero(), target = Vec3::UnitX(), up = Vec3::UnitZ();
-    double yfov_deg = 45;
-};
 
 struct GltfOptions {
     // World-to-glTF: glTF = to_gltf * (scale * axes * world). Default: scanner RAS+ to glTF
@@ -29,8 +24,10 @@ struct GltfOptions {
     std::string generator = "homotex";
     bool unlit = false;              // adds KHR_materials_unlit
     bool jpeg = false;               // textures as JPEG instead of PNG
-    std::optional<GltfCamera> camera;
+    std::optional<Camera> camera;    // world units and frame, like the mesh
     std::string extras_json;         // a JSON object for asset.extras (the parameters used), or empty
+    // asset.extras also gets "world_to_gltf": {"rotation": to_gltf * axes, 9 numbers row by row,
+    // "metres_per_unit": ...}, so readers (homotex render) can go back to world units.
 };
 
 // What a textured asset is made of: parts[i] is drawn with textures[i] (its uvs index that image);

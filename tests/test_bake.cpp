@@ -280,7 +280,7 @@ TEST_CASE("textured glTF: ball, torus and dipole pass the validator and read bac
         GltfAsset asset{r.parts, r.texels.pages};
         GltfOptions g;
         g.unlit = std::string(name) == "torus";
-        g.camera = GltfCamera{Vec3(24, -60, 24), Vec3(24, 24, 24), Vec3::UnitZ(), 40};
+        g.camera = Camera{Vec3(24, -60, 24), Vec3(24, 24, 24), Vec3::UnitZ(), 40};
         g.extras_json = R"({"homotex":{"pattern_size":6}})";
         for (const char* ext : {".glb", ".gltf"}) {
             const std::string file = dir.file(std::string(name) + ext);

@@ -1,0 +1,293 @@
+#include "export/gltf_reader.h"
+
+#include "core/error.h"
+#include "core/file_util.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <tiny_gltf.h>
+
+#include <Eigen/Geometry>
+
+#include <cstring>
+#include <filesystem>
+#include <functional>
+
+namespace homotex {
+
+namespace {
+
+struct Decoded {
+    std::vector<Image> images;
+    std::string first_error;
+};
+
+// tinygltf's image callback: the bytes decoded by OpenImageIO from memory into float pixels, kept
+// beside the model (tinygltf's own copy stays empty).
+bool decode_image(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes, int size, void* user)
+{
+    auto* out = static_cast<Decoded*>(user);
+    const bool png = size >= 8 && std::memcmp(bytes, "\x89PNG", 4) == 0;
+    const bool jpeg = size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8;
+    const std::string name = png ? "texture.png" : jpeg ? "texture.jpg" : "texture";
+    OIIO::Filesystem::IOMemReader mem(bytes, std::size_t(size));
+    auto in = OIIO::ImageInput::open(name, nullptr, &mem);
+    auto fail = [&](const std::string& why) {
+        if (err) *err = "image " + std::to_string(index) + ": " + why;
+        return false;
+    };
+    if (!in) return fail("cannot decode (" + OIIO::geterror() + ")");
+    const OIIO::ImageSpec& spec = in->spec();
+    Image img;
+    img.width = spec.width;
+    img.height = spec.height;
+    img.channels = std::min(spec.nchannels, 4);
+    if (img.width <= 0 || img.height <= 0 || img.channels <= 0) return fail("has no pixels");
+    img.pixels.resize(std::size_t(img.width) * std::size_t(img.height) * std::size_t(img.channels));
+    if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data())) return fail("cannot decode (" + in->geterror() + ")");
+    if (std::size_t(index) >= out->images.size()) out->images.resize(std::size_t(index) + 1);
+    out->images[std::size_t(index)] = std::move(img);
+    image->width = spec.width;
+    image->height = spec.height;
+    image->component = spec.nchannels;
+    image->bits = 8;
+    image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+    return true;
+}
+
+// The float values of an accessor, `comps` per element (normalized integers scaled to 0..1 or
+// -1..1 as glTF defines).
+std::vector<float> read_floats(const tinygltf::Model& m, int accessor, int comps, const std::string& path, const char* what)
+{
+    const tinygltf::Accessor& a = m.accessors.at(std::size_t(accessor));
+    const int n_comps = tinygltf::GetNumComponentsInType(std::uint32_t(a.type));
+    if (n_comps != comps) throw InputError(path, std::string(what) + " has " + std::to_string(n_comps) + " components, expected " + std::to_string(comps));
+    std::vector<float> out(a.count * std::size_t(comps), 0.0f);
+    if (a.bufferView < 0) return out;   // all zeros (sparse accessors are not read)
+    const tinygltf::BufferView& v = m.bufferViews.at(std::size_t(a.bufferView));
+    const tinygltf::Buffer& b = m.buffers.at(std::size_t(v.buffer));
+    const int csize = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
+    if (csize <= 0) throw InputError(path, std::string(what) + " has an unknown component type");
+    const std::size_t stride = v.byteStride ? v.byteStride : std::size_t(csize * comps);
+    const std::size_t start = v.byteOffset + a.byteOffset;
+    if (a.count && start + (a.count - 1) * stride + std::size_t(csize * comps) > b.data.size())
+        throw InputError(path, std::string(what) + " reaches past the end of its buffer");
+    for (std::size_t i = 0; i < a.count; ++i)
+        for (int c = 0; c < comps; ++c) {
+            const unsigned char* p = b.data.data() + start + i * stride + std::size_t(c * csize);
+            float x = 0;
+            switch (a.componentType) {
+            case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&x, p, 4); break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: x = a.normalized ? float(*p) / 255.0f : float(*p); break;
+            case TINYGLTF_COMPONENT_TYPE_BYTE: x = a.normalized ? std::max(float(std::int8_t(*p)) / 127.0f, -1.0f) : float(std::int8_t(*p)); break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+                std::uint16_t u;
+                std::memcpy(&u, p, 2);
+                x = a.normalized ? float(u) / 65535.0f : float(u);
+                break;
+            }
+            case TINYGLTF_COMPONENT_TYPE_SHORT: {
+                std::int16_t s;
+                std::memcpy(&s, p, 2);
+                x = a.normalized ? std::max(float(s) / 32767.0f, -1.0f) : float(s);
+                break;
+            }
+            default: throw InputError(path, std::string(what) + " has a component type this reader does not take");
+            }
+            out[i * std::size_t(comps) + std::size_t(c)] = x;
+        }
+    return out;
+}
+
+std::vector<std::uint32_t> read_indices(const tinygltf::Model& m, int accessor, const std::string& path)
+{
+    const tinygltf::Accessor& a = m.accessors.at(std::size_t(accessor));
+    if (a.type != TINYGLTF_TYPE_SCALAR || a.bufferView < 0) throw InputError(path, "indices are not a scalar accessor with data");
+    const tinygltf::BufferView& v = m.bufferViews.at(std::size_t(a.bufferView));
+    const tinygltf::Buffer& b = m.buffers.at(std::size_t(v.buffer));
+    const int csize = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
+    const std::size_t stride = v.byteStride ? v.byteStride : std::size_t(csize);
+    const std::size_t start = v.byteOffset + a.byteOffset;
+    if (a.count && start + (a.count - 1) * stride + std::size_t(csize) > b.data.size()) throw InputError(path, "indices reach past the end of their buffer");
+    std::vector<std::uint32_t> out(a.count);
+    for (std::size_t i = 0; i < a.count; ++i) {
+        const unsigned char* p = b.data.data() + start + i * stride;
+        switch (a.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[i] = *p; break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            std::uint16_t u;
+            std::memcpy(&u, p, 2);
+            out[i] = u;
+            break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: std::memcpy(&out[i], p, 4); break;
+        default: throw InputError(path, "indices must be unsigned byte, short or int");
+        }
+    }
+    return out;
+}
+
+Eigen::Affine3d node_transform(const tinygltf::Node& n)
+{
+    Eigen::Affine3d t = Eigen::Affine3d::Identity();
+    if (n.matrix.size() == 16) {
+        Eigen::Matrix4d M;
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) M(r, c) = n.matrix[std::size_t(4 * c + r)];
+        t.matrix() = M;
+        return t;
+    }
+    if (n.translation.size() == 3) t.translate(Vec3(n.translation[0], n.translation[1], n.translation[2]));
+    if (n.rotation.size() == 4) t.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized());
+    if (n.scale.size() == 3) t.scale(Vec3(n.scale[0], n.scale[1], n.scale[2]));
+    return t;
+}
+
+double number(const tinygltf::Value& v) { return v.IsNumber() ? v.GetNumberAsDouble() : std::numeric_limits<double>::quiet_NaN(); }
+
+std::optional<Vec3> vec3(const tinygltf::Value& v)
+{
+    if (!v.IsArray() || v.ArrayLen() != 3) return std::nullopt;
+    const Vec3 p(number(v.Get(0)), number(v.Get(1)), number(v.Get(2)));
+    if (!p.allFinite()) return std::nullopt;
+    return p;
+}
+
+}  // namespace
+
+GltfScene read_gltf(const std::string& path)
+{
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
+    const bool binary = ends_with_ci(path, ".glb");
+    if (!binary && !ends_with_ci(path, ".gltf")) throw InputError(path, "expected a .glb or .gltf file");
+    tinygltf::TinyGLTF loader;
+    Decoded decoded;
+    loader.SetImageLoader(decode_image, &decoded);
+    tinygltf::Model model;
+    std::string err, warn;
+    const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    if (!ok) throw InputError(path, "cannot read glTF: " + one_line(err.empty() ? warn : err));
+
+    GltfScene s;
+    const tinygltf::Value& extras = model.asset.extras;
+    if (extras.IsObject() && extras.Has("world_to_gltf")) {
+        const tinygltf::Value& w = extras.Get("world_to_gltf");
+        const tinygltf::Value& rot = w.Get("rotation");
+        const double mpu = number(w.Get("metres_per_unit"));
+        if (rot.IsArray() && rot.ArrayLen() == 9 && mpu > 0) {
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c) s.world_to_gltf(r, c) = number(rot.Get(3 * r + c));
+            if (s.world_to_gltf.allFinite() && std::abs(s.world_to_gltf.determinant()) > 1e-9) {
+                s.world_frame = true;
+                s.metres_per_unit = mpu;
+            }
+        }
+        if (extras.Has("homotex") && extras.Get("homotex").Has("surface_box")) {
+            const tinygltf::Value& b = extras.Get("homotex").Get("surface_box");
+            const auto lo = vec3(b.Get("lo")), hi = vec3(b.Get("hi"));
+            if (lo && hi && (hi->array() > lo->array()).all()) s.surface_box = Box{*lo, *hi};
+        }
+    }
+    // glTF space to the frame the scene is returned in.
+    Eigen::Affine3d to_out = Eigen::Affine3d::Identity();
+    if (s.world_frame) to_out.linear() = s.world_to_gltf.inverse() / s.metres_per_unit;
+
+    const int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;
+    if (model.scenes.empty()) throw InputError(path, "has no scene");
+    if (std::size_t(scene_index) >= model.scenes.size()) throw InputError(path, "its default scene does not exist");
+    std::function<void(int, const Eigen::Affine3d&, int)> visit = [&](int ni, const Eigen::Affine3d& parent, int depth) {
+        if (ni < 0 || std::size_t(ni) >= model.nodes.size() || depth > 64) throw InputError(path, "has a node tree that is not a tree");
+        const tinygltf::Node& n = model.nodes[std::size_t(ni)];
+        const Eigen::Affine3d t = parent * node_transform(n);
+        const Eigen::Affine3d T = to_out * t;
+        if (n.camera >= 0 && !s.camera && std::size_t(n.camera) < model.cameras.size() && model.cameras[std::size_t(n.camera)].type == "perspective") {
+            const tinygltf::Camera& c = model.cameras[std::size_t(n.camera)];
+            Camera cam;
+            cam.eye = T * Vec3::Zero();
+            const Vec3 fwd = (T.linear() * -Vec3::UnitZ()).normalized();
+            cam.up = (T.linear() * Vec3::UnitY()).normalized();
+            cam.target = cam.eye + fwd;   // moved to the scene's depth below
+            cam.yfov_deg = c.perspective.yfov * 180 / M_PI;
+            s.camera = cam;
+        }
+        if (n.mesh >= 0) {
+            if (std::size_t(n.mesh) >= model.meshes.size()) throw InputError(path, "a node names a mesh that does not exist");
+            const Mat3 L = T.linear();
+            const Mat3 NL = L.inverse().transpose();
+            const bool flip = L.determinant() < 0;
+            for (const tinygltf::Primitive& prim : model.meshes[std::size_t(n.mesh)].primitives) {
+                if (prim.mode != TINYGLTF_MODE_TRIANGLES) continue;
+                const auto pos_it = prim.attributes.find("POSITION");
+                if (pos_it == prim.attributes.end()) throw InputError(path, "a primitive has no POSITION");
+                Mesh m;
+                m.positions = read_floats(model, pos_it->second, 3, path, "POSITION");
+                const std::size_t nv = m.vertex_count();
+                for (std::size_t i = 0; i < nv; ++i) {
+                    const Vec3 p = T * Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
+                    for (int k = 0; k < 3; ++k) m.positions[3 * i + std::size_t(k)] = float(p[k]);
+                }
+                if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
+                    m.normals = read_floats(model, it->second, 3, path, "NORMAL");
+                    if (m.normals.size() != 3 * nv) throw InputError(path, "NORMAL and POSITION counts differ");
+                    for (std::size_t i = 0; i < nv; ++i) {
+                        Vec3 q = NL * Vec3(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
+                        if (q.norm() > 0) q.normalize();
+                        for (int k = 0; k < 3; ++k) m.normals[3 * i + std::size_t(k)] = float(q[k]);
+                    }
+                }
+                if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
+                    m.uvs = read_floats(model, it->second, 2, path, "TEXCOORD_0");
+                    if (m.uvs.size() != 2 * nv) throw InputError(path, "TEXCOORD_0 and POSITION counts differ");
+                }
+                if (prim.indices >= 0) {
+                    m.indices = read_indices(model, prim.indices, path);
+                } else {
+                    m.indices.resize(nv);
+                    for (std::size_t i = 0; i < nv; ++i) m.indices[i] = std::uint32_t(i);
+                }
+                if (m.indices.size() % 3) throw InputError(path, "a triangle primitive's index count is not a multiple of 3");
+                for (std::uint32_t i : m.indices)
+                    if (i >= nv) throw InputError(path, "an index points past the vertices");
+                if (flip)
+                    for (std::size_t t = 0; t < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
+                int tex = -1;
+                Color base{1, 1, 1, 1};
+                if (prim.material >= 0 && std::size_t(prim.material) < model.materials.size()) {
+                    const tinygltf::PbrMetallicRoughness& pbr = model.materials[std::size_t(prim.material)].pbrMetallicRoughness;
+                    for (int k = 0; k < 4 && k < int(pbr.baseColorFactor.size()); ++k) base[std::size_t(k)] = float(pbr.baseColorFactor[std::size_t(k)]);
+                    const int ti = pbr.baseColorTexture.index;
+                    if (ti >= 0 && std::size_t(ti) < model.textures.size() && !m.uvs.empty()) {
+                        const int src = model.textures[std::size_t(ti)].source;
+                        if (src >= 0 && std::size_t(src) < decoded.images.size() && decoded.images[std::size_t(src)].width > 0) {
+                            // One texture per image, shared by the parts that use it.
+                            tex = src;
+                        }
+                    }
+                }
+                s.asset.parts.push_back(std::move(m));
+                s.texture_of.push_back(tex);
+                s.base_colour.push_back(base);
+            }
+        }
+        for (int c : n.children) visit(c, t, depth + 1);
+    };
+    for (int ni : model.scenes[std::size_t(scene_index)].nodes) visit(ni, Eigen::Affine3d::Identity(), 0);
+    if (s.asset.parts.empty()) throw InputError(path, "has no triangles");
+    s.asset.textures = std::move(decoded.images);
+    if (s.camera) {
+        // Aim at the scene's depth so the target means something (pixel footprints, --view).
+        Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max()), hi = -lo;
+        for (const Mesh& m : s.asset.parts)
+            for (std::size_t i = 0; i < m.vertex_count(); ++i) {
+                const Vec3 p(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
+                lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+            }
+        const Vec3 fwd = s.camera->target - s.camera->eye;
+        const double dist = (0.5 * (lo + hi) - s.camera->eye).dot(fwd);
+        if (dist > 0) s.camera->target = s.camera->eye + dist * fwd;
+    }
+    return s;
+}
+
+}  // namespace homotex
