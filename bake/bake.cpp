@@ -13,6 +13,14 @@ namespace {
 double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
 }  // namespace
 
+Image bake_pattern(const Image& pattern, double texel, double pattern_size)
+{
+    // Seam error p99 on the head: 11.4 with a one-texel box, 8.2 with two, 6.7 with 2.5
+    // (docs/bake.md).
+    constexpr double footprint_texels = 2.5;
+    return prefilter_pattern(pattern, texel / pattern_size * (pattern.width - 1), footprint_texels);
+}
+
 BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern, const BakeParams& p, const std::string& source)
 {
     HOMOTEX_CHECK(p.pattern_size > 0, "pattern size");
@@ -56,12 +64,7 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
     // instance, which the size-preserving mapping keeps nearly constant over the surface.
     t0 = std::chrono::steady_clock::now();
     r.stats.pattern_pixels_per_texel = texel / p.pattern_size * (pattern.width - 1);
-    // The average spans 2.5 texels: a box at least two wide passes almost nothing at the texel
-    // grid's Nyquist frequency, where bilinear filtering would rebuild the pattern differently on
-    // the two sides of a chart border. Seam error p99 on the head: 11.4 with a one-texel box, 8.2
-    // with two, 6.7 with 2.5 (docs/bake.md).
-    constexpr double footprint_texels = 2.5;
-    const Image filtered = prefilter_pattern(pattern, r.stats.pattern_pixels_per_texel, footprint_texels);
+    const Image filtered = bake_pattern(pattern, texel, p.pattern_size);
     r.stats.prefiltered_width = filtered.width;
     r.stats.prefiltered_height = filtered.height;
     TexelBakeOptions to;

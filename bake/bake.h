@@ -44,6 +44,12 @@ struct BakeResult {
     BakeStats stats;
 };
 
+// The pattern as the bake samples it at texel size `texel`: averaged over 2.5 texels
+// (prefilter_pattern; a box at least two texels wide passes almost nothing at the texel grid's
+// Nyquist frequency, where bilinear filtering would rebuild the pattern differently on the two
+// sides of a chart border). What the consistency checks evaluate the mapping with.
+Image bake_pattern(const Image& pattern, double texel, double pattern_size);
+
 // Bakes `pattern` onto mesh m (a surface of ls) at the given size. Throws InputError naming
 // `source` when the atlas cannot fit (a triangle larger than a page, or too many pages at an
 // explicit texel size). Deterministic at any thread count.

@@ -25,7 +25,7 @@ struct RaycastArgs {
     VolumeInput in;
     ViewArgs view;
     std::string out, pattern, inside = "greater", mapping = "homotopy", shading = "unlit", mode = "surface", up = "+z";
-    double pattern_size = 0, smooth = 0, paint_width = 0, paint_depth = 0;
+    double pattern_size = 0, smooth = 0, paint_width = 0, paint_depth = 0, pattern_filter = 0;
     std::optional<double> iso;
     int samples = 2, threads = 0;
     bool outer = false, fix_edges = false;
@@ -50,6 +50,8 @@ void add_raycast(CLI::App& app)
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
     sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units), as bake");
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column first, as bake");
+    sub->add_option("--pattern-filter", a->pattern_filter,
+                    "World units the pattern is averaged over before sampling (default: one pixel at the target's distance; a bake's is 2.5 texels)");
     sub->add_option("--paint-width", a->paint_width, "paint: value units over which opacity ramps from 0 at iso to full (default: a tenth of the value range)");
     sub->add_option("--paint-depth", a->paint_depth, "paint: world units of full-opacity material that reach 95% opacity (default: one voxel)");
     sub->add_option("--up", a->up, "The scanner axis that is up for --view (+x, -x, +y, -y, +z, -z), as bake --up")->capture_default_str();
@@ -59,6 +61,7 @@ void add_raycast(CLI::App& app)
         if (!(a->pattern_size > 0)) throw InputError("--pattern-size", "must be positive");
         if (a->samples < 1 || a->samples > 16) throw InputError("--samples", "must be in 1 .. 16");
         if (a->smooth < 0) throw InputError("--pattern-smooth", "must be positive");
+        if (a->pattern_filter < 0) throw InputError("--pattern-filter", "must be positive");
         if (a->paint_width < 0) throw InputError("--paint-width", "must be positive");
         if (a->paint_depth < 0) throw InputError("--paint-depth", "must be positive");
         if (a->threads < 0) throw InputError("--threads", "must be positive");
@@ -99,8 +102,9 @@ void add_raycast(CLI::App& app)
         ro.mapping_field = sf ? &*sf : nullptr;
         ro.paint.width = a->paint_width;
         ro.paint.depth = a->paint_depth;
-        // The pattern averaged over one pixel's footprint at the target's distance.
-        const double ppx = pixel_footprint(ro.camera, ro.height) / a->pattern_size * (pattern.width - 1);
+        // The pattern averaged over one pixel's footprint at the target's distance, or as told.
+        const double filter = a->pattern_filter > 0 ? a->pattern_filter : pixel_footprint(ro.camera, ro.height);
+        const double ppx = filter / a->pattern_size * (pattern.width - 1);
         const Image filtered = prefilter_pattern(pattern, ppx);
         RaycastStats rs;
         Image img;

@@ -1,8 +1,14 @@
 // The homotex program end to end: the probe against the analytic ball, info on the MRI head, and
 // bad input (one line, non-zero exit, no output file).
+#include "bake/bake.h"
+#include "consistency.h"
 #include "core/box.h"
+#include "core/fill.h"
 #include "core/homotopy.h"
+#include "core/image.h"
 #include "core/mapping_analysis.h"
+#include "core/smooth.h"
+#include "core/volume_io.h"
 #include "test_util.h"
 
 #include <nlohmann/json.hpp>
@@ -12,6 +18,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 using namespace homotex;
@@ -358,8 +365,8 @@ TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized
     CHECK(j["scale"]["area_median"].get<double>() == Approx(1).margin(0.02));
     CHECK(j["scale"]["area_p5"].get<double>() > 0.65);
     CHECK(j["scale"]["area_p95"].get<double>() < 1.25);
-    // Utilization: measured 0.43 (issue 4 asks for 0.6; see README.md).
-    CHECK(j["atlas"]["utilization"].get<double>() > 0.4);
+    // Utilization: measured 0.632 (the acceptance asks for 0.6).
+    CHECK(j["atlas"]["utilization"].get<double>() >= 0.6);
     // Upright and life-sized: the POSITION bounds in metres, +Y up (the crown), about 0.16 x 0.18 x 0.21 m.
     tinygltf::TinyGLTF loader;
     tinygltf::Model model;
@@ -380,4 +387,105 @@ TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized
     CHECK(pos.maxValues[1] - pos.minValues[1] == Approx(0.18).margin(0.03));
     CHECK(pos.maxValues[2] - pos.minValues[2] == Approx(0.21).margin(0.03));
     CHECK(pos.maxValues[1] > 0.05);   // the crown is up: superior z of the scanner is glTF +Y
+
+    // The ray-cast reference against the asset as the rasterizer draws it, from the same camera
+    // (the default view: the face). Acceptance: median <= 2, p95 <= 16 (8-bit), silhouettes out.
+    // Measured: median 1, p95 4.
+    const std::string rc = dir.file("rc.png"), rr = dir.file("rr.png");
+    const auto rcr = run_homotex("raycast '" + head + "' --outer --pattern '" + skin + "' --pattern-size 12 --pattern-smooth 16 -o '" + rc + "'");
+    INFO(rcr.out << rcr.err);
+    REQUIRE(rcr.exit_code == 0);
+    const auto rrr = run_homotex("render '" + out + "' -o '" + rr + "'");
+    INFO(rrr.out << rrr.err);
+    REQUIRE(rrr.exit_code == 0);
+    auto camera_of = [](const std::string& text) { return text.substr(text.rfind("camera ")); };
+    CHECK(camera_of(rcr.out) == camera_of(rrr.out));
+    const auto cmp = run_homotex("compare '" + rc + "' '" + rr + "'");
+    INFO(cmp.out << cmp.err);
+    REQUIRE(cmp.exit_code == 0);
+    std::smatch mm;
+    REQUIRE(std::regex_search(cmp.out, mm, std::regex("compared ([0-9]+) pixels[\\s\\S]*median ([0-9.]+), p95 ([0-9.]+)")));
+    CHECK(std::stol(mm[1]) > 40000);
+    CHECK(std::stod(mm[2]) <= 2);
+    CHECK(std::stod(mm[3]) <= 16);
+
+    // Texel level: texels against the ray-caster at their surface points, and rays against the
+    // texture at the mesh's nearest point (as on the models, test_render).
+    const double iso = j["parameters"]["iso"].get<double>();
+    const Volume filled = fill_cavities(read_volume(head), iso, Inside::greater);
+    const Field f(filled);
+    const LevelSet ls{f, iso, Inside::greater};
+    const Volume smoothed = gaussian_smooth(filled, 16);
+    const Field sf(smoothed);
+    const GltfScene scene = read_gltf(out);
+    REQUIRE(scene.world_frame);
+    REQUIRE(scene.surface_box);
+    MappingParams map;
+    const auto& jb = j["parameters"]["box"];
+    map.box = Box{Vec3(jb["lo"][0], jb["lo"][1], jb["lo"][2]), Vec3(jb["hi"][0], jb["hi"][1], jb["hi"][2])};
+    map.density = 1.0 / 12;
+    const Image pattern = bake_pattern(read_image(skin), j["parameters"]["texel_size"].get<double>(), 12);
+    const Mat3 Ri = scene.world_to_gltf.inverse();
+    const Camera cam = orbit_camera(*scene.surface_box, 0, 0, Ri * Vec3::UnitY(), Ri * Vec3::UnitZ());
+    const test::Consistency k = test::check_consistency(scene, ls, &sf, map, pattern, cam, 3000);
+    REQUIRE(k.texel_vs_ray.size() > 1000);
+    CHECK(test::percentile_of(k.texel_vs_ray, 99) <= 0.51);
+    CHECK(test::percentile_of(k.texel_vs_ray, 100) <= 3);   // measured 2.2, on a cap texel (the neck, at the grid's border)
+    REQUIRE(k.ray_vs_texture.size() > 300);
+    CHECK(test::percentile_of(k.ray_vs_texture, 50) <= 1.5);
+    CHECK(test::percentile_of(k.ray_vs_texture, 90) <= 4.0);
+}
+
+TEST_CASE("raycast, render and compare: one view three ways, bad input gets one line", "[cli][render]")
+{
+    TempDir dir("render_cli");
+    const std::string ball = dir.file("ball.nii.gz"), skin = dir.file("skin.png"), glb = dir.file("ball.glb"), rc = dir.file("rc.png"), rr = dir.file("rr.png");
+    REQUIRE(run_homotex("models ball --size 41 -o '" + ball + "'").exit_code == 0);
+    REQUIRE(run_homotex("models skin --size 128 -o '" + skin + "'").exit_code == 0);
+    const std::string cam = "--camera eye=20,-60,30:target=20,20,20:up=0,0,1:fov=30";
+    const auto b = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 -o '" + glb + "' " + cam);
+    INFO(b.out << b.err);
+    REQUIRE(b.exit_code == 0);
+    const auto r1 = run_homotex("raycast '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 -o '" + rc + "' --size 120x100 " + cam);
+    INFO(r1.out << r1.err);
+    REQUIRE(r1.exit_code == 0);
+    // Without a view the renderer takes the asset's own camera: the one bake stored.
+    const auto r2 = run_homotex("render '" + glb + "' -o '" + rr + "' --size 120x100");
+    INFO(r2.out << r2.err);
+    REQUIRE(r2.exit_code == 0);
+    CHECK(r2.out.find("camera eye=20,-60,30:target=") != std::string::npos);
+    const Image a = read_image(rc), c = read_image(rr);
+    CHECK(a.width == 120);
+    CHECK(a.height == 100);
+    CHECK(a.channels == 4);
+    const auto cmp = run_homotex("compare '" + rc + "' '" + rr + "' -o '" + dir.file("diff.png") + "'");
+    INFO(cmp.out << cmp.err);
+    REQUIRE(cmp.exit_code == 0);
+    std::smatch mm;
+    REQUIRE(std::regex_search(cmp.out, mm, std::regex("compared ([0-9]+) pixels[\\s\\S]*median ([0-9.]+), p95 ([0-9.]+)")));
+    CHECK(std::stol(mm[1]) > 1500);
+    CHECK(std::stod(mm[2]) <= 3);
+    CHECK(std::filesystem::exists(dir.file("diff.png")));
+
+    const std::string pat = " --pattern '" + skin + "' --pattern-size 4 -o '" + dir.file("x.png") + "'";
+    const std::vector<BadInput> cases = {
+        {"raycast '" + dir.file("none.nii") + "' --iso 0" + pat, dir.file("none.nii") + ": no such file"},
+        {"raycast '" + ball + "' --iso 0" + pat + " --camera eye=0,0,0:target=0,0,0", "--camera: eye and target coincide"},
+        {"raycast '" + ball + "' --iso 0" + pat + " --camera eye=0,0,1:target=0,0,0:up=0,0,1", "--camera: up must not be parallel to the view direction"},
+        {"raycast '" + ball + "' --iso 0" + pat + " --camera eye=1,2:target=0,0,0", "--camera eye: expected 3 numbers separated by commas, got '1,2'"},
+        {"raycast '" + ball + "' --iso 0" + pat + " --view 0,95", "--view: elevation must be in -90 .. 90 degrees"},
+        {"raycast '" + ball + "' --iso 0" + pat + " --size 0x10", "--size: width and height must be whole numbers in 1 .. 16384, got '0x10'"},
+        {"raycast '" + ball + "' --iso 0" + pat + " --mode splat", "--mode: use surface or paint, got 'splat'"},
+        {"raycast '" + ball + "' --iso 0" + pat + " --shading phong", "--shading: use unlit or lambert, got 'phong'"},
+        {"raycast '" + ball + "' --iso 99" + pat, ball + ": iso 99 is outside the data range"},
+        {"render '" + dir.file("none.glb") + "' -o '" + dir.file("x.png") + "'", dir.file("none.glb") + ": no such file"},
+        {"render '" + skin + "' -o '" + dir.file("x.png") + "'", skin + ": expected a .glb or .gltf file"},
+        {"compare '" + rc + "' '" + dir.file("none.png") + "'", dir.file("none.png") + ": no such file"},
+    };
+    check_bad_input(cases, dir);
+    // Images of different sizes.
+    REQUIRE(run_homotex("models skin --size 64 -o '" + dir.file("small.png") + "'").exit_code == 0);
+    const auto bad = run_homotex("compare '" + rc + "' '" + dir.file("small.png") + "'");
+    CHECK(bad.exit_code != 0);
+    CHECK(bad.err.find("the images differ in size (120x100 and 64x64)") != std::string::npos);
 }
