@@ -99,8 +99,18 @@ struct CameraSpace {
 
 }  // namespace
 
-Image rasterize(const GltfScene& scene, const RasterOptions& opt, RasterStats* stats)
+MeshRenderer::MeshRenderer(const GltfScene& scene) : scene_(scene), mips_(scene.asset.textures.size())
 {
+    for (std::size_t i = 0; i < mips_.size(); ++i)
+        if (scene.asset.textures[i].width > 0) mips_[i] = std::make_unique<MipTexture>(scene.asset.textures[i]);
+}
+
+Image rasterize(const GltfScene& scene, const RasterOptions& opt, RasterStats* stats) { return MeshRenderer(scene).draw(opt, stats); }
+
+Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
+{
+    const GltfScene& scene = scene_;
+    const auto& mips = mips_;
     HOMOTEX_CHECK(opt.width > 0 && opt.height > 0 && opt.samples > 0, "image size");
     const int K = opt.samples, W = opt.width * K, H = opt.height * K;
     CameraSpace cs;
@@ -108,11 +118,6 @@ Image rasterize(const GltfScene& scene, const RasterOptions& opt, RasterStats* s
     cs.scale = H / (2 * cs.f.tan_half);
     cs.cx = 0.5 * W, cs.cy = 0.5 * H;
     cs.near = 1e-4 * std::max(1e-12, (opt.camera.target - opt.camera.eye).norm());
-
-    // Textures with their mip chains, built once.
-    std::vector<std::unique_ptr<MipTexture>> mips(scene.asset.textures.size());
-    for (std::size_t i = 0; i < mips.size(); ++i)
-        if (scene.asset.textures[i].width > 0) mips[i] = std::make_unique<MipTexture>(scene.asset.textures[i]);
 
     // Camera space of every vertex, then the screen triangles.
     std::vector<std::vector<Vec3>> cam(scene.asset.parts.size());

@@ -13,6 +13,7 @@
 #include "render/raycast.h"
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace homotex {
@@ -48,8 +49,22 @@ struct RasterStats {
     long covered_pixels = 0;   // sub-pixels a triangle covers
 };
 
-// Draws the scene: RGBA, colour averaged over the pixel's covered sub-pixels, alpha the covered
-// fraction. Tiles run in parallel with oneTBB; the bytes do not depend on the thread count.
+// A scene ready to draw: its textures' mip chains built once (as a viewer does at load time).
+// Holds a reference: the scene must outlive it.
+class MeshRenderer {
+public:
+    explicit MeshRenderer(const GltfScene& scene);
+    // Draws the scene: RGBA, colour averaged over the pixel's covered sub-pixels, alpha the
+    // covered fraction. Tiles run in parallel with oneTBB; the bytes do not depend on the thread
+    // count.
+    Image draw(const RasterOptions& opt, RasterStats* stats = nullptr) const;
+
+private:
+    const GltfScene& scene_;
+    std::vector<std::unique_ptr<MipTexture>> mips_;
+};
+
+// MeshRenderer(scene).draw(opt): one image.
 Image rasterize(const GltfScene& scene, const RasterOptions& opt, RasterStats* stats = nullptr);
 
 }  // namespace homotex
