@@ -72,6 +72,7 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
     to.map.density = 1 / p.pattern_size;
     to.map.kind = p.mapping;
     to.mapping_field = p.mapping_field;
+    to.project = p.project;
     to.scale_every = p.scale_every;
     to.progress = progress("bake");
     r.texels = bake_texels(m, r.atlas, ls, filtered, to);

@@ -21,6 +21,7 @@ struct BakeParams {
     MappingKind mapping = MappingKind::homotopy;
     Box box;                    // the mapping's box (surface_box)
     const Field* mapping_field = nullptr;   // --pattern-smooth's field, or nothing
+    bool project = true;        // false: the mesh is not the level set (a carved surface); see TexelBakeOptions
     int scale_every = 64;
     std::function<void(const std::string& stage, double fraction)> progress;
     std::function<void(const std::string& message)> warn;

@@ -76,7 +76,9 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
     // there (the field's clamp extends it), farther in there is none to find.
     ProjectOptions near_cap;
     near_cap.max_distance = surface.field.min_spacing();
-    auto frame_with = [&](const Vec3& X, const ProjectOptions& po) { return mapping_frame(surface, opt.mapping_field, box, X, po); };
+    auto frame_with = [&](const Vec3& X, const ProjectOptions& po) {
+        return opt.project ? mapping_frame(surface, opt.mapping_field, box, X, po) : mapping_frame_at(surface, opt.mapping_field, box, X);
+    };
     const FrameAt frame_at = [&](const Vec3& X) { return frame_with(X, ProjectOptions{}); };
     const Vec3 grid_lo = surface.field.volume().lo(), grid_hi = surface.field.volume().hi();
     const double step = 0.5 * atlas.texel_size;

@@ -17,6 +17,10 @@ struct TexelBakeOptions {
     // Where the mapping's normal and shape operator come from: a smoothed copy of the volume
     // (--pattern-smooth), or nothing for the surface's own field.
     const Field* mapping_field = nullptr;
+    // true: texel points are moved onto the level set first (the mesh is an extracted level set).
+    // false: they are mapped where they are, with the frame of the level set through them (a
+    // carved surface, which is no level set of the field: MATH.md §8).
+    bool project = true;
     int scale_every = 64;   // one inside texel in this many also gets MATH.md §7's scale measured
     std::function<void(double)> progress;   // fraction done; called from worker threads, one at a time
 };

@@ -1,6 +1,7 @@
 // homotex bake VOLUME -o OUT.glb|.gltf --pattern IMG --pattern-size L [...]: extract, decimate,
 // bake the pattern into a texture atlas, export glTF, and report.
 #include "bake/bake.h"
+#include "cli/cavity_args.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "cli/view_args.h"
@@ -10,6 +11,7 @@
 #include "core/smooth.h"
 #include "core/surface_box.h"
 #include "export/gltf_writer.h"
+#include "extract/carve.h"
 #include "extract/components.h"
 #include "extract/decimate.h"
 #include "extract/marching_cubes.h"
@@ -40,6 +42,7 @@ struct BakeArgs {
     std::size_t max_triangles = 200000;
     int max_texture = 4096, gutter = 4, threads = 0;
     bool unlit = false, fix_edges = false, jpeg = false, outer = false;
+    CavityArgs cavity;
 };
 
 double now_since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
@@ -60,7 +63,8 @@ void add_bake(CLI::App& app)
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
     sub->add_flag("--outer", a->outer, "Only the surface seen from outside: fill the cavities the grid's border cannot reach (a head's skin, not the brain)");
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
-    sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
+    CLI::Option* max_tri = sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation; carved surfaces are not decimated)")
+                               ->capture_default_str();
     sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel)");
     sub->add_option("--texel-size", a->texel_size, "World units per texel (default: pattern size / 64, raised with a warning past 4 pages)");
     sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
@@ -73,9 +77,11 @@ void add_bake(CLI::App& app)
     sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();
     sub->add_option("--units", a->units, "The volume's units, overriding the file: mm, cm, m or um");
     sub->add_option("--camera", a->camera, "Add a camera: eye=x,y,z:target=x,y,z[:up=x,y,z][:fov=deg] (world units)");
+    a->cavity.add_options(sub);
     sub->add_option("--report", a->report, "Write the bake report (JSON) here");
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
-    sub->callback([a] {
+    sub->callback([a, max_tri] {
+        const bool max_triangles_given = max_tri->count() > 0;
         const auto t_start = std::chrono::steady_clock::now();
         // Everything that can be checked before work starts.
         if (!(ends_with_ci(a->out, ".glb") || ends_with_ci(a->out, ".gltf"))) throw InputError(a->out, "bake writes .glb or .gltf");
@@ -88,6 +94,7 @@ void add_bake(CLI::App& app)
         if (a->smooth < 0) throw InputError("--pattern-smooth", "must be positive");
         if (a->max_error < 0) throw InputError("--max-error", "must be positive");
         if (a->threads < 0) throw InputError("--threads", "must be positive");
+        a->cavity.check();
         const Inside inside = parse_inside(a->inside);
         const MappingKind kind = parse_mapping(a->mapping);
         const ComponentFilter keep = parse_keep(a->keep);
@@ -113,6 +120,7 @@ void add_bake(CLI::App& app)
                              a->pattern.c_str(), em.max, em.mean);
             }
         }
+        const Image cavity = a->cavity.given() ? read_image(a->cavity.image) : Image{};
         const Volume input = a->in.read();
         const std::string units = a->units.empty() ? input.units : a->units;
         g.axes = input.axes;
@@ -124,42 +132,9 @@ void add_bake(CLI::App& app)
         const Volume v = a->outer ? fill_cavities(input, iso, inside, &fill) : input;
         seconds["read"] = now_since(t0);
 
-        // Extract.
-        t0 = std::chrono::steady_clock::now();
-        MarchingCubesOptions mo;
-        mo.iso = iso;
-        mo.inside = inside;
-        MarchingCubesStats ms;
-        Mesh mesh;
-        {
-            Progress bar("extract");
-            mo.progress = [&](double f) { bar.update(f); };
-            mesh = marching_cubes(v, mo, &ms);
-        }
-        if (mesh.triangle_count() == 0) {
-            std::ostringstream s;
-            s << "no surface at iso " << iso << " (data range " << st.min << " .. " << st.max << ")";
-            throw InputError(a->in.path, s.str());
-        }
-        const std::size_t extracted = mesh.triangle_count();
-        ComponentReport cr;
-        mesh = filter_components(mesh, keep, &cr);
-        seconds["extract"] = now_since(t0);
         const Field f(v);
         const LevelSet ls{f, iso, inside};
-        t0 = std::chrono::steady_clock::now();
-        DecimateReport dr;
-        if (a->max_triangles && mesh.triangle_count() > a->max_triangles) {
-            Progress bar("decimate");
-            DecimateOptions d;
-            d.max_triangles = a->max_triangles;
-            d.max_error = a->max_error;
-            mesh = decimate(mesh, ls, d, &dr);
-        }
-        seconds["decimate"] = now_since(t0);
-        const SurfaceBoxInfo sb = surface_box(ls, a->in.path);
-
-        // Bake.
+        // The mapping's variables from a smoothed copy (--pattern-smooth): needed before carving.
         t0 = std::chrono::steady_clock::now();
         std::optional<Volume> smoothed;
         std::optional<Field> sf;
@@ -168,14 +143,70 @@ void add_bake(CLI::App& app)
             sf.emplace(*smoothed);
         }
         seconds["smooth"] = now_since(t0);
+
+        // Extract: the level set, or the carved surface (--cavity).
+        t0 = std::chrono::steady_clock::now();
+        Mesh mesh;
+        std::optional<SurfaceBoxInfo> sb;
+        CarveStats cs;
+        if (a->cavity.given()) {
+            sb = surface_box(ls, a->in.path);
+            CavityParams cp = a->cavity.params(iso, inside, st);
+            cp.map.box = sb->box;
+            cp.map.density = 1 / a->pattern_size;
+            cp.map.kind = kind;
+            cp.mapping_field = sf ? &*sf : nullptr;
+            const CarvedField g(ls, cavity, cp);
+            CarveOptions co;
+            co.supersample = a->cavity.supersample;
+            Progress bar("carve");
+            co.progress = [&](double fr) { bar.update(fr); };
+            mesh = extract_carved(g, co, &cs);
+        } else {
+            MarchingCubesOptions mo;
+            mo.iso = iso;
+            mo.inside = inside;
+            Progress bar("extract");
+            mo.progress = [&](double fr) { bar.update(fr); };
+            mesh = marching_cubes(v, mo);
+        }
+        if (mesh.triangle_count() == 0) {
+            std::ostringstream s;
+            s << "no surface at iso " << iso << " (data range " << st.min << " .. " << st.max << ")" << (a->cavity.given() ? " after carving" : "");
+            throw InputError(a->in.path, s.str());
+        }
+        const std::size_t extracted = mesh.triangle_count();
+        ComponentReport cr;
+        mesh = filter_components(mesh, keep, &cr);
+        seconds["extract"] = now_since(t0);
+        t0 = std::chrono::steady_clock::now();
+        DecimateReport dr;
+        if (a->max_triangles && mesh.triangle_count() > a->max_triangles) {
+            if (a->cavity.given()) {
+                // The decimater's error bound measures the distance to the level set, which a carved
+                // surface leaves on purpose: carved meshes are exported as extracted.
+                if (max_triangles_given)
+                    std::fprintf(stderr, "homotex: warning: --max-triangles: a carved surface is not decimated (%zu triangles)\n", mesh.triangle_count());
+            } else {
+                Progress bar("decimate");
+                DecimateOptions d;
+                d.max_triangles = a->max_triangles;
+                d.max_error = a->max_error;
+                mesh = decimate(mesh, ls, d, &dr);
+            }
+        }
+        seconds["decimate"] = now_since(t0);
+        if (!sb) sb = surface_box(ls, a->in.path);
+
         BakeParams bp;
         bp.pattern_size = a->pattern_size;
         bp.texel_size = a->texel_size;
         bp.max_texture = a->max_texture;
         bp.gutter = a->gutter;
         bp.mapping = kind;
-        bp.box = sb.box;
+        bp.box = sb->box;
         bp.mapping_field = sf ? &*sf : nullptr;
+        bp.project = !a->cavity.given();
         std::map<std::string, std::unique_ptr<Progress>> bars;
         bp.progress = [&](const std::string& stage, double fr) {
             auto& b = bars[stage];
@@ -207,8 +238,18 @@ void add_bake(CLI::App& app)
         params["gutter"] = a->gutter;
         params["units"] = units;
         params["up"] = a->up;
-        params["box"] = {{"lo", vec(sb.box.lo)}, {"hi", vec(sb.box.hi)}};
-        params["surface_box"] = {{"lo", vec(sb.surface.lo)}, {"hi", vec(sb.surface.hi)}};   // what --view frames
+        if (a->cavity.given()) {
+            params["cavity"] = a->cavity.image;
+            params["cavity_mode"] = a->cavity.mode;
+            if (a->cavity.mode == "depth") params["cavity_depth"] = a->cavity.depth;
+            else {
+                const CavityParams cp = a->cavity.params(iso, inside, st);
+                params["cavity_range"] = {cp.lo, cp.hi};
+            }
+            params["supersample"] = a->cavity.supersample;
+        }
+        params["box"] = {{"lo", vec(sb->box.lo)}, {"hi", vec(sb->box.hi)}};
+        params["surface_box"] = {{"lo", vec(sb->surface.lo)}, {"hi", vec(sb->surface.hi)}};   // what --view frames
         g.generator = std::string("homotex ") + HOMOTEX_VERSION;
         g.unlit = a->unlit;
         g.jpeg = a->jpeg;
@@ -250,6 +291,11 @@ void add_bake(CLI::App& app)
                          {"area", an.area},
                          {"decimation_error_max", dr.error.max},
                          {"decimation_error_mean", dr.error.mean}};
+            if (a->cavity.given())
+                r["carve"] = {{"grid", {cs.dims[0], cs.dims[1], cs.dims[2]}},
+                              {"spacing", vec(cs.spacing)},
+                              {"field_samples", cs.samples},
+                              {"pattern_samples", cs.pattern_samples}};
             nlohmann::ordered_json pages = nlohmann::ordered_json::array();
             for (const auto& [w, h] : br.atlas.pages) pages.push_back({w, h});
             r["atlas"] = {{"pages", pages},

@@ -1,5 +1,6 @@
 // homotex raycast VOLUME -o OUT.png --pattern IMG --pattern-size L [...]: the reference image,
 // the pattern evaluated per ray (MATH.md §9) with the mapping the baker uses.
+#include "cli/cavity_args.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "cli/view_args.h"
@@ -29,6 +30,7 @@ struct RaycastArgs {
     std::optional<double> iso;
     int samples = 2, threads = 0;
     bool outer = false, fix_edges = false;
+    CavityArgs cavity;
 };
 }  // namespace
 
@@ -54,6 +56,7 @@ void add_raycast(CLI::App& app)
                     "World units the pattern is averaged over before sampling (default: one pixel at the target's distance; a bake's is 2.5 texels)");
     sub->add_option("--paint-width", a->paint_width, "paint: value units over which opacity ramps from 0 at iso to full (default: a tenth of the value range)");
     sub->add_option("--paint-depth", a->paint_depth, "paint: world units of full-opacity material that reach 95% opacity (default: one voxel)");
+    a->cavity.add_options(sub);
     sub->add_option("--up", a->up, "The scanner axis that is up for --view (+x, -x, +y, -y, +z, -z), as bake --up")->capture_default_str();
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
     sub->callback([a] {
@@ -65,6 +68,7 @@ void add_raycast(CLI::App& app)
         if (a->paint_width < 0) throw InputError("--paint-width", "must be positive");
         if (a->paint_depth < 0) throw InputError("--paint-depth", "must be positive");
         if (a->threads < 0) throw InputError("--threads", "must be positive");
+        a->cavity.check();
         const Inside inside = parse_inside(a->inside);
         RaycastOptions ro;
         ro.map.kind = parse_mapping(a->mapping);
@@ -80,6 +84,7 @@ void add_raycast(CLI::App& app)
 
         Image pattern = read_image(a->pattern);
         if (a->fix_edges && edge_mismatch(pattern).max > 1.0 / 255) pattern = reconcile_edges(pattern);
+        const Image cavity = a->cavity.given() ? read_image(a->cavity.image) : Image{};
         const Volume input = a->in.read();
         const VolumeStats st = volume_stats(input, {});
         const double iso = a->iso ? *a->iso : double(st.suggested_iso);
@@ -102,6 +107,17 @@ void add_raycast(CLI::App& app)
         ro.mapping_field = sf ? &*sf : nullptr;
         ro.paint.width = a->paint_width;
         ro.paint.depth = a->paint_depth;
+        std::optional<CarvedField> carved;
+        if (a->cavity.given()) {
+            if (ro.mode != RayMode::surface) throw InputError("--cavity", "ray-casts in --mode surface only");
+            CavityParams cp = a->cavity.params(iso, inside, st);
+            cp.map = ro.map;
+            cp.mapping_field = ro.mapping_field;
+            carved.emplace(ls, cavity, cp);
+            ro.carved = &*carved;
+            // Half a voxel of the bake's fine grid: the carved walls are as fine as that grid.
+            ro.step = 0.5 * f.min_spacing() / a->cavity.supersample;
+        }
         // The pattern averaged over one pixel's footprint at the target's distance, or as told.
         const double filter = a->pattern_filter > 0 ? a->pattern_filter : pixel_footprint(ro.camera, ro.height);
         const double ppx = filter / a->pattern_size * (pattern.width - 1);

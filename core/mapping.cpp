@@ -115,4 +115,14 @@ std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* 
     return fr;
 }
 
+std::optional<SurfaceFrame> mapping_frame_at(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X)
+{
+    FieldSample s = mapping_field ? mapping_field->sample(X) : surface.field.sample(X);
+    if (!(s.grad.norm() > 0) && mapping_field) s = surface.field.sample(X);
+    if (!(s.grad.norm() > 0)) return std::nullopt;
+    SurfaceFrame fr = frame_from_sample(X, s, surface.inside);
+    fr.P = fr.P.cwiseMax(box.lo).cwiseMin(box.hi);
+    return fr;
+}
+
 }  // namespace homotex

@@ -43,6 +43,12 @@ struct MapResult {
 std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X,
                                           const ProjectOptions& opt = {});
 
+// The frame at X itself, without moving it: the level set of the mapping field (or, where its
+// gradient vanishes, the surface's field) through X, position clamped into `box`. For surfaces
+// that are not a level set of the field (carved ones, MATH.md §8), whose points are mapped where
+// they are. Nothing where both gradients vanish.
+std::optional<SurfaceFrame> mapping_frame_at(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X);
+
 // Pattern coordinates at a surface frame. For triplanar, uv is the dominant projection's.
 MapResult map_frame(const SurfaceFrame& fr, const MappingParams& p);
 

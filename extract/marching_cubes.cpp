@@ -47,8 +47,12 @@ struct Grid {
 class PlaneStream {
 public:
     PlaneStream(const Volume& v, const Grid& G, const MarchingCubesOptions& opt)
-        : v_(v), G_(G), sign_(opt.inside == Inside::greater ? 1.0 : -1.0), iso_(opt.iso)
+        : v_(v), G_(G), sign_(opt.inside == Inside::greater ? 1.0 : -1.0), iso_(opt.iso), source_(opt.planes)
     {
+        if (source_) {
+            raw_.resize(std::size_t(v.nx) * std::size_t(v.ny));
+            return;
+        }
         for (auto& s : xy_) s.resize(std::size_t(v.nx) * std::size_t(v.ny));
         row_.resize(std::size_t(v.nx));
     }
@@ -63,6 +67,23 @@ public:
             return;
         }
         const int k = r - G_.pad;
+        if (source_) {
+            // The caller's plane, already relative to the surface.
+            source_(k, raw_.data());
+            const int nx = v_.nx, ny = v_.ny, pad = G_.pad;
+            if (pad) {
+                std::fill(out, out + N0, -1.0f);
+                std::fill(out + std::size_t(N1 - 1) * N0, out + n, -1.0f);
+            }
+            for (int j = 0; j < ny; ++j) {
+                float* o = out + std::size_t(j + pad) * N0;
+                if (pad) o[0] = o[N0 - 1] = -1.0f;
+                o += pad;
+                const float* src = &raw_[std::size_t(j) * std::size_t(nx)];
+                for (int i = 0; i < nx; ++i) o[i] = src[i] >= 0 ? std::max(src[i], 0.0f) : std::min(src[i], -1e-30f);
+            }
+            return;
+        }
         const double* a = slice(std::max(k - 1, 0));
         const double* b = slice(k);
         const double* c = slice(std::min(k + 1, v_.nz - 1));
@@ -121,6 +142,8 @@ private:
     const Volume& v_;
     const Grid& G_;
     double sign_, iso_;
+    const std::function<void(int, float*)>& source_;
+    std::vector<float> raw_;
     std::vector<double> xy_[3];
     int key_[3] = {-1, -1, -1};
     std::vector<double> row_;
@@ -184,6 +207,8 @@ std::uint32_t number_plane(const Grid& G, const float* cur, const float* next, s
 
 Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCubesStats* stats)
 {
+    HOMOTEX_CHECK(!opt.planes || !opt.project, "a plane source has no field to project onto");
+    HOMOTEX_CHECK(opt.planes || v.data.size() == v.size(), "volume without samples");
     const auto& T = mc::tables();
     Grid G;
     G.pad = opt.pad ? 1 : 0;

@@ -20,6 +20,13 @@ struct MarchingCubesOptions {
     // false: the bare pass, vertices at the grid's linear crossings and no normals (cap_vertices
     // is not counted then).
     bool project = true;
+    // Where the grid's values come from. Empty: the volume's B-spline field at its voxels. Set:
+    // plane(k, out) writes plane k (0 .. nz - 1) of the grid, nx * ny values with x fastest,
+    // relative to the surface (>= 0 inside, < 0 outside; iso and inside are not used). The volume
+    // then gives only the grid's dims, origin and spacing (its data may be empty), and project
+    // must be false. Called from worker threads, each plane possibly more than once: it must be
+    // thread-safe and return the same values every time.
+    std::function<void(int k, float* out)> planes;
     // Progress callback: fraction done in [0,1]; called from the calling thread only.
     std::function<void(double)> progress;
 };

@@ -28,57 +28,6 @@ Shading parse_shading(const std::string& s, const std::string& what)
     throw InputError(what, "use unlit or lambert, got '" + s + "'");
 }
 
-ValueBlocks::ValueBlocks(const Volume& v)
-{
-    n_[0] = v.nx, n_[1] = v.ny, n_[2] = v.nz;
-    for (int a = 0; a < 3; ++a) nb_[a] = (n_[a] - 1) / cells + 1;
-    ranges_.resize(std::size_t(nb_[0]) * std::size_t(nb_[1]) * std::size_t(nb_[2]));
-    // Block b holds the cells b*cells .. b*cells + cells - 1, whose stencils read the samples
-    // b*cells - 1 .. b*cells + cells + 1 (clamped to the grid).
-    tbb::parallel_for(0, nb_[2], [&](int bk) {
-        for (int bj = 0; bj < nb_[1]; ++bj)
-            for (int bi = 0; bi < nb_[0]; ++bi) {
-                const int b[3] = {bi, bj, bk};
-                int lo[3], hi[3];
-                for (int a = 0; a < 3; ++a) {
-                    lo[a] = std::max(0, b[a] * cells - 1);
-                    hi[a] = std::min(n_[a] - 1, b[a] * cells + cells + 1);
-                }
-                float mn = std::numeric_limits<float>::max(), mx = -mn;
-                for (int k = lo[2]; k <= hi[2]; ++k)
-                    for (int j = lo[1]; j <= hi[1]; ++j)
-                        for (int i = lo[0]; i <= hi[0]; ++i) {
-                            const float x = v.at(i, j, k);
-                            mn = std::min(mn, x);
-                            mx = std::max(mx, x);
-                        }
-                ranges_[std::size_t(bi) + std::size_t(nb_[0]) * (std::size_t(bj) + std::size_t(nb_[1]) * std::size_t(bk))] = {mn, mx};
-            }
-    });
-    float mn = std::numeric_limits<float>::max(), mx = -mn;
-    for (const Range& r : ranges_) mn = std::min(mn, r.lo), mx = std::max(mx, r.hi);
-    data_range_ = ranges_.empty() ? 0.0 : double(mx) - double(mn);
-}
-
-int ValueBlocks::block_of(const Vec3& g, int b[3]) const
-{
-    for (int a = 0; a < 3; ++a) {
-        const double c = std::floor(g[a]);
-        const int cell = c < 0 ? 0 : c > n_[a] - 1 ? n_[a] - 1 : int(c);
-        b[a] = cell / cells;
-    }
-    return b[0] + nb_[0] * (b[1] + nb_[1] * b[2]);
-}
-
-void ValueBlocks::bounds(const int b[3], Vec3& lo, Vec3& hi) const
-{
-    constexpr double far = 1e30;   // the outer blocks reach to the grid box's faces and beyond
-    for (int a = 0; a < 3; ++a) {
-        lo[a] = b[a] == 0 ? -far : double(b[a] * cells);
-        hi[a] = b[a] == nb_[a] - 1 ? far : double((b[a] + 1) * cells);
-    }
-}
-
 std::optional<std::array<double, 2>> grid_interval(const Volume& v, const Vec3& o, const Vec3& d)
 {
     const Vec3 lo = v.lo() - 0.5 * v.spacing, hi = v.hi() + 0.5 * v.spacing;
@@ -116,21 +65,24 @@ int entry_axis(const Volume& v, const Vec3& o, const Vec3& d, int& sign)
 
 }  // namespace
 
-std::optional<RayHit> first_crossing(const LevelSet& ls, const ValueBlocks& blocks, const Vec3& o, const Vec3& d, double t0, double t1, double step,
-                                     long* evaluations)
+namespace {
+
+// The march both crossing searches share: `known(block index)` gives a block's side when it is
+// decided without evaluating (+1 inside, -1 outside, 0: evaluate), `value(p)` the field whose sign
+// is the side (>= 0 inside), `tol` when bisection may stop.
+template <class Known, class Value>
+std::optional<RayHit> march(const Volume& v, const ValueBlocks& blocks, const Known& known, const Value& value, double tol, const Vec3& o, const Vec3& d,
+                            double t0, double t1, double step, long* evaluations)
 {
-    const Volume& v = ls.field.volume();
     const Vec3 inv_sp = v.spacing.cwiseInverse();
-    const bool greater = ls.inside == Inside::greater;
     long evals = 0;
-    // Inside (the object's side, ties included) or not at t: from the block's range when iso is
-    // outside it, else from the field.
+    // Inside (ties included) or not at t, and where a decided block ends (-1: not decided).
     auto side = [&](double t, double* exit_t) {
         const Vec3 p = o + t * d;
         const Vec3 g = (p - v.origin).cwiseProduct(inv_sp);
         int b[3];
-        const ValueBlocks::Range& r = blocks.range(blocks.block_of(g, b));
-        if (ls.iso < r.lo || ls.iso > r.hi) {
+        const int k = known(blocks.block_of(g, b));
+        if (k != 0) {
             Vec3 lo, hi;
             blocks.bounds(b, lo, hi);
             double te = std::numeric_limits<double>::infinity();
@@ -138,12 +90,11 @@ std::optional<RayHit> first_crossing(const LevelSet& ls, const ValueBlocks& bloc
             for (int a = 0; a < 3; ++a)
                 if (gd[a] != 0) te = std::min(te, ((gd[a] > 0 ? hi[a] : lo[a]) - g[a]) / gd[a]);
             *exit_t = t + te;
-            return greater ? ls.iso <= r.lo : ls.iso >= r.hi;
+            return k > 0;
         }
         *exit_t = -1;
         ++evals;
-        const double f = ls.field.value(p);
-        return greater ? f >= ls.iso : f <= ls.iso;
+        return value(p) >= 0;
     };
     double exit_t = -1;
     const double tiny = 1e-6 * v.spacing.minCoeff();
@@ -164,14 +115,13 @@ std::optional<RayHit> first_crossing(const LevelSet& ls, const ValueBlocks& bloc
             const bool inb = side(tb, &exit_t);
             if (inb != in) {
                 // Bisection between ta (side `in`) and tb.
-                const double range = 1e-6 * std::max(1e-30, blocks.data_range());
                 double lo = ta, hi = tb, mid = 0.5 * (lo + hi);
                 for (int it = 0; it < 80; ++it) {
                     mid = 0.5 * (lo + hi);
                     ++evals;
-                    const double f = ls.field.value(o + mid * d);
-                    if (std::abs(f - ls.iso) < range || hi - lo < 1e-12 * v.spacing.minCoeff()) break;
-                    ((greater ? f >= ls.iso : f <= ls.iso) == in ? lo : hi) = mid;
+                    const double f = value(o + mid * d);
+                    if (std::abs(f) < tol || hi - lo < 1e-12 * v.spacing.minCoeff()) break;
+                    ((f >= 0) == in ? lo : hi) = mid;
                 }
                 RayHit h;
                 h.t = mid;
@@ -184,6 +134,32 @@ std::optional<RayHit> first_crossing(const LevelSet& ls, const ValueBlocks& bloc
     }
     if (evaluations) *evaluations += evals;
     return hit;
+}
+
+}  // namespace
+
+std::optional<RayHit> first_crossing(const LevelSet& ls, const ValueBlocks& blocks, const Vec3& o, const Vec3& d, double t0, double t1, double step,
+                                     long* evaluations)
+{
+    const double s = ls.inside == Inside::greater ? 1.0 : -1.0;
+    auto known = [&](int b) {
+        const ValueBlocks::Range& r = blocks.range(b);
+        if (ls.iso < r.lo) return int(s);
+        if (ls.iso > r.hi) return -int(s);
+        return 0;
+    };
+    auto value = [&](const Vec3& p) { return s * (ls.field.value(p) - ls.iso); };
+    return march(ls.field.volume(), blocks, known, value, 1e-6 * std::max(1e-30, blocks.data_range()), o, d, t0, t1, step, evaluations);
+}
+
+std::optional<RayHit> first_crossing(const CarvedField& g, const ValueBlocks& blocks, const std::vector<signed char>& decided, const Vec3& o, const Vec3& d,
+                                     double t0, double t1, double step, long* evaluations)
+{
+    auto known = [&](int b) { return int(decided[std::size_t(b)]); };
+    auto value = [&](const Vec3& p) { return g.value(p); };
+    // g is in world units (depth) or normalised intensity: a millionth of a voxel, or of the zone.
+    const double tol = g.params().mode == CavityMode::depth ? 1e-6 * g.surface().field.min_spacing() : 1e-6;
+    return march(g.surface().field.volume(), blocks, known, value, tol, o, d, t0, t1, step, evaluations);
 }
 
 namespace {
@@ -240,6 +216,36 @@ Vec3 hit_normal(const LevelSet& ls, const RayHit& hit)
 }
 
 namespace {
+
+// A carved hit's colour: mapped where it is, as a carved bake maps its texels.
+Color carved_colour(const LevelSet& ls, const Field* mapping_field, const MappingParams& map, const Image& pattern, const RayHit& hit)
+{
+    std::optional<SurfaceFrame> fr = mapping_frame_at(ls, mapping_field, map.box, hit.P);
+    if (!fr) {
+        SurfaceFrame f;
+        f.P = hit.P.cwiseMax(map.box.lo).cwiseMin(map.box.hi);
+        tangent_basis(f.N, f.T1, f.T2);
+        fr = f;
+    }
+    return shade_frame(*fr, map, pattern);
+}
+
+// The carved surface's outward normal: -grad g by central differences over h (a cap: its plane).
+Vec3 carved_normal(const CarvedField& g, const RayHit& hit, double h)
+{
+    if (hit.cap_axis >= 0) {
+        Vec3 n = Vec3::Zero();
+        n[hit.cap_axis] = hit.cap_sign;
+        return n;
+    }
+    Vec3 grad;
+    for (int a = 0; a < 3; ++a) {
+        Vec3 e = Vec3::Zero();
+        e[a] = h;
+        grad[a] = g.value(hit.P + e) - g.value(hit.P - e);
+    }
+    return grad.norm() > 0 ? Vec3(-grad.normalized()) : Vec3::UnitZ();
+}
 
 struct PixelOut {
     Color colour{0, 0, 0, 0};   // premultiplied by coverage
@@ -306,6 +312,8 @@ Image raycast(const LevelSet& ls, const Image& pattern, const RaycastOptions& op
     HOMOTEX_CHECK(opt.width > 0 && opt.height > 0 && opt.samples > 0, "image size");
     const Volume& v = ls.field.volume();
     const ValueBlocks blocks(v);
+    HOMOTEX_CHECK(!opt.carved || opt.mode == RayMode::surface, "carved fields are ray-cast in surface mode");
+    const std::vector<signed char> decided = opt.carved ? opt.carved->decide_blocks(blocks, 0) : std::vector<signed char>();
     const CameraFrame cf = camera_frame(opt.camera);
     const double step = opt.step > 0 ? opt.step : 0.5 * v.spacing.minCoeff();
     const double width = opt.paint.width > 0 ? opt.paint.width : 0.1 * std::max(1e-30, blocks.data_range());
@@ -339,13 +347,14 @@ Image raycast(const LevelSet& ls, const Image& pattern, const RaycastOptions& op
                             if (p.alpha > 0) ++st.hits;
                             continue;
                         }
-                        const auto hit = first_crossing(ls, blocks, cf.eye, d, (*span)[0], (*span)[1], step, &st.field_evaluations);
+                        const auto hit = opt.carved ? first_crossing(*opt.carved, blocks, decided, cf.eye, d, (*span)[0], (*span)[1], step, &st.field_evaluations)
+                                                    : first_crossing(ls, blocks, cf.eye, d, (*span)[0], (*span)[1], step, &st.field_evaluations);
                         if (!hit) continue;
                         ++st.hits;
                         ++st.pattern_evaluations;
-                        Color c = hit_colour(ls, opt.mapping_field, opt.map, pattern, *hit);
+                        Color c = opt.carved ? carved_colour(ls, opt.mapping_field, opt.map, pattern, *hit) : hit_colour(ls, opt.mapping_field, opt.map, pattern, *hit);
                         if (opt.shading == Shading::lambert) {
-                            const double l = lambert_factor(hit_normal(ls, *hit), -d);
+                            const double l = lambert_factor(opt.carved ? carved_normal(*opt.carved, *hit, step) : hit_normal(ls, *hit), -d);
                             for (int i = 0; i < 3; ++i) c[std::size_t(i)] = float(c[std::size_t(i)] * l);
                         }
                         for (int i = 0; i < 3; ++i) px.colour[std::size_t(i)] += c[std::size_t(i)];

@@ -5,8 +5,10 @@
 #pragma once
 
 #include "core/camera.h"
+#include "core/cavity.h"
 #include "core/image.h"
 #include "core/mapping.h"
+#include "core/value_blocks.h"
 
 #include <functional>
 #include <optional>
@@ -25,31 +27,6 @@ Shading parse_shading(const std::string& s, const std::string& what = "--shading
 // The headlight both the ray-caster and the mesh renderer use: ambient 0.25, diffuse 0.75 from the
 // eye. N and L (towards the eye) unit.
 inline double lambert_factor(const Vec3& N, const Vec3& L) { return 0.25 + 0.75 * std::max(0.0, N.dot(L)); }
-
-// Empty-space skipping for rays. The field at a point is a convex combination of the 4x4x4 samples
-// around it (the B-spline weights are non-negative and sum to 1), so within a block of cells it
-// stays inside the range of the samples those stencils read. A block whose range excludes iso has
-// no crossing and one sign throughout.
-class ValueBlocks {
-public:
-    static constexpr int cells = 8;   // block side, cells
-    explicit ValueBlocks(const Volume& v);
-    // Value range of the samples the field reads anywhere in the block holding grid point g
-    // (grid coordinates: (x - origin) / spacing).
-    struct Range {
-        float lo, hi;
-    };
-    int block_of(const Vec3& g, int b[3]) const;   // returns the linear index
-    const Range& range(int index) const { return ranges_[std::size_t(index)]; }
-    // Grid-coordinate box of block b (the outer blocks reach beyond the grid).
-    void bounds(const int b[3], Vec3& lo, Vec3& hi) const;
-    double data_range() const { return data_range_; }   // max - min over the whole volume
-
-private:
-    double data_range_ = 0;
-    int n_[3] = {0, 0, 0}, nb_[3] = {0, 0, 0};
-    std::vector<Range> ranges_;
-};
 
 struct PaintOptions {
     // Opacity ramps from 0 at iso to full at iso + width on the object's side (value units);
@@ -70,6 +47,9 @@ struct RaycastOptions {
     const Field* mapping_field = nullptr;   // --pattern-smooth's field, or nothing
     double step = 0;                 // world units between samples; 0: half the smallest spacing
     PaintOptions paint;
+    // Set: render the carved surface {g = 0} (MATH.md §8) instead of the level set, its points
+    // mapped where they are (mapping_frame_at), as a carved bake maps its texels. Surface mode only.
+    const CarvedField* carved = nullptr;
     std::function<void(double)> progress;   // fraction done; from worker threads, one at a time
 };
 
@@ -96,6 +76,10 @@ std::optional<std::array<double, 2>> grid_interval(const Volume& v, const Vec3& 
 // counts field values taken.
 std::optional<RayHit> first_crossing(const LevelSet& ls, const ValueBlocks& blocks, const Vec3& o, const Vec3& d, double t0, double t1, double step,
                                      long* evaluations = nullptr);
+
+// The same for the carved field's zero set; `decided`: carved.decide_blocks(blocks, 0).
+std::optional<RayHit> first_crossing(const CarvedField& carved, const ValueBlocks& blocks, const std::vector<signed char>& decided, const Vec3& o,
+                                     const Vec3& d, double t0, double t1, double step, long* evaluations = nullptr);
 
 // The colour the ray-caster gives a hit: the baker's code path (mapping_frame, then shade_frame).
 // A cap hit is mapped like the baker's cap texels: from the level set within a voxel when there

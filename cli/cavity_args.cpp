@@ -1,0 +1,54 @@
+#include "cli/cavity_args.h"
+
+#include "cli/commands.h"
+#include "core/error.h"
+
+namespace homotex::cli {
+
+void CavityArgs::add_options(CLI::App* app)
+{
+    app->add_option("--cavity", image, "Carve the object with this image's intensity (MATH.md §8), placed by the same mapping as the pattern");
+    app->add_option("--cavity-mode", mode, "intensity (the transition zone normalised to 0..1, the paper's) or depth (world units below the surface)")
+        ->capture_default_str();
+    app->add_option("--cavity-depth", depth, "depth mode: world units carved where the intensity is 1");
+    app->add_option("--cavity-range", range, "intensity mode: LO,HI, the transition zone in value units (default: iso to halfway to the object's extreme)");
+    app->add_option("--supersample", supersample, "Fine samples per voxel along each axis for the carved surface, 1 .. 8")->capture_default_str();
+}
+
+void CavityArgs::check() const
+{
+    if (!given()) {
+        if (mode != "intensity" || depth != 0 || !range.empty() || supersample != 2)
+            throw InputError("--cavity", "the cavity options need --cavity IMG");
+        return;
+    }
+    const CavityMode m = parse_cavity_mode(mode);
+    if (supersample < 1 || supersample > 8) throw InputError("--supersample", "must be in 1 .. 8");
+    if (m == CavityMode::depth && !(depth > 0)) throw InputError("--cavity-depth", "depth mode needs a positive --cavity-depth");
+    if (m == CavityMode::intensity && depth != 0) throw InputError("--cavity-depth", "is for --cavity-mode depth");
+    if (m == CavityMode::depth && !range.empty()) throw InputError("--cavity-range", "is for --cavity-mode intensity");
+    if (!range.empty()) {
+        const std::vector<double> r = parse_list(range, 2, "--cavity-range");
+        if (!(r[0] != r[1])) throw InputError("--cavity-range", "LO and HI must differ");
+    }
+}
+
+CavityParams CavityArgs::params(double iso, Inside inside, const VolumeStats& st) const
+{
+    CavityParams p;
+    p.mode = parse_cavity_mode(mode);
+    p.depth = depth;
+    if (!range.empty()) {
+        const std::vector<double> r = parse_list(range, 2, "--cavity-range");
+        p.lo = r[0], p.hi = r[1];
+        if ((inside == Inside::greater) != (p.hi > p.lo))
+            throw InputError("--cavity-range", "HI must lie on the object's side of LO (above it for --inside greater)");
+    } else {
+        p.lo = iso;
+        p.hi = inside == Inside::greater ? iso + 0.5 * (double(st.max) - iso) : iso - 0.5 * (iso - double(st.min));
+        if (p.hi == p.lo) throw InputError("--cavity-range", "the object has no values beyond iso: give LO,HI");
+    }
+    return p;
+}
+
+}  // namespace homotex::cli

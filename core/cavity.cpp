@@ -1,0 +1,95 @@
+#include "core/cavity.h"
+
+#include "core/error.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace homotex {
+
+CavityMode parse_cavity_mode(const std::string& s, const std::string& what)
+{
+    if (s == "intensity") return CavityMode::intensity;
+    if (s == "depth") return CavityMode::depth;
+    throw InputError(what, "use intensity or depth, got '" + s + "'");
+}
+
+CarvedField::CarvedField(const LevelSet& surface, const Image& cavity, const CavityParams& p)
+    : ls_(surface), img_(cavity), p_(p), s_(surface.inside == Inside::greater ? 1.0 : -1.0)
+{
+    HOMOTEX_CHECK(p.mode != CavityMode::depth || p.depth > 0, "cavity depth");
+    HOMOTEX_CHECK(p.mode != CavityMode::intensity || p.hi != p.lo, "cavity range");
+    iso_n_ = (surface.iso - p.lo) / (p.hi - p.lo);
+}
+
+double CarvedField::intensity(const Vec3& x, const FieldSample& s) const
+{
+    FieldSample m = p_.mapping_field ? p_.mapping_field->sample(x) : s;
+    if (!(m.grad.norm() > 0)) m = s;
+    if (!(m.grad.norm() > 0)) return 0;
+    if (p_.mapping_field == nullptr && m.hess.isZero()) m = ls_.field.sample(x);   // the frame needs the Hessian
+    SurfaceFrame fr = frame_from_sample(x, m, ls_.inside);
+    fr.P = fr.P.cwiseMax(p_.map.box.lo).cwiseMin(p_.map.box.hi);
+    const Color c = shade_frame(fr, p_.map, img_);
+    return std::clamp((double(c[0]) + double(c[1]) + double(c[2])) / 3, 0.0, 1.0);
+}
+
+int CarvedField::known(double f, double grad_norm, double margin, double* value) const
+{
+    if (p_.mode == CavityMode::depth) {
+        if (!(grad_norm > 0)) {
+            *value = s_ * (f - ls_.iso) >= 0 ? 1 : -1;
+            return s_ * (f - ls_.iso) >= 0 ? 1 : -1;
+        }
+        const double d = s_ * (f - ls_.iso) / grad_norm;
+        if (d < -margin) return *value = d, -1;
+        if (d > p_.depth + margin) return *value = d - p_.depth, 1;
+        return 0;
+    }
+    const double fn = (f - p_.lo) / (p_.hi - p_.lo);
+    const double m = margin * grad_norm / std::abs(p_.hi - p_.lo);
+    if (fn < iso_n_ - m) return *value = fn - iso_n_, -1;
+    if (fn > 1 + m) return *value = fn - 1, 1;
+    return 0;
+}
+
+int CarvedField::known_region(double lo, double hi, double grad, double margin) const
+{
+    // The object's side of iso, in the field's own sign.
+    const double a = s_ * (lo - ls_.iso), b = s_ * (hi - ls_.iso);
+    const double dmin = std::min(a, b), dmax = std::max(a, b);
+    if (p_.mode == CavityMode::depth) {
+        if (dmax < 0 && (grad == 0 || dmax / grad < -margin)) return -1;
+        if (dmin > 0 && grad > 0 && dmin / grad > p_.depth + margin) return 1;
+        return 0;
+    }
+    const double n0 = (lo - p_.lo) / (p_.hi - p_.lo), n1 = (hi - p_.lo) / (p_.hi - p_.lo);
+    const double m = margin * grad / std::abs(p_.hi - p_.lo);
+    if (std::max(n0, n1) < iso_n_ - m) return -1;
+    if (std::min(n0, n1) > 1 + m) return 1;
+    return 0;
+}
+
+double CarvedField::value(const Vec3& x, const FieldSample& s) const
+{
+    double v = 0;
+    if (known(s.value, s.grad.norm(), 0, &v) != 0) return v;
+    const double p = intensity(x, s);
+    if (p_.mode == CavityMode::depth) return s_ * (s.value - ls_.iso) / s.grad.norm() - p_.depth * p;
+    const double fn = (s.value - p_.lo) / (p_.hi - p_.lo);
+    return fn - std::max(iso_n_, p);
+}
+
+std::vector<signed char> CarvedField::decide_blocks(const ValueBlocks& blocks, double margin) const
+{
+    std::vector<signed char> out(blocks.count());
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const ValueBlocks::Range& r = blocks.range(int(i));
+        out[i] = static_cast<signed char>(known_region(r.lo, r.hi, r.grad, margin));
+    }
+    return out;
+}
+
+double CarvedField::value(const Vec3& x) const { return value(x, ls_.field.sample(x)); }
+
+}  // namespace homotex

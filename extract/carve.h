@@ -1,0 +1,33 @@
+// The carved surface as real geometry (MATH.md §8): Marching Cubes on the carved field g sampled
+// on a grid `supersample` times finer than the volume, so a pattern finer than the voxels still
+// carves (the paper's Figure 8). g is evaluated only where the surface's field cannot decide its
+// sign (ValueBlocks over the volume), and the fine grid is streamed plane by plane through
+// Marching Cubes: memory grows with the surface, not with the fine grid.
+#pragma once
+
+#include "core/cavity.h"
+#include "core/mesh.h"
+
+#include <array>
+#include <functional>
+
+namespace homotex {
+
+struct CarveOptions {
+    int supersample = 2;   // fine samples per voxel along each axis, 1 .. 8
+    std::function<void(double)> progress;   // from the calling thread only
+};
+
+struct CarveStats {
+    std::array<int, 3> dims{0, 0, 0};   // the fine grid
+    Vec3 spacing = Vec3::Zero();        // its spacing, world units
+    long samples = 0;                   // fine samples whose field value was taken
+    long pattern_samples = 0;           // of those, where the pattern decided
+};
+
+// Extracts {g = 0}: closed by caps half a fine voxel outside the grid where the solid reaches the
+// border, 2-manifold, counter-clockwise from outside, with area-weighted vertex normals. Vertices
+// lie on the fine grid's edges at g's linear crossings. Deterministic at any thread count.
+Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* stats = nullptr);
+
+}  // namespace homotex
