@@ -1,0 +1,239 @@
+// Cavity mapping (MATH.md §8): where the pattern is 0 the surface stays, where it is 1 it moves by
+// the full depth, and in between the carved mesh follows the pattern to within half a fine voxel;
+// the carved mesh is closed and manifold, the same at any thread count, and the ray-caster and the
+// baked asset agree on it.
+#include "bake/bake.h"
+#include "core/cavity.h"
+#include "core/surface_box.h"
+#include "export/gltf_reader.h"
+#include "export/gltf_writer.h"
+#include "extract/carve.h"
+#include "extract/mesh_analysis.h"
+#include "models/patterns.h"
+#include "models/volumes.h"
+#include "render/compare.h"
+#include "render/rasterize.h"
+#include "render/raycast.h"
+#include "test_util.h"
+
+#include <oneapi/tbb/global_control.h>
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <fstream>
+
+using namespace homotex;
+
+namespace {
+
+Image flat(float v)
+{
+    Image im;
+    im.width = im.height = 8, im.channels = 3;
+    im.pixels.assign(8 * 8 * 3, v);
+    return im;
+}
+
+struct Model {
+    models::VolumeModel model;
+    std::unique_ptr<Field> field;
+    std::unique_ptr<LevelSet> ls;
+    Box box;
+    explicit Model(models::VolumeModel m) : model(std::move(m))
+    {
+        field = std::make_unique<Field>(model.volume);
+        ls = std::make_unique<LevelSet>(LevelSet{*field, model.iso, Inside::greater});
+        box = surface_box(*ls, "model").box;
+    }
+    CavityParams depth(double D, double size) const
+    {
+        CavityParams p;
+        p.mode = CavityMode::depth;
+        p.depth = D;
+        p.map.box = box;
+        p.map.density = 1 / size;
+        return p;
+    }
+};
+
+Vec3 vertex(const Mesh& m, std::size_t i) { return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]}; }
+
+// The exact distance below the surface for the models: the ball's B-spline sphere has radius
+// 30 - 1/90 (test_render); the torus's tube radius 10 (its B-spline shift is second order too).
+double ball_depth(const Vec3& x) { return (30 - 1.0 / 90) - (x - Vec3(50, 50, 50)).norm(); }
+double torus_depth(const Vec3& x)
+{
+    const Vec3 c(50, 50, 50);
+    const Vec3 q = x - c;
+    const double ring = std::hypot(q.x(), q.y()) - 25;
+    return 10 - std::hypot(ring, q.z());
+}
+
+}  // namespace
+
+TEST_CASE("carving: p = 0 leaves the surface, p = 1 moves it by the full depth (ball, torus; depth and intensity modes)", "[cavity]")
+{
+    const Model ball(models::ball(101)), torus(models::torus(101));
+    CarveOptions co;
+    co.supersample = 2;
+    const double half = 0.25;   // half a fine voxel
+    struct Case {
+        const Model* m;
+        double (*depth)(const Vec3&);
+        const char* name;
+    } cases[] = {{&ball, ball_depth, "ball"}, {&torus, torus_depth, "torus"}};
+    for (const Case& c : cases) {
+        INFO(c.name);
+        const Image black = flat(0), white = flat(1);
+        for (const auto& [img, expect] : {std::pair{&black, 0.0}, std::pair{&white, 3.0}}) {
+            const CarvedField g(*c.m->ls, *img, c.m->depth(3, 10));
+            CarveStats st;
+            const Mesh mesh = extract_carved(g, co, &st);
+            REQUIRE(mesh.triangle_count() > 1000);
+            const MeshAnalysis an = analyze_mesh(mesh, false);
+            CHECK(an.closed_manifold());
+            CHECK(st.dims == std::array<int, 3>{201, 201, 201});
+            double worst = 0;
+            for (std::size_t i = 0; i < mesh.vertex_count(); ++i) worst = std::max(worst, std::abs(c.depth(vertex(mesh, i)) - expect));
+            INFO("p = " << expect / 3);
+            CHECK(worst <= half);
+            if (expect == 0) CHECK(st.pattern_samples > 0);
+        }
+    }
+    // Intensity mode on the ball: the zone 0..3 of its signed distance, p = 1 carves to f = 3.
+    CavityParams p = ball.depth(1, 10);
+    p.mode = CavityMode::intensity;
+    p.lo = 0, p.hi = 3;
+    const Image white = flat(1);
+    const CarvedField g(*ball.ls, white, p);
+    const Mesh mesh = extract_carved(g, co);
+    double worst = 0;
+    for (std::size_t i = 0; i < mesh.vertex_count(); ++i) worst = std::max(worst, std::abs(ball_depth(vertex(mesh, i)) - 3));
+    CHECK(worst <= half);
+}
+
+TEST_CASE("carving: the depth follows the pattern to half a fine voxel, closed and manifold, the same at 1 and 2 threads", "[cavity]")
+{
+    const Model ball(models::ball(101));
+    const Image ramp = models::ramp(256);
+    const CarvedField g(*ball.ls, ramp, ball.depth(2, 10));
+    CarveOptions co;
+    co.supersample = 2;
+    Mesh a, b;
+    {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+        a = extract_carved(g, co);
+    }
+    {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+        b = extract_carved(g, co);
+    }
+    CHECK(a.positions == b.positions);
+    CHECK(a.indices == b.indices);
+    CHECK(analyze_mesh(a, false).closed_manifold());
+    // At every vertex the carved depth is the pattern's: d(x) = 2 p(x), to half a fine voxel
+    // (the vertices sit on the fine grid's linear crossings of g).
+    double worst = 0, deepest = 0;
+    for (std::size_t i = 0; i < a.vertex_count(); ++i) {
+        const Vec3 x = vertex(a, i);
+        const double p = g.intensity(x, ball.field->sample(x));
+        worst = std::max(worst, std::abs(ball_depth(x) - 2 * p));
+        deepest = std::max(deepest, ball_depth(x));
+    }
+    CHECK(worst <= 0.25);
+    CHECK(deepest > 1.3);   // the ramp's intensity (R + G + B) / 3 reaches 2/3: 1.33 deep
+}
+
+TEST_CASE("carving: the ray-cast reference and the baked carved ball agree", "[cavity][render]")
+{
+    test::TempDir dir("cavity");
+    const Model ball(models::ball(101));
+    const Image skin = models::skin(512);
+    CavityParams cp = ball.depth(1, 10);
+    const CarvedField g(*ball.ls, skin, cp);
+    CarveOptions co;
+    co.supersample = 2;
+    const Mesh mesh = extract_carved(g, co);
+    BakeParams bp;
+    bp.pattern_size = 10;
+    bp.box = ball.box;
+    bp.project = false;
+    const BakeResult br = bake_surface(mesh, *ball.ls, skin, bp, "ball");
+    const std::string file = dir.file("carved.glb");
+    write_gltf(file, GltfAsset{br.parts, br.texels.pages}, GltfOptions{});
+    const nlohmann::json v = test::validate_gltf(file);
+    INFO(v.dump());
+    CHECK(v["errors"] == 0);
+    CHECK(v["warnings"] == 0);
+    const GltfScene scene = read_gltf(file);
+
+    const Camera cam = orbit_camera(surface_box(*ball.ls, "ball").surface, 30, 20);
+    RaycastOptions ro;
+    ro.camera = cam;
+    ro.width = ro.height = 256;
+    ro.samples = 2;
+    ro.map = cp.map;
+    ro.carved = &g;
+    ro.step = 0.25;
+    const Image ref = raycast(*ball.ls, prefilter_pattern(skin, pixel_footprint(cam, 256) / 10 * (skin.width - 1)), ro);
+    RasterOptions rr;
+    rr.camera = cam;
+    rr.width = rr.height = 256;
+    rr.samples = 2;
+    const Image img = rasterize(scene, rr);
+    const ImageDiff d = compare_images(ref, img);
+    // Unlit: the colour mapped at the carved points. Measured median 1, p95 4 (8-bit PNGs of the CLI).
+    CHECK(d.compared > 10000);
+    CHECK(d.median <= 2);
+    CHECK(d.p95 <= 6);
+}
+
+TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad ones get one line", "[cavity][cli]")
+{
+    test::TempDir dir("cavity_cli");
+    const std::string ball = dir.file("ball.nii.gz"), skin = dir.file("skin.png"), out = dir.file("carved.glb"), rep = dir.file("carved.json");
+    REQUIRE(test::run_homotex("models ball --size 41 -o '" + ball + "'").exit_code == 0);
+    REQUIRE(test::run_homotex("models skin --size 128 -o '" + skin + "'").exit_code == 0);
+    const std::string base = "bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + skin + "'";
+    const auto r = test::run_homotex(base + " --cavity-mode depth --cavity-depth 0.5 -o '" + out + "' --report '" + rep + "'");
+    INFO(r.out << r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.err.empty());
+    std::ifstream in(rep);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    CHECK(j["parameters"]["cavity_mode"] == "depth");
+    CHECK(j["carve"]["grid"][0] == 81);
+    CHECK(j["carve"]["pattern_samples"].get<long>() > 0);
+    CHECK(j["mesh"]["closed_manifold"] == true);
+    CHECK(test::validate_gltf(out)["errors"] == 0);
+    const auto rc = test::run_homotex("raycast '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + skin +
+                                      "' --cavity-mode depth --cavity-depth 0.5 --size 64x64 -o '" + dir.file("rc.png") + "'");
+    INFO(rc.out << rc.err);
+    CHECK(rc.exit_code == 0);
+
+    struct Bad {
+        std::string args, expect;
+    };
+    const std::string o = " -o '" + dir.file("x.glb") + "'";
+    const Bad cases[] = {
+        {base + " --cavity-mode depth" + o, "--cavity-depth: depth mode needs a positive --cavity-depth"},
+        {"bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity-depth 2" + o, "--cavity: the cavity options need --cavity IMG"},
+        {base + " --supersample 9" + o, "--supersample: must be in 1 .. 8"},
+        {base + " --cavity-mode carve" + o, "--cavity-mode: use intensity or depth, got 'carve'"},
+        {base + " --cavity-range 3,0" + o, "--cavity-range: HI must lie on the object's side of LO (above it for --inside greater)"},
+        {base + " --cavity-mode depth --cavity-depth 1 --cavity-range 0,3" + o, "--cavity-range: is for --cavity-mode intensity"},
+        {"bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + dir.file("none.png") + "'" + o, dir.file("none.png") + ": no such file"},
+        {"raycast '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + skin + "' --mode paint -o '" + dir.file("x.png") + "'",
+         "--cavity: ray-casts in --mode surface only"},
+    };
+    const std::size_t files = dir.count();
+    for (const Bad& c : cases) {
+        const auto b = test::run_homotex(c.args);
+        INFO(c.args << "\n" << b.err);
+        CHECK(b.exit_code != 0);
+        CHECK(b.err.rfind("homotex: " + c.expect, 0) == 0);
+        CHECK(std::count(b.err.begin(), b.err.end(), '\n') == 1);
+    }
+    CHECK(dir.count() == files);
+}
