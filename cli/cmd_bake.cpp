@@ -63,9 +63,8 @@ void add_bake(CLI::App& app)
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
     sub->add_flag("--outer", a->outer, "Only the surface seen from outside: fill the cavities the grid's border cannot reach (a head's skin, not the brain)");
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
-    CLI::Option* max_tri = sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation; carved surfaces are not decimated)")
-                               ->capture_default_str();
-    sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel)");
+    sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
+    sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel)");
     sub->add_option("--texel-size", a->texel_size, "World units per texel (default: pattern size / 64, raised with a warning past 4 pages)");
     sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
     sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
@@ -80,8 +79,7 @@ void add_bake(CLI::App& app)
     a->cavity.add_options(sub);
     sub->add_option("--report", a->report, "Write the bake report (JSON) here");
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
-    sub->callback([a, max_tri] {
-        const bool max_triangles_given = max_tri->count() > 0;
+    sub->callback([a] {
         const auto t_start = std::chrono::steady_clock::now();
         // Everything that can be checked before work starts.
         if (!(ends_with_ci(a->out, ".glb") || ends_with_ci(a->out, ".gltf"))) throw InputError(a->out, "bake writes .glb or .gltf");
@@ -149,6 +147,7 @@ void add_bake(CLI::App& app)
         Mesh mesh;
         std::optional<SurfaceBoxInfo> sb;
         CarveStats cs;
+        std::optional<CarvedField> carved;
         if (a->cavity.given()) {
             sb = surface_box(ls, a->in.path);
             CavityParams cp = a->cavity.params(iso, inside, st);
@@ -156,12 +155,12 @@ void add_bake(CLI::App& app)
             cp.map.density = 1 / a->pattern_size;
             cp.map.kind = kind;
             cp.mapping_field = sf ? &*sf : nullptr;
-            const CarvedField g(ls, cavity, cp);
+            carved.emplace(ls, cavity, cp);
             CarveOptions co;
             co.supersample = a->cavity.supersample;
             Progress bar("carve");
             co.progress = [&](double fr) { bar.update(fr); };
-            mesh = extract_carved(g, co, &cs);
+            mesh = extract_carved(*carved, co, &cs);
         } else {
             MarchingCubesOptions mo;
             mo.iso = iso;
@@ -182,18 +181,12 @@ void add_bake(CLI::App& app)
         t0 = std::chrono::steady_clock::now();
         DecimateReport dr;
         if (a->max_triangles && mesh.triangle_count() > a->max_triangles) {
-            if (a->cavity.given()) {
-                // The decimater's error bound measures the distance to the level set, which a carved
-                // surface leaves on purpose: carved meshes are exported as extracted.
-                if (max_triangles_given)
-                    std::fprintf(stderr, "homotex: warning: --max-triangles: a carved surface is not decimated (%zu triangles)\n", mesh.triangle_count());
-            } else {
-                Progress bar("decimate");
-                DecimateOptions d;
-                d.max_triangles = a->max_triangles;
-                d.max_error = a->max_error;
-                mesh = decimate(mesh, ls, d, &dr);
-            }
+            Progress bar("decimate");
+            DecimateOptions d;
+            d.max_triangles = a->max_triangles;
+            d.max_error = a->max_error;
+            // A carved surface is kept near the carved field's zero set, not the level set.
+            mesh = carved ? decimate(mesh, CarvedDistance(*carved, a->cavity.supersample), d, &dr) : decimate(mesh, ls, d, &dr);
         }
         seconds["decimate"] = now_since(t0);
         if (!sb) sb = surface_box(ls, a->in.path);

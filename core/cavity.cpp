@@ -24,10 +24,11 @@ CarvedField::CarvedField(const LevelSet& surface, const Image& cavity, const Cav
 
 double CarvedField::intensity(const Vec3& x, const FieldSample& s) const
 {
-    FieldSample m = p_.mapping_field ? p_.mapping_field->sample(x) : s;
-    if (!(m.grad.norm() > 0)) m = s;
+    // The frame needs the Hessian: s may come without it (value_gradient).
+    FieldSample m;
+    if (p_.mapping_field) m = p_.mapping_field->sample(x);
+    if (!p_.mapping_field || !(m.grad.norm() > 0)) m = s.hess.isZero() ? ls_.field.sample(x) : s;
     if (!(m.grad.norm() > 0)) return 0;
-    if (p_.mapping_field == nullptr && m.hess.isZero()) m = ls_.field.sample(x);   // the frame needs the Hessian
     SurfaceFrame fr = frame_from_sample(x, m, ls_.inside);
     fr.P = fr.P.cwiseMax(p_.map.box.lo).cwiseMin(p_.map.box.hi);
     const Color c = shade_frame(fr, p_.map, img_);
@@ -90,6 +91,6 @@ std::vector<signed char> CarvedField::decide_blocks(const ValueBlocks& blocks, d
     return out;
 }
 
-double CarvedField::value(const Vec3& x) const { return value(x, ls_.field.sample(x)); }
+double CarvedField::value(const Vec3& x) const { return value(x, ls_.field.value_gradient(x)); }
 
 }  // namespace homotex

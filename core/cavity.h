@@ -42,7 +42,8 @@ public:
     // g at x (>= 0: in the carved solid). Evaluates the pattern only where the surface's field
     // cannot decide the sign alone (see known()).
     double value(const Vec3& x) const;
-    // g from a sample of the surface's field at x (value and gradient needed).
+    // g from a sample of the surface's field at x (value and gradient needed; the Hessian is taken
+    // where the pattern must be evaluated, if the sample has none).
     double value(const Vec3& x, const FieldSample& s) const;
     // The pattern's intensity at x: the mapping evaluated with the frame of the level set through x.
     double intensity(const Vec3& x, const FieldSample& s) const;

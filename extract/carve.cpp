@@ -7,6 +7,8 @@
 #include <oneapi/tbb/parallel_for.h>
 
 #include <atomic>
+#include <cmath>
+#include <limits>
 
 namespace homotex {
 
@@ -79,6 +81,17 @@ Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* s
         stats->pattern_samples = pattern;
     }
     return m;
+}
+
+double CarvedDistance::estimate(const Vec3& x) const
+{
+    const Volume& v = g_.surface().field.volume();
+    if ((x.array() < v.lo().array()).any() || (x.array() > v.hi().array()).any()) return 0;
+    const FieldSample s = g_.surface().field.value_gradient(x);
+    const double val = std::abs(g_.value(x, s));
+    if (g_.params().mode == CavityMode::depth) return val;
+    const double gn = s.grad.norm();
+    return gn > 0 ? val * std::abs(g_.params().hi - g_.params().lo) / gn : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace homotex

@@ -7,6 +7,7 @@
 
 #include "core/cavity.h"
 #include "core/mesh.h"
+#include "extract/decimate.h"
 
 #include <array>
 #include <functional>
@@ -29,5 +30,21 @@ struct CarveStats {
 // border, 2-manifold, counter-clockwise from outside, with area-weighted vertex normals. Vertices
 // lie on the fine grid's edges at g's linear crossings. Deterministic at any thread count.
 Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* stats = nullptr);
+
+// What the decimater keeps a carved surface close to: |g| itself in depth mode (world units; where
+// the pattern varies fast g is steeper than a distance, so |g| overstates the distance and the
+// cavity walls are kept), |g| (HI - LO) / |grad f| in intensity mode; 0 outside the grid (the caps);
+// normals area-weighted. spacing(): the fine grid's.
+class CarvedDistance : public SurfaceDistance {
+public:
+    CarvedDistance(const CarvedField& g, int supersample) : g_(g), k_(supersample) {}
+    double estimate(const Vec3& x) const override;
+    std::optional<Vec3> normal(const Vec3&) const override { return std::nullopt; }
+    double spacing() const override { return g_.surface().field.min_spacing() / k_; }
+
+private:
+    const CarvedField& g_;
+    int k_;
+};
 
 }  // namespace homotex

@@ -25,17 +25,6 @@ using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 
 Vec3 to_vec(const OMesh::Point& p) { return Vec3(p[0], p[1], p[2]); }
 
-// The distance estimate |f - iso| / |grad f| at x. Points outside the grid are on the padding's
-// caps (marching_cubes.h), which close the surface there on purpose: they count as 0.
-double level_distance(const LevelSet& ls, const Vec3& x)
-{
-    const Volume& v = ls.field.volume();
-    if ((x.array() < v.lo().array()).any() || (x.array() > v.hi().array()).any()) return 0;
-    const FieldSample s = ls.field.value_gradient(x);
-    const double g = s.grad.norm();
-    return g > 0 ? std::abs(s.value - ls.iso) / g : std::numeric_limits<double>::infinity();
-}
-
 // The points of a triangle where its distance to the level set is measured (see surface_error).
 // The collapse check uses the interior ones only (with_vertices false): vertices do not move.
 template <class F>
@@ -51,12 +40,12 @@ void triangle_samples(const Vec3& a, const Vec3& b, const Vec3& c, F&& visit, bo
 template <class MeshT>
 class ModLevelSetT : public OpenMesh::Decimater::ModBaseT<MeshT> {
 public:
-    DECIMATING_MODULE(ModLevelSetT, MeshT, LevelSet);
+    DECIMATING_MODULE(ModLevelSetT, MeshT, SurfaceDistance);
 
     explicit ModLevelSetT(MeshT& mesh) : Base(mesh, true) {}
-    void configure(const LevelSet* ls, double max_error)
+    void configure(const SurfaceDistance* d, double max_error)
     {
-        ls_ = ls;
+        d_ = d;
         max_error_ = max_error;
     }
 
@@ -71,7 +60,7 @@ public:
             bool ok = true;
             triangle_samples(
                 p[0], p[1], p[2], [&](const Vec3& x) {
-                    if (ok && level_distance(*ls_, x) > max_error_) ok = false;
+                    if (ok && d_->estimate(x) > max_error_) ok = false;
                 },
                 false);
             if (!ok) return float(Base::ILLEGAL_COLLAPSE);
@@ -80,26 +69,39 @@ public:
     }
 
 private:
-    const LevelSet* ls_ = nullptr;
+    const SurfaceDistance* d_ = nullptr;
     double max_error_ = 0;
 };
 }  // namespace
 
-// The distance reported: the first-order estimate where it is small (and accurate), else the
-// length of the walk onto the level set (the estimate is poor where the gradient is small).
-double measured_distance(const LevelSet& ls, const Vec3& x)
+double LevelSetDistance::estimate(const Vec3& x) const
 {
-    const double est = level_distance(ls, x);
-    const double h = ls.field.min_spacing();
+    const Volume& v = ls_.field.volume();
+    if ((x.array() < v.lo().array()).any() || (x.array() > v.hi().array()).any()) return 0;
+    const FieldSample s = ls_.field.value_gradient(x);
+    const double g = s.grad.norm();
+    return g > 0 ? std::abs(s.value - ls_.iso) / g : std::numeric_limits<double>::infinity();
+}
+
+// The first-order estimate where it is small (and accurate), else the length of the walk onto the
+// level set (the estimate is poor where the gradient is small).
+double LevelSetDistance::measured(const Vec3& x) const
+{
+    const double est = estimate(x);
+    const double h = ls_.field.min_spacing();
     if (est < 0.1 * h) return est;
     ProjectOptions po;
     po.max_steps = 100;
     po.max_distance = 20 * h;
-    const std::optional<Vec3> P = project_to_level(ls.field, ls.iso, x, po);
+    const std::optional<Vec3> P = project_to_level(ls_.field, ls_.iso, x, po);
     return P ? (*P - x).norm() : est;
 }
 
-SurfaceError surface_error(const Mesh& m, const LevelSet& ls)
+std::optional<Vec3> LevelSetDistance::normal(const Vec3& x) const { return outward_normal(ls_.field.value_gradient(x).grad, ls_.inside); }
+
+SurfaceError surface_error(const Mesh& m, const LevelSet& ls) { return surface_error(m, LevelSetDistance(ls)); }
+
+SurfaceError surface_error(const Mesh& m, const SurfaceDistance& dist)
 {
     SurfaceError e;
     double sum = 0;
@@ -110,7 +112,7 @@ SurfaceError surface_error(const Mesh& m, const LevelSet& ls)
             p[k] = Vec3(q[0], q[1], q[2]);
         }
         triangle_samples(p[0], p[1], p[2], [&](const Vec3& x) {
-            const double d = measured_distance(ls, x);
+            const double d = dist.measured(x);
             e.max = std::max(e.max, d);
             sum += d;
             ++e.samples;
@@ -122,6 +124,11 @@ SurfaceError surface_error(const Mesh& m, const LevelSet& ls)
 
 Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, DecimateReport* report)
 {
+    return decimate(in, LevelSetDistance(ls), opt, report);
+}
+
+Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions& opt, DecimateReport* report)
+{
     const std::size_t before = in.triangle_count();
     std::size_t target = opt.max_triangles;
     if (target == 0 && opt.ratio > 0) target = std::size_t(std::llround(opt.ratio * double(before)));
@@ -129,7 +136,7 @@ Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, De
     if (target == 0 || target >= before) {
         if (report) {
             report->triangles_after = before;
-            report->error = surface_error(in, ls);
+            report->error = surface_error(in, dist);
         }
         return in;
     }
@@ -158,8 +165,8 @@ Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, De
     dec.add(level);
     dec.module(quadric).unset_max_err();
     dec.module(flipping).set_max_normal_deviation(opt.max_normal_deviation);
-    const double max_error = opt.max_error > 0 ? opt.max_error : 0.5 * ls.field.min_spacing();
-    dec.module(level).configure(&ls, max_error);
+    const double max_error = opt.max_error > 0 ? opt.max_error : 0.5 * dist.spacing();
+    dec.module(level).configure(&dist, max_error);
     HOMOTEX_CHECK(dec.initialize(), "OpenMesh decimater did not initialise");
     dec.decimate_to_faces(0, target);
     om.garbage_collection();
@@ -167,18 +174,30 @@ Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, De
     Mesh out;
     out.positions.reserve(om.n_vertices() * 3);
     out.normals.reserve(om.n_vertices() * 3);
+    om.update_face_normals();
     for (auto v : om.vertices()) {
         const auto& p = om.point(v);
         out.positions.insert(out.positions.end(), {float(p[0]), float(p[1]), float(p[2])});
-        const Vec3 n = outward_normal(ls.field.value_gradient(to_vec(p)).grad, ls.inside);
-        out.normals.insert(out.normals.end(), {float(n.x()), float(n.y()), float(n.z())});
+        std::optional<Vec3> n = dist.normal(to_vec(p));
+        if (!n) {
+            // The faces' area-weighted normal.
+            Vec3 sum = Vec3::Zero();
+            for (auto f : om.vf_range(v)) {
+                Vec3 q[3];
+                int k = 0;
+                for (auto w : om.fv_range(f)) q[k++] = to_vec(om.point(w));
+                sum += (q[1] - q[0]).cross(q[2] - q[0]);
+            }
+            n = sum.norm() > 0 ? Vec3(sum.normalized()) : Vec3::UnitZ();
+        }
+        out.normals.insert(out.normals.end(), {float(n->x()), float(n->y()), float(n->z())});
     }
     for (auto f : om.faces())
         for (auto v : om.fv_range(f)) out.indices.push_back(std::uint32_t(v.idx()));
     if (report) {
         report->triangles_after = out.triangle_count();
         report->reached_target = out.triangle_count() <= target;
-        report->error = surface_error(out, ls);
+        report->error = surface_error(out, dist);
     }
     return out;
 }

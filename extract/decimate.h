@@ -6,6 +6,7 @@
 #include "core/mesh.h"
 
 #include <cstddef>
+#include <optional>
 
 namespace homotex {
 
@@ -17,6 +18,34 @@ struct DecimateOptions {
     double max_normal_deviation = 60;   // degrees: a collapse may not turn a face's normal more
 };
 
+// What the decimater keeps the surface close to. estimate(x): a cheap distance from x to the
+// surface, world units, checked at sample points of every face a collapse changes; measured(x):
+// the distance reported afterwards (may be more careful); normal(x): the outward normal for a
+// kept vertex, or nothing to take the faces' area-weighted normal.
+class SurfaceDistance {
+public:
+    virtual ~SurfaceDistance() = default;
+    virtual double estimate(const Vec3& x) const = 0;
+    virtual double measured(const Vec3& x) const { return estimate(x); }
+    virtual std::optional<Vec3> normal(const Vec3& x) const = 0;
+    virtual double spacing() const = 0;   // the default max_error is half of this
+};
+
+// The distance to a level set: |f - iso| / |grad f| (points outside the grid, on the padding's
+// caps, count as 0); measured by the walk onto the level set where that estimate is over a tenth
+// of a voxel; normals from the gradient.
+class LevelSetDistance : public SurfaceDistance {
+public:
+    explicit LevelSetDistance(const LevelSet& ls) : ls_(ls) {}
+    double estimate(const Vec3& x) const override;
+    double measured(const Vec3& x) const override;
+    std::optional<Vec3> normal(const Vec3& x) const override;
+    double spacing() const override { return ls_.field.min_spacing(); }
+
+private:
+    const LevelSet& ls_;
+};
+
 // Distance of the surface from the level set, sampled over every triangle (its vertices, edge
 // midpoints, centroid and the three points halfway from the centroid to the vertices), world
 // units: |f - iso| / |grad f| where that is under a tenth of a voxel, else the length of the
@@ -26,6 +55,7 @@ struct SurfaceError {
     std::size_t samples = 0;
 };
 SurfaceError surface_error(const Mesh& m, const LevelSet& ls);
+SurfaceError surface_error(const Mesh& m, const SurfaceDistance& d);
 
 struct DecimateReport {
     std::size_t triangles_before = 0, triangles_after = 0;
@@ -39,5 +69,7 @@ struct DecimateReport {
 // closed and manifold. Kept vertices do not move, so they stay on the level set. Normals are taken
 // again from the field's gradient. Deterministic (single-threaded).
 Mesh decimate(const Mesh& m, const LevelSet& ls, const DecimateOptions& opt, DecimateReport* report = nullptr);
+// The same against any surface (a carved one: extract/carve.h).
+Mesh decimate(const Mesh& m, const SurfaceDistance& d, const DecimateOptions& opt, DecimateReport* report = nullptr);
 
 }  // namespace homotex
