@@ -8,6 +8,7 @@
 #include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
 #include "extract/carve.h"
+#include "extract/decimate.h"
 #include "extract/mesh_analysis.h"
 #include "models/patterns.h"
 #include "models/volumes.h"
@@ -143,6 +144,36 @@ TEST_CASE("carving: the depth follows the pattern to half a fine voxel, closed a
     }
     CHECK(worst <= 0.25);
     CHECK(deepest > 1.3);   // the ramp's intensity (R + G + B) / 3 reaches 2/3: 1.33 deep
+}
+
+TEST_CASE("carving: a carved mesh decimates against the carved field, closed and manifold", "[cavity][extract]")
+{
+    const Model ball(models::ball(61));
+    const Image skin = models::skin(256);
+    const CarvedField g(*ball.ls, skin, ball.depth(1, 6));
+    CarveOptions co;
+    co.supersample = 2;
+    const Mesh mesh = extract_carved(g, co);
+    DecimateOptions d;
+    d.max_triangles = mesh.triangle_count() / 2;
+    DecimateReport rep;
+    const CarvedDistance dist(g, 2);
+    const Mesh dec = decimate(mesh, dist, d, &rep);
+    CHECK(dec.triangle_count() <= d.max_triangles);
+    CHECK(analyze_mesh(dec, false).closed_manifold());
+    CHECK(dec.normals.size() == dec.positions.size());
+    // Every face a collapse changed was checked at its centroid against half a fine voxel; the
+    // others are Marching Cubes' own faces, whose centroids lie off g's zero set by up to what
+    // the undecimated mesh shows.
+    auto worst_centroid = [&](const Mesh& m) {
+        double w = 0;
+        for (std::size_t t = 0; t < m.triangle_count(); ++t)
+            w = std::max(w, dist.estimate((vertex(m, m.indices[3 * t]) + vertex(m, m.indices[3 * t + 1]) + vertex(m, m.indices[3 * t + 2])) / 3));
+        return w;
+    };
+    const double before = worst_centroid(mesh), after = worst_centroid(dec);
+    CHECK(after <= std::max(0.25, before) + 1e-9);
+    CHECK(rep.error.mean < 0.1);
 }
 
 TEST_CASE("carving: the ray-cast reference and the baked carved ball agree", "[cavity][render]")
