@@ -75,8 +75,20 @@ double CarvedField::value(const Vec3& x, const FieldSample& s) const
 {
     double v = 0;
     if (known(s.value, s.grad.norm(), 0, &v) != 0) return v;
+    if (p_.mode == CavityMode::depth) {
+        // In the carved zone the first-order estimate is not trusted: the distance is the walk
+        // onto the level set. Where no walk reaches it within the depth and a voxel, x is deep
+        // inside a plateau of the field (the filled interior of --outer), not below the surface.
+        const double est = s_ * (s.value - ls_.iso) / s.grad.norm();
+        ProjectOptions po;
+        po.max_distance = p_.depth + ls_.field.min_spacing();
+        po.max_steps = 40;
+        const std::optional<Vec3> P = project_to_level(ls_.field, ls_.iso, x, po);
+        if (!P) return est >= 0 ? p_.depth : est;
+        const double d = (est >= 0 ? 1.0 : -1.0) * (*P - x).norm();
+        return d - p_.depth * intensity(x, s);
+    }
     const double p = intensity(x, s);
-    if (p_.mode == CavityMode::depth) return s_ * (s.value - ls_.iso) / s.grad.norm() - p_.depth * p;
     const double fn = (s.value - p_.lo) / (p_.hi - p_.lo);
     return fn - std::max(iso_n_, p);
 }

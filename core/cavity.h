@@ -17,8 +17,10 @@ enum class CavityMode {
     // p = 0 leaves the surface where it was; p = 1 carves through the zone to f = hi.
     intensity,
     // For volumes whose transition zone is thin (MRI skin): carve to depth * p below the surface,
-    // with d = s (f - iso) / |grad f| the signed distance estimate (s = +1 when the object is
-    // f >= iso), and g = d - depth * p, in world units.
+    // g = d - depth * p in world units, d the signed distance to the level set (positive on the
+    // object's side): the length of the walk onto it (project_to_level) where the estimate
+    // s (f - iso) / |grad f| puts x near the carved zone, that estimate farther away. A point
+    // from which no walk reaches the level set within depth plus a voxel counts as deep inside.
     depth,
 };
 
