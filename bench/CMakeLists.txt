@@ -16,3 +16,7 @@ target_link_libraries(bench_atlas PRIVATE homotex_core homotex_extract homotex_b
 add_executable(bench_render bench_render.cpp)
 target_compile_definitions(bench_render PRIVATE HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}")
 target_link_libraries(bench_render PRIVATE homotex_core homotex_extract homotex_bake homotex_render homotex_models TBB::tbb homotex_warnings)
+
+add_executable(bench_carve bench_carve.cpp)
+target_compile_definitions(bench_carve PRIVATE HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}")
+target_link_libraries(bench_carve PRIVATE homotex_core homotex_extract homotex_models TBB::tbb homotex_warnings)

@@ -28,7 +28,8 @@ struct CarveStats {
 
 // Extracts {g = 0}: closed by caps half a fine voxel outside the grid where the solid reaches the
 // border, 2-manifold, counter-clockwise from outside, with area-weighted vertex normals. Vertices
-// lie on the fine grid's edges at g's linear crossings. Deterministic at any thread count.
+// lie on the fine grid's edges, at g's linear crossing refined to g's own zero on the edge
+// (regula falsi). Deterministic at any thread count.
 Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* stats = nullptr);
 
 // What the decimater keeps a carved surface close to: |g| itself in depth mode (world units; where

@@ -4,6 +4,9 @@
 // baked asset agree on it.
 #include "bake/bake.h"
 #include "core/cavity.h"
+#include "core/fill.h"
+#include "core/smooth.h"
+#include "core/volume_io.h"
 #include "core/surface_box.h"
 #include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
@@ -267,4 +270,63 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
         CHECK(std::count(b.err.begin(), b.err.end(), '\n') == 1);
     }
     CHECK(dir.count() == files);
+}
+
+TEST_CASE("carving the MRI head: a validator-clean, closed, manifold asset whose depths follow the pattern", "[cavity][mri]")
+{
+    test::TempDir dir("cavity_head");
+    const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz", skin = dir.file("skin.png"), out = dir.file("carved.glb"), rep = dir.file("carved.json");
+    REQUIRE(test::run_homotex("models skin -o '" + skin + "'").exit_code == 0);
+    // The skin carved 1.5 mm deep where the pattern is white, at the volume's own resolution
+    // (--supersample 1: 40 s; 2 takes minutes), decimated to the default 200,000 triangles.
+    const auto r = test::run_homotex("bake '" + head + "' --outer --keep largest --pattern '" + skin + "' --pattern-size 12 --pattern-smooth 16 --cavity '" + skin +
+                                     "' --cavity-mode depth --cavity-depth 1.5 --supersample 1 -o '" + out + "' --report '" + rep + "'");
+    INFO(r.out << r.err);
+    REQUIRE(r.exit_code == 0);
+    const nlohmann::json v = test::validate_gltf(out);
+    INFO(v.dump());
+    CHECK(v["errors"] == 0);
+    CHECK(v["warnings"] == 0);
+    std::ifstream in(rep);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    CHECK(j["mesh"]["closed_manifold"] == true);
+    CHECK(j["mesh"]["genus"] == 0);   // the carve does not reach the filled interior
+    CHECK(j["mesh"]["triangles"] == 200000);
+    CHECK(j["carve"]["pattern_samples"].get<long>() > 1000000);
+
+    // The depths, in process (the same carve): at every vertex d(x) - 1.5 p(x), d by the walk onto
+    // the level set. Measured: median 0.000, p99 0.25, 99.9% within half a voxel.
+    const Volume vol = fill_cavities(read_volume(head), 35, Inside::greater);
+    const Field f(vol);
+    const LevelSet ls{f, 35.0};
+    const Volume smooth = gaussian_smooth(vol, 16);
+    const Field sf(smooth);
+    const Image pattern = read_image(skin);
+    CavityParams cp;
+    cp.mode = CavityMode::depth;
+    cp.depth = 1.5;
+    cp.map.box = surface_box(ls, head).box;
+    cp.map.density = 1.0 / 12;
+    cp.mapping_field = &sf;
+    const CarvedField g(ls, pattern, cp);
+    CarveOptions co;
+    co.supersample = 1;
+    const Mesh m = extract_carved(g, co);
+    CHECK(analyze_mesh(m, false).closed_manifold());
+    std::vector<double> err;
+    for (std::size_t i = 0; i < m.vertex_count(); i += 3) {
+        const Vec3 x = vertex(m, i);
+        if ((x.array() < vol.lo().array()).any() || (x.array() > vol.hi().array()).any()) continue;   // caps
+        ProjectOptions po;
+        po.max_distance = 3.5;
+        po.max_steps = 40;
+        const auto P = project_to_level(f, 35, x, po);
+        if (!P) continue;
+        const FieldSample s = f.sample(x);
+        err.push_back(std::abs((s.value >= 35 ? 1.0 : -1.0) * (*P - x).norm() - 1.5 * g.intensity(x, s)));
+    }
+    REQUIRE(err.size() > 40000);   // every third vertex
+    std::sort(err.begin(), err.end());
+    CHECK(err[err.size() / 2] < 0.01);
+    CHECK(double(std::upper_bound(err.begin(), err.end(), 0.5) - err.begin()) / double(err.size()) > 0.995);
 }
