@@ -288,7 +288,7 @@ void add_bake(CLI::App& app)
                 r["carve"] = {{"grid", {cs.dims[0], cs.dims[1], cs.dims[2]}},
                               {"spacing", vec(cs.spacing)},
                               {"field_samples", cs.samples},
-                              {"pattern_samples", cs.pattern_samples}};
+                              {"undecided_samples", cs.undecided_samples}};
             nlohmann::ordered_json pages = nlohmann::ordered_json::array();
             for (const auto& [w, h] : br.atlas.pages) pages.push_back({w, h});
             r["atlas"] = {{"pages", pages},

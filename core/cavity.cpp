@@ -42,9 +42,11 @@ int CarvedField::known(double f, double grad_norm, double margin, double* value)
             *value = s_ * (f - ls_.iso) >= 0 ? 1 : -1;
             return s_ * (f - ls_.iso) >= 0 ? 1 : -1;
         }
+        // Outside the object g < 0 whatever p is. Inside, the first-order estimate can be off by
+        // any factor (on a plateau of the field it is huge though the surface is near), so only
+        // the walk in value() decides.
         const double d = s_ * (f - ls_.iso) / grad_norm;
         if (d < -margin) return *value = d, -1;
-        if (d > p_.depth + margin) return *value = d - p_.depth, 1;
         return 0;
     }
     const double fn = (f - p_.lo) / (p_.hi - p_.lo);
@@ -80,12 +82,14 @@ double CarvedField::value(const Vec3& x, const FieldSample& s) const
         // onto the level set. Where no walk reaches it within the depth and a voxel, x is deep
         // inside a plateau of the field (the filled interior of --outer), not below the surface.
         const double est = s_ * (s.value - ls_.iso) / s.grad.norm();
+        if (est < 0) return est;   // outside: negative for every p (known() with margin 0)
         ProjectOptions po;
         po.max_distance = p_.depth + ls_.field.min_spacing();
         po.max_steps = 40;
         const std::optional<Vec3> P = project_to_level(ls_.field, ls_.iso, x, po);
-        if (!P) return est >= 0 ? p_.depth : est;
-        const double d = (est >= 0 ? 1.0 : -1.0) * (*P - x).norm();
+        if (!P) return ls_.field.min_spacing();   // deeper than the carve reaches: inside
+        const double d = (*P - x).norm();
+        if (d > p_.depth) return d - p_.depth;   // inside for every p
         return d - p_.depth * intensity(x, s);
     }
     const double p = intensity(x, s);

@@ -18,9 +18,10 @@ enum class CavityMode {
     intensity,
     // For volumes whose transition zone is thin (MRI skin): carve to depth * p below the surface,
     // g = d - depth * p in world units, d the signed distance to the level set (positive on the
-    // object's side): the length of the walk onto it (project_to_level) where the estimate
-    // s (f - iso) / |grad f| puts x near the carved zone, that estimate farther away. A point
-    // from which no walk reaches the level set within depth plus a voxel counts as deep inside.
+    // object's side). Outside, d is the estimate s (f - iso) / |grad f| (g < 0 there whatever p
+    // is); inside, the length of the walk onto the level set (project_to_level): the estimate
+    // can be off by any factor on a plateau of the field. A point from which no walk reaches the
+    // level set within depth plus a voxel counts as deep inside.
     depth,
 };
 

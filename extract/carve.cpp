@@ -27,7 +27,7 @@ Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* s
     const double margin = 2 * fine.spacing.maxCoeff();
     // Per block of the volume: -1 / +1 where the field alone decides g's sign, else 0.
     const std::vector<signed char> decided = g.decide_blocks(blocks, margin);
-    std::atomic<long> samples{0}, pattern{0};
+    std::atomic<long> samples{0}, undecided{0};
     MarchingCubesOptions mo;
     mo.project = false;
     mo.progress = opt.progress;
@@ -54,7 +54,7 @@ Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* s
                 row[i] = float(val);
             }
             samples += ns;
-            pattern += np;
+            undecided += np;
         });
     };
     Mesh m = marching_cubes(fine, mo);
@@ -119,7 +119,7 @@ Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* s
         stats->dims = {fine.nx, fine.ny, fine.nz};
         stats->spacing = fine.spacing;
         stats->samples = samples;
-        stats->pattern_samples = pattern;
+        stats->undecided_samples = undecided;
     }
     return m;
 }

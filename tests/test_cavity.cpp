@@ -102,7 +102,7 @@ TEST_CASE("carving: p = 0 leaves the surface, p = 1 moves it by the full depth (
             for (std::size_t i = 0; i < mesh.vertex_count(); ++i) worst = std::max(worst, std::abs(c.depth(vertex(mesh, i)) - expect));
             INFO("p = " << expect / 3);
             CHECK(worst <= half);
-            if (expect == 0) CHECK(st.pattern_samples > 0);
+            if (expect == 0) CHECK(st.undecided_samples > 0);
         }
     }
     // Intensity mode on the ball: the zone 0..3 of its signed distance, p = 1 carves to f = 3.
@@ -238,7 +238,7 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
     const nlohmann::json j = nlohmann::json::parse(in);
     CHECK(j["parameters"]["cavity_mode"] == "depth");
     CHECK(j["carve"]["grid"][0] == 81);
-    CHECK(j["carve"]["pattern_samples"].get<long>() > 0);
+    CHECK(j["carve"]["undecided_samples"].get<long>() > 0);
     CHECK(j["mesh"]["closed_manifold"] == true);
     CHECK(test::validate_gltf(out)["errors"] == 0);
     const auto rc = test::run_homotex("raycast '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + skin +
@@ -292,10 +292,10 @@ TEST_CASE("carving the MRI head: a validator-clean, closed, manifold asset whose
     CHECK(j["mesh"]["closed_manifold"] == true);
     CHECK(j["mesh"]["genus"] == 0);   // the carve does not reach the filled interior
     CHECK(j["mesh"]["triangles"] == 200000);
-    CHECK(j["carve"]["pattern_samples"].get<long>() > 1000000);
+    CHECK(j["carve"]["undecided_samples"].get<long>() > 1000000);
 
     // The depths, in process (the same carve): at every vertex d(x) - 1.5 p(x), d by the walk onto
-    // the level set. Measured: median 0.000, p99 0.25, 99.9% within half a voxel.
+    // the level set. Measured (bench_carve, every vertex): all but 1 of 155,462 within half a voxel.
     const Volume vol = fill_cavities(read_volume(head), 35, Inside::greater);
     const Field f(vol);
     const LevelSet ls{f, 35.0};
@@ -328,5 +328,6 @@ TEST_CASE("carving the MRI head: a validator-clean, closed, manifold asset whose
     REQUIRE(err.size() > 40000);   // every third vertex
     std::sort(err.begin(), err.end());
     CHECK(err[err.size() / 2] < 0.01);
-    CHECK(double(std::upper_bound(err.begin(), err.end(), 0.5) - err.begin()) / double(err.size()) > 0.995);
+    CHECK(double(std::upper_bound(err.begin(), err.end(), 0.5) - err.begin()) / double(err.size()) > 0.9999);
+    CHECK(err[err.size() * 99 / 100] < 0.01);
 }
