@@ -64,4 +64,14 @@ void ValueBlocks::bounds(const int b[3], Vec3& lo, Vec3& hi) const
     }
 }
 
+double ValueBlocks::exit(const int b[3], const Vec3& g, const Vec3& gd) const
+{
+    Vec3 lo, hi;
+    bounds(b, lo, hi);
+    double te = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a)
+        if (gd[a] != 0) te = std::min(te, ((gd[a] > 0 ? hi[a] : lo[a]) - g[a]) / gd[a]);
+    return te;
+}
+
 }  // namespace homotex

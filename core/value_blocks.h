@@ -28,6 +28,9 @@ public:
     const Range& range(int index) const { return ranges_[std::size_t(index)]; }
     // Grid-coordinate box of block b (the outer blocks reach beyond the grid).
     void bounds(const int b[3], Vec3& lo, Vec3& hi) const;
+    // How far along gd (a direction in grid coordinates) the point g of block b leaves it: the
+    // parameter s at which g + s gd crosses the block's box.
+    double exit(const int b[3], const Vec3& g, const Vec3& gd) const;
     double data_range() const { return data_range_; }   // max - min over the whole volume
     std::size_t count() const { return ranges_.size(); }
 

@@ -67,42 +67,36 @@ public:
             return;
         }
         const int k = r - G_.pad;
+        const int nx = v_.nx, ny = v_.ny, pad = G_.pad;
+        if (pad) {
+            std::fill(out, out + N0, -1.0f);
+            std::fill(out + std::size_t(N1 - 1) * N0, out + n, -1.0f);
+        }
+        // Row j of the plane, between its padding; a value is written relative to the surface,
+        // ties (x = 0) inside, and values within float rounding of it keep their side.
+        auto row = [&](int j) {
+            float* o = out + std::size_t(j + pad) * N0;
+            if (pad) o[0] = o[N0 - 1] = -1.0f;
+            return o + pad;
+        };
+        auto put = [](double rel) { return rel >= 0 ? std::max(float(rel), 0.0f) : std::min(float(rel), -1e-30f); };
         if (source_) {
             // The caller's plane, already relative to the surface.
             source_(k, raw_.data());
-            const int nx = v_.nx, ny = v_.ny, pad = G_.pad;
-            if (pad) {
-                std::fill(out, out + N0, -1.0f);
-                std::fill(out + std::size_t(N1 - 1) * N0, out + n, -1.0f);
-            }
             for (int j = 0; j < ny; ++j) {
-                float* o = out + std::size_t(j + pad) * N0;
-                if (pad) o[0] = o[N0 - 1] = -1.0f;
-                o += pad;
+                float* o = row(j);
                 const float* src = &raw_[std::size_t(j) * std::size_t(nx)];
-                for (int i = 0; i < nx; ++i) o[i] = src[i] >= 0 ? std::max(src[i], 0.0f) : std::min(src[i], -1e-30f);
+                for (int i = 0; i < nx; ++i) o[i] = put(src[i]);
             }
             return;
         }
         const double* a = slice(std::max(k - 1, 0));
         const double* b = slice(k);
         const double* c = slice(std::min(k + 1, v_.nz - 1));
-        const int nx = v_.nx, ny = v_.ny, pad = G_.pad;
-        if (pad) {
-            std::fill(out, out + N0, -1.0f);
-            std::fill(out + std::size_t(N1 - 1) * N0, out + n, -1.0f);
-        }
         for (int j = 0; j < ny; ++j) {
-            float* o = out + std::size_t(j + pad) * N0;
-            if (pad) o[0] = o[N0 - 1] = -1.0f;
-            o += pad;
+            float* o = row(j);
             const std::size_t base = std::size_t(j) * std::size_t(nx);
-            for (int i = 0; i < nx; ++i) {
-                const double g = (a[base + i] + 4.0 * b[base + i] + c[base + i]) / 6.0;
-                // Values within float rounding of iso keep their side: ties (x = 0) are inside.
-                const double rel = sign_ * (g - iso_);
-                o[i] = rel >= 0 ? std::max(float(rel), 0.0f) : std::min(float(rel), -1e-30f);
-            }
+            for (int i = 0; i < nx; ++i) o[i] = put(sign_ * ((a[base + i] + 4.0 * b[base + i] + c[base + i]) / 6.0 - iso_));
         }
     }
 

@@ -83,13 +83,7 @@ std::optional<RayHit> march(const Volume& v, const ValueBlocks& blocks, const Kn
         int b[3];
         const int k = known(blocks.block_of(g, b));
         if (k != 0) {
-            Vec3 lo, hi;
-            blocks.bounds(b, lo, hi);
-            double te = std::numeric_limits<double>::infinity();
-            const Vec3 gd = d.cwiseProduct(inv_sp);
-            for (int a = 0; a < 3; ++a)
-                if (gd[a] != 0) te = std::min(te, ((gd[a] > 0 ? hi[a] : lo[a]) - g[a]) / gd[a]);
-            *exit_t = t + te;
+            *exit_t = t + blocks.exit(b, g, d.cwiseProduct(inv_sp));
             return k > 0;
         }
         *exit_t = -1;
@@ -269,12 +263,7 @@ PixelOut paint_ray(const LevelSet& ls, const ValueBlocks& blocks, const Image& p
         const ValueBlocks::Range& r = blocks.range(blocks.block_of(g, b));
         if (greater ? r.hi < ls.iso : r.lo > ls.iso) {
             // No opacity anywhere in this block: step to its far side, keeping the step grid.
-            Vec3 lo, hi;
-            blocks.bounds(b, lo, hi);
-            double te = std::numeric_limits<double>::infinity();
-            const Vec3 gd = d.cwiseProduct(inv_sp);
-            for (int a = 0; a < 3; ++a)
-                if (gd[a] != 0) te = std::min(te, ((gd[a] > 0 ? hi[a] : lo[a]) - g[a]) / gd[a]);
+            const double te = blocks.exit(b, g, d.cwiseProduct(inv_sp));
             t += std::max(step, std::ceil(te / step) * step);
             continue;
         }
