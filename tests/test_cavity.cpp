@@ -246,11 +246,8 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
     INFO(rc.out << rc.err);
     CHECK(rc.exit_code == 0);
 
-    struct Bad {
-        std::string args, expect;
-    };
     const std::string o = " -o '" + dir.file("x.glb") + "'";
-    const Bad cases[] = {
+    const std::vector<test::BadInput> cases = {
         {base + " --cavity-mode depth" + o, "--cavity-depth: depth mode needs a positive --cavity-depth"},
         {"bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity-depth 2" + o, "--cavity: the cavity options need --cavity IMG"},
         {base + " --supersample 9" + o, "--supersample: must be in 1 .. 8"},
@@ -261,15 +258,7 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
         {"raycast '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + skin + "' --mode paint -o '" + dir.file("x.png") + "'",
          "--cavity: ray-casts in --mode surface only"},
     };
-    const std::size_t files = dir.count();
-    for (const Bad& c : cases) {
-        const auto b = test::run_homotex(c.args);
-        INFO(c.args << "\n" << b.err);
-        CHECK(b.exit_code != 0);
-        CHECK(b.err.rfind("homotex: " + c.expect, 0) == 0);
-        CHECK(std::count(b.err.begin(), b.err.end(), '\n') == 1);
-    }
-    CHECK(dir.count() == files);
+    test::check_bad_input(cases, dir);
 }
 
 TEST_CASE("carving the MRI head: a validator-clean, closed, manifold asset whose depths follow the pattern", "[cavity][mri]")

@@ -22,6 +22,9 @@
 #include <sstream>
 
 using namespace homotex;
+using homotex::test::BadInput;
+using homotex::test::check_bad_input;
+using homotex::test::count_lines;
 using homotex::test::run_homotex;
 using homotex::test::TempDir;
 
@@ -35,35 +38,7 @@ std::vector<nlohmann::ordered_json> json_lines(const std::string& out)
     return v;
 }
 
-int count_lines(const std::string& s);
 
-struct BadInput {
-    std::string args, stdin_text, expect;   // expect: the start of stderr after "homotex: "
-    BadInput(std::string a, std::string e) : args(std::move(a)), expect(std::move(e)) {}
-    BadInput(std::string a, std::string in, std::string e) : args(std::move(a)), stdin_text(std::move(in)), expect(std::move(e)) {}
-};
-
-// Each case fails with one line starting "homotex: " + expect, a non-zero exit, and leaves the
-// folder as it was (no output, no temporary).
-void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir)
-{
-    const std::size_t files = dir.count();
-    for (const BadInput& c : cases) {
-        const auto r = run_homotex(c.args, c.stdin_text);
-        INFO(c.args << "\nstderr: " << r.err);
-        CHECK(r.exit_code != 0);
-        CHECK(r.err.rfind("homotex: " + c.expect, 0) == 0);
-        CHECK(count_lines(r.err) == 1);
-        CHECK(dir.count() == files);
-    }
-}
-
-int count_lines(const std::string& s)
-{
-    int n = 0;
-    for (char c : s) n += c == '\n';
-    return n;
-}
 
 // The analytic mapping of a ball centred at c: N radial, W = (I - NN^T)/r at the point P.
 Vec2 analytic_uv(const Vec3& P, const Vec3& c, const Box& box, double density, WallHit& hit, Vec2& S)

@@ -74,4 +74,24 @@ nlohmann::json validate_gltf(const std::string& file)
     return nlohmann::json::parse(line);
 }
 
+int count_lines(const std::string& s)
+{
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir)
+{
+    const std::size_t files = dir.count();
+    for (const BadInput& c : cases) {
+        const auto r = run_homotex(c.args, c.stdin_text);
+        INFO(c.args << "\nstderr: " << r.err);
+        CHECK(r.exit_code != 0);
+        CHECK(r.err.rfind("homotex: " + c.expect, 0) == 0);
+        CHECK(count_lines(r.err) == 1);
+        CHECK(dir.count() == files);
+    }
+}
+
 }  // namespace homotex::test

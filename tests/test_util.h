@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace homotex::test {
 
@@ -41,6 +42,20 @@ inline SurfaceFrame ball_frame(const Vec3& c, double r, const Vec3& n)
 
 // Runs the homotex executable with the given arguments (a shell-quoted string) and optional stdin.
 RunResult run_homotex(const std::string& args, const std::string& stdin_text = "");
+
+// Lines in a text (its newlines).
+int count_lines(const std::string& s);
+
+// A command that must fail: its arguments, optional stdin, and the start of stderr after "homotex: ".
+struct BadInput {
+    std::string args, stdin_text, expect;
+    BadInput(std::string a, std::string e) : args(std::move(a)), expect(std::move(e)) {}
+    BadInput(std::string a, std::string in, std::string e) : args(std::move(a)), stdin_text(std::move(in)), expect(std::move(e)) {}
+};
+
+// Each case fails with one line starting "homotex: " + expect, a non-zero exit, and leaves the
+// folder as it was (no output, no temporary).
+void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir);
 
 // The Khronos glTF validator's report for a file: {"errors":..,"warnings":..,"messages":[..]}.
 nlohmann::json validate_gltf(const std::string& file);
