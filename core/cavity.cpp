@@ -81,8 +81,7 @@ double CarvedField::value(const Vec3& x, const FieldSample& s) const
         // In the carved zone the first-order estimate is not trusted: the distance is the walk
         // onto the level set. Where no walk reaches it within the depth and a voxel, x is deep
         // inside a plateau of the field (the filled interior of --outer), not below the surface.
-        const double est = s_ * (s.value - ls_.iso) / s.grad.norm();
-        if (est < 0) return est;   // outside: negative for every p (known() with margin 0)
+        // (Outside, known() has returned already.)
         ProjectOptions po;
         po.max_distance = p_.depth + ls_.field.min_spacing();
         po.max_steps = 40;
