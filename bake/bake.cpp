@@ -21,7 +21,12 @@ Image bake_pattern(const Image& pattern, double texel, double pattern_size)
     return prefilter_pattern(pattern, texel / pattern_size * (pattern.width - 1), footprint_texels);
 }
 
-BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern, const BakeParams& p, const std::string& source)
+namespace {
+
+// Everything but the texel evaluation, which `texels` does with the atlas, the prefiltered pattern
+// and the options.
+template <class Texels>
+BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, const std::string& source, const Texels& texels)
 {
     HOMOTEX_CHECK(p.pattern_size > 0, "pattern size");
     BakeResult r;
@@ -75,7 +80,7 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
     to.project = p.project;
     to.scale_every = p.scale_every;
     to.progress = progress("bake");
-    r.texels = bake_texels(m, r.atlas, ls, filtered, to);
+    r.texels = texels(r.atlas, filtered, to);
     r.stats.seconds_texels = since(t0);
 
     t0 = std::chrono::steady_clock::now();
@@ -93,6 +98,19 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
     r.stats.scale = summarize(r.texels.scale);
     r.stats.seconds_quality = since(t0);
     return r;
+}
+
+}  // namespace
+
+BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern, const BakeParams& p, const std::string& source)
+{
+    return bake_mesh(m, pattern, p, source, [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_texels(m, a, ls, img, o); });
+}
+
+BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const Image& pattern, const BakeParams& p, const std::string& source)
+{
+    return bake_mesh(pm.mesh, pattern, p, source,
+                     [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_patch_texels(pm, patches, a, img, o); });
 }
 
 }  // namespace homotex

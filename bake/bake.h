@@ -56,4 +56,8 @@ Image bake_pattern(const Image& pattern, double texel, double pattern_size);
 // explicit texel size). Deterministic at any thread count.
 BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern, const BakeParams& p, const std::string& source);
 
+// The same for a mesh tessellated from Bezier patches: texels at their true (u, v) on the
+// patches (bake_patch_texels). p.mapping_field and p.project do not apply.
+BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const Image& pattern, const BakeParams& p, const std::string& source);
+
 }  // namespace homotex

@@ -1,8 +1,10 @@
 // Per chart: every texel within the gutter of a triangle belongs to the nearest one (inside wins);
-// its centre, carried to space by that triangle's affine map (extrapolated beyond the edge for
-// gutter texels), is projected onto the level set and shaded there.
+// its centre, with barycentric coordinates from that triangle's layout (extrapolated beyond the
+// edge for gutter texels), is carried to the surface by the surface's evaluator (the level set's
+// projection, or the patch's (u, v)) and shaded there.
 #include "bake/texel_bake.h"
 
+#include "core/bezier.h"
 #include "core/error.h"
 #include "core/huge_pages.h"
 
@@ -44,9 +46,29 @@ Color mean_colour(const Image& img)
     return c;
 }
 
-}  // namespace
+// What the loop asks of the surface, one evaluator per chart (it keeps per-triangle state):
+//   void triangle(std::uint32_t t)                  the texels that follow belong to triangle t
+//   Evaluated frame(const double b[3], double dist)  the frame at barycentric b (dist > 0: gutter)
+//   std::optional<SurfaceFrame> near(const Vec3& X) the frame nearest X (measure_scale's steps)
+struct Evaluated {
+    std::optional<SurfaceFrame> frame;
+    bool planar = false;   // mapped with the triangle's own plane
+    double moved = 0;      // world units from the triangle's point to the frame's
+};
 
-TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt)
+// The plane of triangle t as a frame at X (clamped into the box): the fallback off the surface.
+SurfaceFrame plane_frame(const Vec3* P, const Vec3& X, const Box& box)
+{
+    SurfaceFrame pf;
+    pf.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
+    const Vec3 n = (P[1] - P[0]).cross(P[2] - P[0]);
+    pf.N = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
+    tangent_basis(pf.N, pf.T1, pf.T2);
+    return pf;
+}
+
+template <class MakeEvaluator>
+TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt, const MakeEvaluator& make_evaluator)
 {
     HOMOTEX_CHECK(pattern.width > 0 && pattern.channels > 0, "empty pattern");
     TexelBakeResult res;
@@ -69,18 +91,6 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
         std::vector<ScaleSample> scale;
     };
     std::vector<ChartOut> out(atlas.charts.size());
-    // The level set may reach a little beyond the box where the volume touches the grid's border
-    // (the field's clamp continues it); such points are mapped from the box's nearest point.
-    const Box& box = opt.map.box;
-    // Cap texels (below) look for the level set only within a voxel: near the rim it continues
-    // there (the field's clamp extends it), farther in there is none to find.
-    ProjectOptions near_cap;
-    near_cap.max_distance = surface.field.min_spacing();
-    auto frame_with = [&](const Vec3& X, const ProjectOptions& po) {
-        return opt.project ? mapping_frame(surface, opt.mapping_field, box, X, po) : mapping_frame_at(surface, opt.mapping_field, box, X);
-    };
-    const FrameAt frame_at = [&](const Vec3& X) { return frame_with(X, ProjectOptions{}); };
-    const Vec3 grid_lo = surface.field.volume().lo(), grid_hi = surface.field.volume().hi();
     const double step = 0.5 * atlas.texel_size;
     std::atomic<long> done{0};
     std::mutex progress_mutex;
@@ -93,14 +103,11 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
             const std::vector<std::int32_t>& owner = atlas.owner[std::size_t(c.page)];
             const int pw = atlas.pages[std::size_t(c.page)][0], ph = atlas.pages[std::size_t(c.page)][1];
             Image& page = res.pages[std::size_t(c.page)];
-            // The owning triangle changes rarely from one texel to the next: its layout, corners and
-            // whether it is a cap are kept until it does. Triangles wholly outside the grid are the
-            // caps that close a surface at its border: the field has no surface there, but near the rim.
+            auto ev = make_evaluator();
+            const FrameAt frame_at = [&ev](const Vec3& X) { return ev.near(X); };
+            // The owning triangle changes rarely from one texel to the next.
             std::int64_t cached = -1;
             std::optional<PlaneTriangle> tri;
-            Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-            bool cap = false;
-            auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
             for (int y = 0; y < std::min(c.height, ph - c.y); ++y)
                 for (int x = 0; x < c.width; ++x) {
                     const std::int32_t own = owner[std::size_t(c.y + y) * std::size_t(pw) + std::size_t(c.x + x)];
@@ -110,39 +117,17 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
                         V2 q[3];
                         for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j], atlas.corners[6 * t + 2 * j + 1]);
                         tri.emplace(q);
-                        for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(m, m.indices[3 * t + std::size_t(j)]);
-                        cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
+                        ev.triangle(t);
                         cached = own;
                     }
                     double b[3] = {0, 0, 0};
                     const double dist = tri->distance(V2(c.x + x + 0.5, c.y + y + 0.5), b);
-                    const Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
-                    std::optional<SurfaceFrame> fr = frame_with(X, cap ? near_cap : ProjectOptions{});
-                    if (!fr && !cap && dist > 0) {
-                        // Beyond a sharp feature the extrapolated point can miss: try the nearest
-                        // point of the triangle.
-                        for (double& v : b) v = std::max(v, 0.0);
-                        const double s = b[0] + b[1] + b[2];
-                        fr = frame_at((b[0] * P[0] + b[1] * P[1] + b[2] * P[2]) / s);
-                    }
-                    bool planar = false;
-                    if (!fr) {
-                        // Off the level set (caps, and texels no projection reaches): mapped with the
-                        // triangle's own plane.
-                        SurfaceFrame pf;
-                        pf.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
-                        const Vec3 n = (P[1] - P[0]).cross(P[2] - P[0]);
-                        pf.N = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
-                        tangent_basis(pf.N, pf.T1, pf.T2);
-                        fr = pf;
-                        planar = true;
-                        ++o.planar;
-                    } else {
-                        o.max_move = std::max(o.max_move, (fr->P - X).norm());
-                    }
-                    const Color col = shade_frame(*fr, opt.map, pattern);
-                    if (!planar && dist == 0 && opt.scale_every > 0 && picked(c.page, c.x + x, c.y + y, opt.scale_every))
-                        if (auto sc = measure_scale(frame_at, *fr, opt.map, step)) o.scale.push_back(*sc);
+                    const Evaluated e = ev.frame(b, dist);
+                    if (e.planar) ++o.planar;
+                    else o.max_move = std::max(o.max_move, e.moved);
+                    const Color col = shade_frame(*e.frame, opt.map, pattern);
+                    if (!e.planar && dist == 0 && opt.scale_every > 0 && picked(c.page, c.x + x, c.y + y, opt.scale_every))
+                        if (auto sc = measure_scale(frame_at, *e.frame, opt.map, step)) o.scale.push_back(*sc);
                     (dist == 0 ? o.inside : o.gutter) += 1;
                     float* dst = page.at(c.x + x, c.y + y);
                     for (int k = 0; k < channels; ++k) dst[k] = col[std::size_t(k)];
@@ -162,6 +147,128 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
         res.scale.insert(res.scale.end(), o.scale.begin(), o.scale.end());
     }
     return res;
+}
+
+// Level sets: the triangle's point, projected onto the level set (or mapped where it is, for a
+// carved surface). Triangles wholly outside the grid are the caps that close a surface at its
+// border: the field has no surface there, but near the rim.
+struct LevelSetEvaluator {
+    const Mesh& m;
+    const LevelSet& surface;
+    const TexelBakeOptions& opt;
+    Vec3 grid_lo, grid_hi;
+    ProjectOptions near_cap;
+    Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+    bool cap = false;
+
+    LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
+        : m(mesh), surface(ls), opt(o), grid_lo(ls.field.volume().lo()), grid_hi(ls.field.volume().hi())
+    {
+        // Cap texels look for the level set only within a voxel: near the rim it continues there
+        // (the field's clamp extends it), farther in there is none to find.
+        near_cap.max_distance = ls.field.min_spacing();
+    }
+    std::optional<SurfaceFrame> at(const Vec3& X, const ProjectOptions& po) const
+    {
+        // The level set may reach a little beyond the box where the volume touches the grid's
+        // border (the field's clamp continues it); such points are mapped from the box's nearest point.
+        return opt.project ? mapping_frame(surface, opt.mapping_field, opt.map.box, X, po) : mapping_frame_at(surface, opt.mapping_field, opt.map.box, X);
+    }
+    void triangle(std::uint32_t t)
+    {
+        for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(m, m.indices[3 * t + std::size_t(j)]);
+        auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
+        cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
+    }
+    Evaluated frame(const double* b, double dist) const
+    {
+        Evaluated e;
+        const Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
+        e.frame = at(X, cap ? near_cap : ProjectOptions{});
+        if (!e.frame && !cap && dist > 0) {
+            // Beyond a sharp feature the extrapolated point can miss: try the nearest point of the triangle.
+            double c[3];
+            for (int k = 0; k < 3; ++k) c[k] = std::max(b[k], 0.0);
+            const double s = c[0] + c[1] + c[2];
+            e.frame = near((c[0] * P[0] + c[1] * P[1] + c[2] * P[2]) / s);
+        }
+        if (!e.frame) {
+            // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
+            e.frame = plane_frame(P, X, opt.map.box);
+            e.planar = true;
+        } else {
+            e.moved = (e.frame->P - X).norm();
+        }
+        return e;
+    }
+    std::optional<SurfaceFrame> near(const Vec3& X) const { return at(X, ProjectOptions{}); }
+};
+
+// Patches: the texel's (u, v) on the triangle's patch, from the corners' (u, v); beyond the
+// patch's edge (gutter texels) the patch's own polynomial continues it.
+struct PatchEvaluator {
+    const PatchMesh& pm;
+    const std::vector<BezierPatch>& patches;
+    const TexelBakeOptions& opt;
+    const BezierPatch* patch = nullptr;
+    const float* q = nullptr;
+    Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+    Vec2 last = Vec2::Zero();   // the last texel's (u, v): where near() starts
+
+    std::optional<SurfaceFrame> at(double u, double v) const
+    {
+        std::optional<SurfaceFrame> f = patch_frame(*patch, u, v);
+        if (f) f->P = f->P.cwiseMax(opt.map.box.lo).cwiseMin(opt.map.box.hi);
+        return f;
+    }
+    void triangle(std::uint32_t t)
+    {
+        patch = &patches[pm.patch[t]];
+        q = &pm.params[6 * std::size_t(t)];
+        for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
+    }
+    Evaluated frame(const double* b, double) 
+    {
+        Evaluated e;
+        last = Vec2(b[0] * q[0] + b[1] * q[2] + b[2] * q[4], b[0] * q[1] + b[1] * q[3] + b[2] * q[5]);
+        const Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
+        e.frame = at(last.x(), last.y());
+        if (!e.frame) {
+            e.frame = plane_frame(P, X, opt.map.box);
+            e.planar = true;
+        } else {
+            e.moved = (e.frame->P - X).norm();
+        }
+        return e;
+    }
+    // Gauss-Newton on |S(u, v) - X|^2 from the last texel's (u, v).
+    std::optional<SurfaceFrame> near(const Vec3& X) const
+    {
+        Vec2 uv = last;
+        for (int it = 0; it < 12; ++it) {
+            const PatchPoint s = evaluate(*patch, uv.x(), uv.y());
+            Eigen::Matrix<double, 3, 2> J;
+            J << s.Su, s.Sv;
+            const Eigen::Matrix2d JtJ = J.transpose() * J;
+            if (!(std::abs(JtJ.determinant()) > 1e-30)) return std::nullopt;
+            const Vec2 d = JtJ.ldlt().solve(J.transpose() * (X - s.S));
+            uv += d;
+            if (d.norm() < 1e-12) break;
+        }
+        return at(uv.x(), uv.y());
+    }
+};
+
+}  // namespace
+
+TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt)
+{
+    return bake_with(atlas, pattern, opt, [&] { return LevelSetEvaluator(m, surface, opt); });
+}
+
+TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt)
+{
+    return bake_with(atlas, pattern, opt, [&] { return PatchEvaluator{pm, patches, opt}; });
 }
 
 }  // namespace homotex

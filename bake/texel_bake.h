@@ -1,8 +1,10 @@
-// Texel evaluation: every texel of every chart, gutter included, moved from its triangle's plane
-// onto the level set (MATH.md §2), mapped (§3-6) and written as colour.
+// Texel evaluation: every texel of every chart, gutter included, carried from its triangle's plane
+// to the surface (onto the level set, MATH.md §2, or to its (u, v) on a Bezier patch), mapped
+// (§3-6) and written as colour.
 #pragma once
 
 #include "bake/atlas.h"
+#include "core/bezier.h"
 #include "core/image.h"
 #include "core/mapping.h"
 #include "core/mapping_analysis.h"
@@ -29,8 +31,8 @@ struct TexelBakeResult {
     std::vector<Image> pages;           // one per atlas page, the pattern's channel count (3 or 4)
     long inside_texels = 0;             // texel centres inside a triangle
     long gutter_texels = 0;             // evaluated outside every triangle, within the gutter
-    long planar_texels = 0;             // off the level set (caps at the grid's border): mapped with their triangle's plane
-    double max_move = 0;                // farthest a texel moved onto the level set, world units
+    long planar_texels = 0;             // off the surface (caps at the grid's border): mapped with their triangle's plane
+    double max_move = 0;                // farthest a texel moved from its triangle to the surface, world units
     std::vector<ScaleSample> scale;     // MATH.md §7 at a deterministic sample of inside texels
 };
 
@@ -38,5 +40,13 @@ struct TexelBakeResult {
 // texel footprint first (prefilter_pattern). oneTBB-parallel over charts; the bytes do not depend
 // on the thread count. Texels no chart reaches get the pattern's mean colour.
 TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt);
+
+// The same for a mesh tessellated from Bezier patches (the patches as tessellate() saw them,
+// oriented): every texel is evaluated at its true (u, v) on its triangle's patch, the (u, v) of
+// its barycentric coordinates (extrapolated beyond the patch's edge for gutter texels), with the
+// patch's own frame (patch_frame), its position clamped into the box. opt.mapping_field and
+// opt.project do not apply.
+TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const Atlas& atlas, const Image& pattern,
+                                  const TexelBakeOptions& opt);
 
 }  // namespace homotex

@@ -16,6 +16,7 @@
 #include "extract/decimate.h"
 #include "extract/marching_cubes.h"
 #include "extract/mesh_analysis.h"
+#include "extract/tessellate.h"
 
 #include <nlohmann/json.hpp>
 #include <oneapi/tbb/global_control.h>
@@ -49,6 +50,249 @@ double now_since(std::chrono::steady_clock::time_point t0) { return std::chrono:
 
 nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
+// The pattern, with the edge check of MATH.md §6 (warned about, or reconciled with --fix-edges).
+Image read_pattern(const BakeArgs& a, EdgeMismatch& em)
+{
+    PixelDepth depth;
+    Image pattern = read_image(a.pattern, &depth);
+    em = edge_mismatch(pattern);
+    if (em.max > 1.0 / 255) {
+        if (a.fix_edges) {
+            pattern = reconcile_edges(pattern);
+            std::printf("%s: bottom row and left column differed by up to %.3g (mean %.3g); reconciled (--fix-edges)\n", a.pattern.c_str(), em.max, em.mean);
+        } else {
+            std::fprintf(stderr, "homotex: warning: %s: bottom row and left column differ by up to %.3g (mean %.3g, of 1); the box edges will show it; --fix-edges reconciles them\n",
+                         a.pattern.c_str(), em.max, em.mean);
+        }
+    }
+    return pattern;
+}
+
+// Bake parameters both inputs share; progress bars live in `bars` until it is cleared.
+BakeParams bake_params(const BakeArgs& a, MappingKind kind, std::map<std::string, std::unique_ptr<Progress>>& bars)
+{
+    BakeParams bp;
+    bp.pattern_size = a.pattern_size;
+    bp.texel_size = a.texel_size;
+    bp.max_texture = a.max_texture;
+    bp.gutter = a.gutter;
+    bp.mapping = kind;
+    bp.progress = [&bars](const std::string& stage, double fr) {
+        auto& b = bars[stage];
+        if (!b) b = std::make_unique<Progress>(stage);
+        b->update(fr);
+    };
+    bp.warn = [](const std::string& m) { std::fprintf(stderr, "homotex: warning: %s\n", m.c_str()); };
+    return bp;
+}
+
+// The parameters recorded in the asset's extras and the report, both inputs.
+nlohmann::ordered_json common_params(const BakeArgs& a, const BakeResult& br, MappingKind kind, const std::string& units)
+{
+    nlohmann::ordered_json params;
+    params["pattern"] = a.pattern;
+    params["pattern_size"] = a.pattern_size;
+    params["texel_size"] = br.stats.texel_size;
+    params["mapping"] = mapping_name(kind);
+    params["fix_edges"] = a.fix_edges;
+    params["max_texture"] = a.max_texture;
+    params["gutter"] = a.gutter;
+    params["units"] = units;
+    params["up"] = a.up;
+    return params;
+}
+
+void write_asset(const BakeArgs& a, const BakeResult& br, const nlohmann::ordered_json& params, GltfOptions g)
+{
+    g.generator = std::string("homotex ") + HOMOTEX_VERSION;
+    g.unlit = a.unlit;
+    g.jpeg = a.jpeg;
+    g.extras_json = nlohmann::ordered_json{{"homotex", params}}.dump();
+    GltfAsset asset;
+    asset.parts = br.parts;
+    asset.textures = br.texels.pages;
+    write_gltf(a.out, asset, g);
+}
+
+// The report's atlas, density, seam and scale sections, both inputs.
+void report_bake(nlohmann::ordered_json& r, const BakeResult& br)
+{
+    nlohmann::ordered_json pages = nlohmann::ordered_json::array();
+    for (const auto& [w, h] : br.atlas.pages) pages.push_back({w, h});
+    r["atlas"] = {{"pages", pages},
+                  {"charts", br.atlas.charts.size()},
+                  {"utilization", br.stats.utilization},
+                  {"inside_texels", br.texels.inside_texels},
+                  {"gutter_texels", br.texels.gutter_texels},
+                  {"planar_texels", br.texels.planar_texels},
+                  {"max_projection", br.texels.max_move},
+                  {"unfolded_edges", br.atlas.unfolded_edges},
+                  {"seam_edges", br.atlas.seam_edges},
+                  {"pattern_pixels_per_texel", br.stats.pattern_pixels_per_texel},
+                  {"prefiltered_pattern", {br.stats.prefiltered_width, br.stats.prefiltered_height}}};
+    r["texel_density"] = {{"min", br.stats.density_min},
+                          {"p5", br.stats.density_p5},
+                          {"median", br.stats.density_median},
+                          {"p95", br.stats.density_p95},
+                          {"max", br.stats.density_max}};
+    r["seam_error_8bit"] = {{"edges", br.stats.seams.edges},
+                            {"samples", br.stats.seams.samples},
+                            {"median", br.stats.seams.median},
+                            {"p99", br.stats.seams.p99},
+                            {"max", br.stats.seams.max}};
+    const ScaleStats& s = br.stats.scale;
+    r["scale"] = {{"samples", s.count},
+                  {"area_p5", s.area_p5},
+                  {"area_median", s.area_median},
+                  {"area_p95", s.area_p95},
+                  {"anisotropy_median", s.aniso_median},
+                  {"anisotropy_p95", s.aniso_p95}};
+}
+
+void write_report(const std::string& path, nlohmann::ordered_json& r, const std::map<std::string, double>& seconds)
+{
+    struct rusage ru {};
+    getrusage(RUSAGE_SELF, &ru);
+    r["peak_memory_mb"] = double(ru.ru_maxrss) / 1024.0;
+    r["seconds"] = seconds;
+    write_atomically(path, [&](const std::string& tmp) {
+        std::ofstream o(tmp);
+        o << r.dump(2) << "\n";
+        if (!o) throw InputError(path, "cannot write");
+    });
+}
+
+// The summary's atlas, seam and timing lines, both inputs.
+void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& units, std::map<std::string, double>& seconds, int threads)
+{
+    std::printf("atlas: %zu page%s (", br.atlas.pages.size(), br.atlas.pages.size() > 1 ? "s" : "");
+    for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
+    std::printf("), %zu charts, utilization %.3f, texel %.4g %s (%.1f per pattern instance)\n", br.atlas.charts.size(), br.stats.utilization,
+                br.stats.texel_size, units == "unknown" ? "world units (mm assumed)" : units.c_str(), a.pattern_size / br.stats.texel_size);
+    std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
+                br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges, br.stats.scale.area_p5, br.stats.scale.area_median,
+                br.stats.scale.area_p95, br.stats.scale.aniso_median);
+    const bool volume = seconds.count("extract") != 0;
+    std::printf("wrote %s in %.2f s (%s %.2f, %s%.2f, atlas %.2f, bake %.2f) on %d thread%s\n", a.out.c_str(), seconds["total"], volume ? "extract" : "tessellate",
+                seconds[volume ? "extract" : "tessellate"], volume ? "decimate " : "joins ", seconds[volume ? "decimate" : "joins"], seconds["atlas"], seconds["bake"],
+                threads, threads > 1 ? "s" : "");
+}
+
+
+// homotex bake PATCHES.bpt: orient and join the patches, tessellate them to --max-error, bake the
+// texels at their true (u, v), export. Volume options are refused by name.
+void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clock::time_point t_start, MappingKind kind, GltfOptions g, int threads)
+{
+    for (const char* o : {"--iso", "--inside", "--outer", "--keep", "--max-triangles", "--pattern-smooth", "--cavity", "--cavity-mode", "--cavity-depth",
+                          "--cavity-range", "--supersample", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-header"})
+        if (sub.count(o)) throw InputError(a.in.path, std::string(o) + " applies to volumes, not to Bezier patches");
+    std::map<std::string, double> seconds;
+    auto t0 = std::chrono::steady_clock::now();
+    EdgeMismatch em;
+    const Image pattern = read_pattern(a, em);
+    std::vector<BezierPatch> patches = read_bpt(a.in.path);
+    Vec3 lo = Vec3::Constant(1e300), hi = -lo;
+    for (const BezierPatch& p : patches)
+        for (const Vec3& q : p.P) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    const double diag = (hi - lo).norm();
+    if (!(diag > 0)) throw InputError(a.in.path, "every control point is the same point");
+    const std::string units = a.units.empty() ? "unknown" : a.units;
+    g.metres_per_unit = metres_per_unit(units, a.in.path);
+    seconds["read"] = now_since(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    const PatchTopology topo = orient_patches(patches, 1e-7 * diag);
+    seconds["joins"] = now_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    TessellateOptions to;
+    to.max_error = a.max_error > 0 ? a.max_error : 1e-3 * diag;
+    const PatchMesh pm = tessellate(patches, topo, to, a.in.path);
+    seconds["tessellate"] = now_since(t0);
+
+    // The box: the tessellation's bounds grown by 1% of their largest side (no texel point leaves it
+    // by more than the chordal error; gutter points beyond are clamped in).
+    Box surface{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
+    for (std::size_t v = 0; v < pm.mesh.vertex_count(); ++v) {
+        surface.lo = surface.lo.cwiseMin(mesh_vertex(pm.mesh, std::uint32_t(v)));
+        surface.hi = surface.hi.cwiseMax(mesh_vertex(pm.mesh, std::uint32_t(v)));
+    }
+    const double grow = std::max(pm.max_error, 0.01 * surface.size().maxCoeff());
+    const Box box{surface.lo.array() - grow, surface.hi.array() + grow};
+    std::map<std::string, std::unique_ptr<Progress>> bars;
+    BakeParams bp = bake_params(a, kind, bars);
+    bp.box = box;
+    const BakeResult br = bake_patches(pm, patches, pattern, bp, a.in.path);
+    bars.clear();
+    seconds["atlas"] = br.stats.seconds_atlas;
+    seconds["bake"] = br.stats.seconds_texels;
+    seconds["quality"] = br.stats.seconds_quality;
+
+    t0 = std::chrono::steady_clock::now();
+    nlohmann::ordered_json params = common_params(a, br, kind, units);
+    params["max_error"] = to.max_error;
+    params["box"] = {{"lo", vec(box.lo)}, {"hi", vec(box.hi)}};
+    params["surface_box"] = {{"lo", vec(surface.lo)}, {"hi", vec(surface.hi)}};
+    write_asset(a, br, params, g);
+    seconds["write"] = now_since(t0);
+    seconds["total"] = now_since(t_start);
+
+    const std::vector<std::size_t> creases = topo.creases();
+    if (!a.report.empty()) {
+        std::size_t exported = 0;
+        for (const Mesh& p : br.parts) exported += p.vertex_count();
+        const MeshAnalysis an = analyze_mesh(pm.mesh, false);
+        nlohmann::ordered_json r;
+        r["tool"] = std::string("homotex ") + HOMOTEX_VERSION;
+        r["inputs"] = {{"patches", a.in.path},
+                       {"patch_count", patches.size()},
+                       {"pattern", a.pattern},
+                       {"pattern_pixels", {pattern.width, pattern.height}},
+                       {"pattern_channels", pattern.channels},
+                       {"pattern_edge_mismatch", {{"max", em.max}, {"mean", em.mean}}}};
+        r["parameters"] = params;
+        r["parameters"]["threads"] = threads;
+        r["parameters"]["unlit"] = a.unlit;
+        r["parameters"]["jpeg"] = a.jpeg;
+        nlohmann::ordered_json cr = nlohmann::ordered_json::array();
+        for (std::size_t c : creases) {
+            const PatchJoin& j = topo.joins[c];
+            cr.push_back({{"patches", {j.a.patch + 1, j.b.patch + 1}}, {"max_angle_deg", j.max_angle}});
+        }
+        double smooth_max = 0;
+        for (const PatchJoin& j : topo.joins)
+            if (j.max_angle <= topo.crease_angle) smooth_max = std::max(smooth_max, j.max_angle);
+        nlohmann::ordered_json flipped = nlohmann::ordered_json::array();
+        for (int f : topo.flipped) flipped.push_back(f + 1);
+        r["patches"] = {{"components", topo.components},
+                        {"joins", topo.joins.size()},
+                        {"smooth_joins_max_angle_deg", smooth_max},
+                        {"creases", cr},
+                        {"poles", topo.poles.size()},
+                        {"open_sides", topo.open.size()},
+                        {"unorientable_joins", topo.unorientable},
+                        {"flipped", flipped}};
+        r["mesh"] = {{"triangles", pm.mesh.triangle_count()},
+                     {"vertices", pm.mesh.vertex_count()},
+                     {"exported_vertices", exported},
+                     {"chordal_error", pm.max_error},
+                     {"boundary_edges", an.boundary_edges},
+                     {"area", an.area}};
+        report_bake(r, br);
+        write_report(a.report, r, seconds);
+    }
+    std::printf("%s: %zu patches in %d connected set%s, %zu joins (%zu creases), %zu poles, %zu open sides; %zu triangles within %.3g\n", a.in.path.c_str(),
+                patches.size(), topo.components, topo.components > 1 ? "s" : "", topo.joins.size(), creases.size(), topo.poles.size(), topo.open.size(),
+                pm.mesh.triangle_count(), pm.max_error);
+    for (std::size_t c : creases) {
+        const PatchJoin& j = topo.joins[c];
+        std::printf("crease: patches %d and %d meet with only C0 continuity (normals differ by up to %.2f degrees); the pattern has a seam there\n", j.a.patch + 1,
+                    j.b.patch + 1, j.max_angle);
+    }
+    if (topo.unorientable)
+        std::fprintf(stderr, "homotex: warning: %s: %d joins run the same way on both sides even after reorienting (a one-sided set of patches); they are left open\n",
+                     a.in.path.c_str(), topo.unorientable);
+    print_bake(a, br, units, seconds, threads);
+}
 }  // namespace
 
 void add_bake(CLI::App& app)
@@ -64,7 +308,7 @@ void add_bake(CLI::App& app)
     sub->add_flag("--outer", a->outer, "Only the surface seen from outside: fill the cavities the grid's border cannot reach (a head's skin, not the brain)");
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
     sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
-    sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel)");
+    sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel); for .bpt the chordal error of the tessellation (default: 0.1% of the control points' bounding-box diagonal)");
     sub->add_option("--texel-size", a->texel_size, "World units per texel (default: pattern size / 64, raised with a warning past 4 pages)");
     sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
     sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
@@ -79,7 +323,8 @@ void add_bake(CLI::App& app)
     a->cavity.add_options(sub);
     sub->add_option("--report", a->report, "Write the bake report (JSON) here");
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
-    sub->callback([a] {
+    sub->get_option("volume")->description("Volume file (.nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw with --raw-dims), or Bezier patches (.bpt)");
+    sub->callback([a, sub] {
         const auto t_start = std::chrono::steady_clock::now();
         // Everything that can be checked before work starts.
         if (!(ends_with_ci(a->out, ".glb") || ends_with_ci(a->out, ".gltf"))) throw InputError(a->out, "bake writes .glb or .gltf");
@@ -102,22 +347,16 @@ void add_bake(CLI::App& app)
         if (!a->camera.empty()) g.camera = parse_camera(a->camera);
         const int threads = a->threads ? a->threads : tbb::info::default_concurrency();
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+        if (ends_with_ci(a->in.path, ".bpt")) {
+            bake_bezier(*a, *sub, t_start, kind, g, threads);
+            return;
+        }
         std::map<std::string, double> seconds;
 
         // Read.
         auto t0 = std::chrono::steady_clock::now();
-        PixelDepth depth;
-        Image pattern = read_image(a->pattern, &depth);
-        const EdgeMismatch em = edge_mismatch(pattern);
-        if (em.max > 1.0 / 255) {
-            if (a->fix_edges) {
-                pattern = reconcile_edges(pattern);
-                std::printf("%s: bottom row and left column differed by up to %.3g (mean %.3g); reconciled (--fix-edges)\n", a->pattern.c_str(), em.max, em.mean);
-            } else {
-                std::fprintf(stderr, "homotex: warning: %s: bottom row and left column differ by up to %.3g (mean %.3g, of 1); the box edges will show it; --fix-edges reconciles them\n",
-                             a->pattern.c_str(), em.max, em.mean);
-            }
-        }
+        EdgeMismatch em;
+        const Image pattern = read_pattern(*a, em);
         const Image cavity = a->cavity.given() ? read_image(a->cavity.image) : Image{};
         const Volume input = a->in.read();
         const std::string units = a->units.empty() ? input.units : a->units;
@@ -191,22 +430,11 @@ void add_bake(CLI::App& app)
         seconds["decimate"] = now_since(t0);
         if (!sb) sb = surface_box(ls, a->in.path);
 
-        BakeParams bp;
-        bp.pattern_size = a->pattern_size;
-        bp.texel_size = a->texel_size;
-        bp.max_texture = a->max_texture;
-        bp.gutter = a->gutter;
-        bp.mapping = kind;
+        std::map<std::string, std::unique_ptr<Progress>> bars;
+        BakeParams bp = bake_params(*a, kind, bars);
         bp.box = sb->box;
         bp.mapping_field = sf ? &*sf : nullptr;
         bp.project = !a->cavity.given();
-        std::map<std::string, std::unique_ptr<Progress>> bars;
-        bp.progress = [&](const std::string& stage, double fr) {
-            auto& b = bars[stage];
-            if (!b) b = std::make_unique<Progress>(stage);
-            b->update(fr);
-        };
-        bp.warn = [](const std::string& m) { std::fprintf(stderr, "homotex: warning: %s\n", m.c_str()); };
         const BakeResult br = bake_surface(mesh, ls, pattern, bp, a->in.path);
         bars.clear();
         seconds["atlas"] = br.stats.seconds_atlas;
@@ -215,22 +443,13 @@ void add_bake(CLI::App& app)
 
         // Write.
         t0 = std::chrono::steady_clock::now();
-        nlohmann::ordered_json params;
+        nlohmann::ordered_json params = common_params(*a, br, kind, units);
         params["iso"] = iso;
         params["inside"] = a->inside;
-        params["pattern"] = a->pattern;
-        params["pattern_size"] = a->pattern_size;
-        params["texel_size"] = br.stats.texel_size;
-        params["mapping"] = mapping_name(kind);
         params["pattern_smooth"] = a->smooth;
-        params["fix_edges"] = a->fix_edges;
         params["outer"] = a->outer;
         params["keep"] = a->keep;
         params["max_triangles"] = a->max_triangles;
-        params["max_texture"] = a->max_texture;
-        params["gutter"] = a->gutter;
-        params["units"] = units;
-        params["up"] = a->up;
         if (a->cavity.given()) {
             params["cavity"] = a->cavity.image;
             params["cavity_mode"] = a->cavity.mode;
@@ -243,14 +462,7 @@ void add_bake(CLI::App& app)
         }
         params["box"] = {{"lo", vec(sb->box.lo)}, {"hi", vec(sb->box.hi)}};
         params["surface_box"] = {{"lo", vec(sb->surface.lo)}, {"hi", vec(sb->surface.hi)}};   // what --view frames
-        g.generator = std::string("homotex ") + HOMOTEX_VERSION;
-        g.unlit = a->unlit;
-        g.jpeg = a->jpeg;
-        g.extras_json = nlohmann::ordered_json{{"homotex", params}}.dump();
-        GltfAsset asset;
-        asset.parts = br.parts;
-        asset.textures = br.texels.pages;
-        write_gltf(a->out, asset, g);
+        write_asset(*a, br, params, g);
         seconds["write"] = now_since(t0);
         seconds["total"] = now_since(t_start);
         std::size_t exported = 0;
@@ -289,57 +501,12 @@ void add_bake(CLI::App& app)
                               {"spacing", vec(cs.spacing)},
                               {"field_samples", cs.samples},
                               {"undecided_samples", cs.undecided_samples}};
-            nlohmann::ordered_json pages = nlohmann::ordered_json::array();
-            for (const auto& [w, h] : br.atlas.pages) pages.push_back({w, h});
-            r["atlas"] = {{"pages", pages},
-                          {"charts", br.atlas.charts.size()},
-                          {"utilization", br.stats.utilization},
-                          {"inside_texels", br.texels.inside_texels},
-                          {"gutter_texels", br.texels.gutter_texels},
-                          {"planar_texels", br.texels.planar_texels},
-                          {"max_projection", br.texels.max_move},
-                          {"unfolded_edges", br.atlas.unfolded_edges},
-                          {"seam_edges", br.atlas.seam_edges},
-                          {"pattern_pixels_per_texel", br.stats.pattern_pixels_per_texel},
-                          {"prefiltered_pattern", {br.stats.prefiltered_width, br.stats.prefiltered_height}}};
-            r["texel_density"] = {{"min", br.stats.density_min},
-                                  {"p5", br.stats.density_p5},
-                                  {"median", br.stats.density_median},
-                                  {"p95", br.stats.density_p95},
-                                  {"max", br.stats.density_max}};
-            r["seam_error_8bit"] = {{"edges", br.stats.seams.edges},
-                                    {"samples", br.stats.seams.samples},
-                                    {"median", br.stats.seams.median},
-                                    {"p99", br.stats.seams.p99},
-                                    {"max", br.stats.seams.max}};
-            const ScaleStats& s = br.stats.scale;
-            r["scale"] = {{"samples", s.count},
-                          {"area_p5", s.area_p5},
-                          {"area_median", s.area_median},
-                          {"area_p95", s.area_p95},
-                          {"anisotropy_median", s.aniso_median},
-                          {"anisotropy_p95", s.aniso_p95}};
-            struct rusage ru {};
-            getrusage(RUSAGE_SELF, &ru);
-            r["peak_memory_mb"] = double(ru.ru_maxrss) / 1024.0;
-            r["seconds"] = seconds;
-            write_atomically(a->report, [&](const std::string& tmp) {
-                std::ofstream o(tmp);
-                o << r.dump(2) << "\n";
-                if (!o) throw InputError(a->report, "cannot write");
-            });
+            report_bake(r, br);
+            write_report(a->report, r, seconds);
         }
         std::printf("%s: iso %g, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso, extracted, cr.kept,
                     cr.components, mesh.triangle_count());
-        std::printf("atlas: %zu page%s (", br.atlas.pages.size(), br.atlas.pages.size() > 1 ? "s" : "");
-        for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
-        std::printf("), %zu charts, utilization %.3f, texel %.4g %s (%.1f per pattern instance)\n", br.atlas.charts.size(), br.stats.utilization,
-                    br.stats.texel_size, units == "unknown" ? "world units (mm assumed)" : units.c_str(), a->pattern_size / br.stats.texel_size);
-        std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
-                    br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges, br.stats.scale.area_p5, br.stats.scale.area_median,
-                    br.stats.scale.area_p95, br.stats.scale.aniso_median);
-        std::printf("wrote %s in %.2f s (extract %.2f, decimate %.2f, atlas %.2f, bake %.2f) on %d thread%s\n", a->out.c_str(), seconds["total"],
-                    seconds["extract"], seconds["decimate"], seconds["atlas"], seconds["bake"], threads, threads > 1 ? "s" : "");
+        print_bake(*a, br, units, seconds, threads);
     });
 }
 

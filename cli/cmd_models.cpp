@@ -3,8 +3,10 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "models/patterns.h"
+#include "models/teapot.h"
 #include "models/volumes.h"
 
+#include <chrono>
 #include <cstdio>
 
 namespace homotex::cli {
@@ -20,21 +22,41 @@ struct ModelArgs {
 void add_models(CLI::App& app)
 {
     auto a = std::make_shared<ModelArgs>();
-    CLI::App* sub = app.add_subcommand("models", "Write a generated volume (ball torus genus2 dipole noise) or pattern (checker ramp skin)");
-    sub->add_option("name", a->name, "ball, torus, genus2, dipole, noise, checker, ramp or skin")->required();
+    CLI::App* sub = app.add_subcommand("models", "Write a generated volume (ball torus genus2 dipole noise teapot-volume) or pattern (checker ramp skin)");
+    sub->add_option("name", a->name, "ball, torus, genus2, dipole, noise, teapot-volume, checker, ramp or skin")->required();
     sub->add_option("-o,--output", a->out, "Output: .nii/.nii.gz/.nrrd for volumes, an image (.png, .tif, .exr) for patterns")->required();
-    sub->add_option("--size", a->size, "Samples per axis (volumes; default 101, noise 64) or pixels per side (patterns; default 512)");
+    sub->add_option("--size", a->size, "Samples per axis (volumes; default 101, noise 64, teapot-volume 128 along its longest side) or pixels per side (patterns; default 512)");
     sub->add_option("--seed", a->seed, "Seed for noise and skin")->capture_default_str();
     sub->callback([a] {
+        auto write_volume = [&](const Volume& v) {
+            if (ends_with_ci(a->out, ".nrrd")) write_nrrd(a->out, v, true);
+            else if (ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz")) write_nifti(a->out, v);
+            else throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
+        };
+        if (a->name == "teapot-volume") {
+            const int n = a->size ? a->size : 128;
+            if (n < 16 || n > 1024) throw InputError("--size", "teapot-volume takes 16 to 1024 samples along its longest side, got " + std::to_string(n));
+            if (!(ends_with_ci(a->out, ".nrrd") || ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz")))
+                throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
+            check_output_folder(a->out);
+            const auto t0 = std::chrono::steady_clock::now();
+            models::DistanceVolumeStats st;
+            const Volume v = models::patch_distance_volume(models::utah_teapot(), n, &st);
+            write_volume(v);
+            std::printf("%s: the Utah teapot (models/teapot.bpt) as signed distance, positive inside; %dx%dx%d samples at %.5g (the patches' units); iso 0\n",
+                        a->out.c_str(), v.nx, v.ny, v.nz, st.spacing);
+            std::printf("distance and winding number on %zu triangles (chordal error %.3g); %ld samples inside, %ld with winding number in 0.25 .. 0.75; %.2f s\n",
+                        st.triangles, st.chordal_error, st.inside, st.ambiguous,
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            return;
+        }
         models::VolumeModel vm;
         const bool is_volume = a->name == "ball" || a->name == "torus" || a->name == "genus2" || a->name == "dipole" || a->name == "noise";
         if (is_volume) {
             const int n = a->size ? a->size : a->name == "noise" ? 64 : 101;
             if (n < 8 || n > 1024) throw InputError("--size", "volumes take 8 to 1024 samples per axis, got " + std::to_string(n));
             models::make_volume_model(a->name, n, a->seed, vm);
-            if (ends_with_ci(a->out, ".nrrd")) write_nrrd(a->out, vm.volume, true);
-            else if (ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz")) write_nifti(a->out, vm.volume);
-            else throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
+            write_volume(vm.volume);
             std::printf("%s: %s; %d^3 samples at 1 mm; iso %g\n", a->out.c_str(), vm.description.c_str(), n, vm.iso);
             return;
         }
@@ -45,7 +67,7 @@ void add_models(CLI::App& app)
         if (a->name == "checker") img = models::checker(n);
         else if (a->name == "ramp") img = models::ramp(n), depth = PixelDepth::u16;
         else if (a->name == "skin") img = models::skin(n, a->seed);
-        else throw InputError(a->name, "unknown model (use ball, torus, genus2, dipole, noise, checker, ramp or skin)");
+        else throw InputError(a->name, "unknown model (use ball, torus, genus2, dipole, noise, teapot-volume, checker, ramp or skin)");
         if (ends_with_ci(a->out, ".exr")) depth = PixelDepth::f32;
         write_image(a->out, img, depth);
         std::printf("%s: %s pattern, %dx%d\n", a->out.c_str(), a->name.c_str(), n, n);

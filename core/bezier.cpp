@@ -103,6 +103,11 @@ std::vector<BezierPatch> read_bpt(const std::string& path)
 {
     std::ifstream in(path);
     if (!in) throw InputError(path, "cannot open");
+    return parse_bpt(in, path);
+}
+
+std::vector<BezierPatch> parse_bpt(std::istream& in, const std::string& path)
+{
     int line_no = 0;
     // The next line with content, split into numbers (commas as spaces).
     auto next = [&](const char* what) {

@@ -4,6 +4,7 @@
 
 #include "core/frame.h"
 
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,5 +38,8 @@ std::optional<SurfaceFrame> patch_frame(const BezierPatch& p, double u, double v
 // commas may separate the numbers; blank lines and # comments are skipped). Throws InputError
 // "PATH: line L: problem" for wrong counts, non-numbers, degrees outside 1 .. 7 and truncation.
 std::vector<BezierPatch> read_bpt(const std::string& path);
+
+// The same from a stream; `path` names it in errors.
+std::vector<BezierPatch> parse_bpt(std::istream& in, const std::string& path);
 
 }  // namespace homotex

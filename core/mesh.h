@@ -1,6 +1,7 @@
 // The triangle mesh that crosses stages (extract -> bake -> export). Plain arrays.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -16,6 +17,17 @@ struct Mesh {
 
     std::size_t vertex_count() const { return positions.size() / 3; }
     std::size_t triangle_count() const { return indices.size() / 3; }
+};
+
+// A mesh tessellated from Bezier patches (extract/tessellate.h), and for every triangle the patch
+// it lies on and its corners' (u, v) there, so that a point of the triangle can be carried to its
+// true place on the patch: (u, v) = sum_k b_k params[6 t + 2 k ..] for barycentric coordinates b.
+struct PatchMesh {
+    Mesh mesh;                          // welded across joins; outward normals (averaged where patches meet)
+    std::vector<std::uint32_t> patch;   // per triangle
+    std::vector<float> params;          // 6 per triangle: (u, v) of each corner on its patch
+    std::vector<std::array<int, 2>> segments;   // per patch: grid segments along u and v
+    double max_error = 0;               // the largest deviation measured at the test points
 };
 
 }  // namespace homotex

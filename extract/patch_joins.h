@@ -1,0 +1,49 @@
+// How the patches of a Bezier set meet: shared boundary curves (joins), edges collapsed to a point
+// (poles), one orientation for every connected set of patches, and the continuity of each join.
+#pragma once
+
+#include "core/bezier.h"
+#include "core/box.h"
+
+#include <vector>
+
+namespace homotex {
+
+// A side of a patch, in the counter-clockwise order of its parameter square (u right, v up):
+// 0: v = 0 (u from 0 to 1), 1: u = 1 (v from 0 to 1), 2: v = 1 (u from 1 to 0), 3: u = 0 (v from 1 to 0).
+struct PatchSide {
+    int patch = 0;
+    int side = 0;
+};
+
+// The side's boundary curve at t in [0, 1] along that order, as (u, v).
+Vec2 side_param(int side, double t);
+
+// Two sides with the same control polygon, run in opposite directions (as the sides of
+// consistently oriented patches are): a's t is b's 1 - t.
+struct PatchJoin {
+    PatchSide a, b;
+    double max_angle = 0;   // degrees: the largest angle between the two patches' normals along the join
+};
+
+struct PatchTopology {
+    std::vector<PatchJoin> joins;
+    std::vector<PatchSide> poles;   // sides collapsed to one point
+    std::vector<PatchSide> open;    // sides on no join that are no pole: holes, or joins that are not whole sides
+    std::vector<int> flipped;       // patches whose v was reversed so that every join runs both ways
+    int unorientable = 0;           // joins that still run the same way (a one-sided set of patches)
+    int components = 0;             // connected sets of patches
+    // Joins whose normals differ by more than this many degrees: the patches meet with only C0
+    // continuity (a crease), and the pattern, which follows the normal, has a seam there.
+    double crease_angle = 0.5;
+    std::vector<std::size_t> creases() const;   // indices into joins
+};
+
+// Finds the joins (control polygons equal within `tolerance` world units, either way round) and the
+// poles, orients the patches (reversing v of those that run against their neighbours, then every
+// connected set with at least one join so that its normals point away from the volume it bounds,
+// by the sign of that volume), and measures each join's normal angle at 17 points.
+// Reorders nothing: patch indices stay those of the file.
+PatchTopology orient_patches(std::vector<BezierPatch>& patches, double tolerance);
+
+}  // namespace homotex
