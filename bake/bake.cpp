@@ -78,6 +78,7 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
     to.map.kind = p.mapping;
     to.mapping_field = p.mapping_field;
     to.project = p.project;
+    to.join_blend = p.join_blend;
     to.scale_every = p.scale_every;
     to.progress = progress("bake");
     r.texels = texels(r.atlas, filtered, to);
@@ -107,10 +108,11 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
     return bake_mesh(m, pattern, p, source, [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_texels(m, a, ls, img, o); });
 }
 
-BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const Image& pattern, const BakeParams& p, const std::string& source)
+BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Image& pattern, const BakeParams& p,
+                        const std::string& source)
 {
     return bake_mesh(pm.mesh, pattern, p, source,
-                     [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_patch_texels(pm, patches, a, img, o); });
+                     [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_patch_texels(pm, patches, topo, a, img, o); });
 }
 
 }  // namespace homotex

@@ -22,6 +22,7 @@ struct BakeParams {
     Box box;                    // the mapping's box (surface_box)
     const Field* mapping_field = nullptr;   // --pattern-smooth's field, or nothing
     bool project = true;        // false: the mesh is not the level set (a carved surface); see TexelBakeOptions
+    double join_blend = 0;      // patches: see TexelBakeOptions
     int scale_every = 64;
     std::function<void(const std::string& stage, double fraction)> progress;
     std::function<void(const std::string& message)> warn;
@@ -58,6 +59,7 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
 
 // The same for a mesh tessellated from Bezier patches: texels at their true (u, v) on the
 // patches (bake_patch_texels). p.mapping_field and p.project do not apply.
-BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const Image& pattern, const BakeParams& p, const std::string& source);
+BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Image& pattern, const BakeParams& p,
+                        const std::string& source);
 
 }  // namespace homotex

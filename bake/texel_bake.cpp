@@ -5,6 +5,7 @@
 #include "bake/texel_bake.h"
 
 #include "core/bezier.h"
+#include "extract/patch_joins.h"
 #include "core/error.h"
 #include "core/huge_pages.h"
 
@@ -205,11 +206,13 @@ struct LevelSetEvaluator {
 };
 
 // Patches: the texel's (u, v) on the triangle's patch, from the corners' (u, v); beyond the
-// patch's edge (gutter texels) the patch's own polynomial continues it.
+// patch's edge (gutter texels) the patch's own polynomial continues it. The frame is joined_frame's.
 struct PatchEvaluator {
     const PatchMesh& pm;
     const std::vector<BezierPatch>& patches;
+    const PatchTopology& topo;
     const TexelBakeOptions& opt;
+    int index = 0;
     const BezierPatch* patch = nullptr;
     const float* q = nullptr;
     Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
@@ -217,12 +220,13 @@ struct PatchEvaluator {
 
     std::optional<SurfaceFrame> at(double u, double v) const
     {
-        std::optional<SurfaceFrame> f = patch_frame(*patch, u, v);
+        std::optional<SurfaceFrame> f = joined_frame(patches, topo, index, u, v, opt.join_blend);
         if (f) f->P = f->P.cwiseMax(opt.map.box.lo).cwiseMin(opt.map.box.hi);
         return f;
     }
     void triangle(std::uint32_t t)
     {
+        index = int(pm.patch[t]);
         patch = &patches[pm.patch[t]];
         q = &pm.params[6 * std::size_t(t)];
         for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
@@ -266,9 +270,10 @@ TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& s
     return bake_with(atlas, pattern, opt, [&] { return LevelSetEvaluator(m, surface, opt); });
 }
 
-TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt)
+TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Atlas& atlas, const Image& pattern,
+                                  const TexelBakeOptions& opt)
 {
-    return bake_with(atlas, pattern, opt, [&] { return PatchEvaluator{pm, patches, opt}; });
+    return bake_with(atlas, pattern, opt, [&] { return PatchEvaluator{pm, patches, topo, opt}; });
 }
 
 }  // namespace homotex

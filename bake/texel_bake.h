@@ -5,6 +5,7 @@
 
 #include "bake/atlas.h"
 #include "core/bezier.h"
+#include "extract/patch_joins.h"
 #include "core/image.h"
 #include "core/mapping.h"
 #include "core/mapping_analysis.h"
@@ -23,6 +24,7 @@ struct TexelBakeOptions {
     // false: they are mapped where they are, with the frame of the level set through them (a
     // carved surface, which is no level set of the field: MATH.md §8).
     bool project = true;
+    double join_blend = 0;  // patches: world units over which curvature is blended across smooth joins (joined_frame)
     int scale_every = 64;   // one inside texel in this many also gets MATH.md §7's scale measured
     std::function<void(double)> progress;   // fraction done; called from worker threads, one at a time
 };
@@ -41,12 +43,12 @@ struct TexelBakeResult {
 // on the thread count. Texels no chart reaches get the pattern's mean colour.
 TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt);
 
-// The same for a mesh tessellated from Bezier patches (the patches as tessellate() saw them,
-// oriented): every texel is evaluated at its true (u, v) on its triangle's patch, the (u, v) of
-// its barycentric coordinates (extrapolated beyond the patch's edge for gutter texels), with the
-// patch's own frame (patch_frame), its position clamped into the box. opt.mapping_field and
-// opt.project do not apply.
-TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const Atlas& atlas, const Image& pattern,
+// The same for a mesh tessellated from Bezier patches (the patches and topology as tessellate()
+// saw them, oriented): every texel is evaluated at its true (u, v) on its triangle's patch, the
+// (u, v) of its barycentric coordinates (extrapolated beyond the patch's edge for gutter texels),
+// with joined_frame(..., opt.join_blend), its position clamped into the box. opt.mapping_field
+// and opt.project do not apply.
+TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Atlas& atlas, const Image& pattern,
                                   const TexelBakeOptions& opt);
 
 }  // namespace homotex

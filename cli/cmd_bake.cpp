@@ -39,7 +39,7 @@ struct BakeArgs {
     VolumeInput in;
     std::string out, pattern, report, camera, keep = "all", inside = "greater", mapping = "homotopy", up = "+z", units;
     double pattern_size = 0, texel_size = 0, smooth = 0, max_error = 0;
-    std::optional<double> iso;
+    std::optional<double> iso, join_blend;
     std::size_t max_triangles = 200000;
     int max_texture = 4096, gutter = 4, threads = 0;
     bool unlit = false, fix_edges = false, jpeg = false, outer = false;
@@ -221,7 +221,8 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
     std::map<std::string, std::unique_ptr<Progress>> bars;
     BakeParams bp = bake_params(a, kind, bars);
     bp.box = box;
-    const BakeResult br = bake_patches(pm, patches, pattern, bp, a.in.path);
+    bp.join_blend = a.join_blend ? *a.join_blend : a.pattern_size / 2;
+    const BakeResult br = bake_patches(pm, patches, topo, pattern, bp, a.in.path);
     bars.clear();
     seconds["atlas"] = br.stats.seconds_atlas;
     seconds["bake"] = br.stats.seconds_texels;
@@ -230,6 +231,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
     t0 = std::chrono::steady_clock::now();
     nlohmann::ordered_json params = common_params(a, br, kind, units);
     params["max_error"] = to.max_error;
+    params["join_blend"] = bp.join_blend;
     params["box"] = {{"lo", vec(box.lo)}, {"hi", vec(box.hi)}};
     params["surface_box"] = {{"lo", vec(surface.lo)}, {"hi", vec(surface.hi)}};
     write_asset(a, br, params, g);
@@ -320,6 +322,7 @@ void add_bake(CLI::App& app)
     sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();
     sub->add_option("--units", a->units, "The volume's units, overriding the file: mm, cm, m or um");
     sub->add_option("--camera", a->camera, "Add a camera: eye=x,y,z:target=x,y,z[:up=x,y,z][:fov=deg] (world units)");
+    sub->add_option("--join-blend", a->join_blend, "Bezier patches: world units over which the curvature the mapping sees is blended across smooth joins, so the pattern does not step there (default: half the pattern size; 0: none)");
     a->cavity.add_options(sub);
     sub->add_option("--report", a->report, "Write the bake report (JSON) here");
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
@@ -337,6 +340,8 @@ void add_bake(CLI::App& app)
         if (a->smooth < 0) throw InputError("--pattern-smooth", "must be positive");
         if (a->max_error < 0) throw InputError("--max-error", "must be positive");
         if (a->threads < 0) throw InputError("--threads", "must be positive");
+        if (a->join_blend && *a->join_blend < 0) throw InputError("--join-blend", "must be positive or 0");
+        if (a->join_blend && !ends_with_ci(a->in.path, ".bpt")) throw InputError(a->in.path, "--join-blend applies to Bezier patches (.bpt), not to volumes");
         a->cavity.check();
         const Inside inside = parse_inside(a->inside);
         const MappingKind kind = parse_mapping(a->mapping);

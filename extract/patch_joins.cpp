@@ -219,6 +219,7 @@ PatchTopology orient_patches(std::vector<BezierPatch>& patches, double tolerance
     for (std::size_t p = 0; p < n; ++p)
         if (flip[p]) topo.flipped.push_back(int(p));
 
+    topo.side_join.assign(n, {-1, -1, -1, -1});
     topo.poles = s.poles;
     topo.open = s.open;
     for (const Match& m : s.matches) {
@@ -238,9 +239,51 @@ PatchTopology orient_patches(std::vector<BezierPatch>& patches, double tolerance
             if (!fa || !fb) continue;
             j.max_angle = std::max(j.max_angle, std::acos(std::clamp(fa->N.dot(fb->N), -1.0, 1.0)) * 180 / M_PI);
         }
+        topo.side_join[std::size_t(m.a.patch)][std::size_t(m.a.side)] = int(topo.joins.size());
+        topo.side_join[std::size_t(m.b.patch)][std::size_t(m.b.side)] = int(topo.joins.size());
         topo.joins.push_back(j);
     }
     return topo;
+}
+
+std::optional<SurfaceFrame> joined_frame(const std::vector<BezierPatch>& patches, const PatchTopology& topo, int p, double u, double v, double blend)
+{
+    std::optional<SurfaceFrame> f = patch_frame(patches[std::size_t(p)], u, v);
+    if (!f || !(blend > 0)) return f;
+    Mat3 C = Mat3::Zero();
+    bool any = false;
+    for (int side = 0; side < 4; ++side) {
+        const int ji = topo.side_join[std::size_t(p)][std::size_t(side)];
+        if (ji < 0) continue;
+        const PatchJoin& j = topo.joins[std::size_t(ji)];
+        if (j.max_angle > topo.crease_angle) continue;   // a crease keeps its seam
+        // Parameter distance to the side and position t along it (its counter-clockwise order),
+        // in world units through the tangent across the side.
+        double dp = 0, t = 0, across = 0;
+        switch (side) {
+        case 0: dp = v, t = u, across = f->T2.norm(); break;
+        case 1: dp = 1 - u, t = v, across = f->T1.norm(); break;
+        case 2: dp = 1 - v, t = 1 - u, across = f->T2.norm(); break;
+        default: dp = u, t = 1 - v, across = f->T1.norm(); break;
+        }
+        const double d = std::max(dp, 0.0) * across;
+        if (d >= blend) continue;
+        t = std::clamp(t, 0.0, 1.0);
+        const PatchSide& other = (j.a.patch == p && j.a.side == side) ? j.b : j.a;
+        const Vec2 ps = side_param(side, t), po = side_param(other.side, 1 - t);
+        const auto fs = patch_frame(patches[std::size_t(p)], ps.x(), ps.y());
+        const auto fo = patch_frame(patches[std::size_t(other.patch)], po.x(), po.y());
+        if (!fs || !fo) continue;
+        const double x = d / blend, phi = (1 - x) * (1 - x) * (1 + 2 * x);
+        C += 0.5 * phi * (fo->W - fs->W);
+        any = true;
+    }
+    if (!any) return f;
+    const Mat3 P = Mat3::Identity() - f->N * f->N.transpose();
+    f->W += P * C * P;
+    f->dN1 = f->W * f->T1;
+    f->dN2 = f->W * f->T2;
+    return f;
 }
 
 }  // namespace homotex

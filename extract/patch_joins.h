@@ -5,6 +5,8 @@
 #include "core/bezier.h"
 #include "core/box.h"
 
+#include <array>
+#include <optional>
 #include <vector>
 
 namespace homotex {
@@ -28,6 +30,7 @@ struct PatchJoin {
 
 struct PatchTopology {
     std::vector<PatchJoin> joins;
+    std::vector<std::array<int, 4>> side_join;   // per patch and side: its join (index into joins), or -1
     std::vector<PatchSide> poles;   // sides collapsed to one point
     std::vector<PatchSide> open;    // sides on no join that are no pole: holes, or joins that are not whole sides
     std::vector<int> flipped;       // patches whose v was reversed so that every join runs both ways
@@ -45,5 +48,15 @@ struct PatchTopology {
 // by the sign of that volume), and measures each join's normal angle at 17 points.
 // Reorders nothing: patch indices stay those of the file.
 PatchTopology orient_patches(std::vector<BezierPatch>& patches, double tolerance);
+
+// The frame the mapping sees at (u, v) of patch p. Bicubic patches that meet with C1 (even G1)
+// continuity still differ in curvature across the join, and the mapping's instance counts follow
+// the curvature (MATH.md §4), so the pattern would step there. Within `blend` world units of a
+// smooth join (no crease) the shape operator is therefore moved towards the neighbour's:
+// W + (phi / 2) (W_other(j) - W_self(j)), j the join point across from (u, v), phi falling
+// smoothly from 1 at the join to 0 at `blend` (3 x^2 - 2 x^3 of the distance's complement), so
+// both sides see the mean at the join. Points beyond the patch's side (gutter texels) take phi 1.
+// Where more than two patches meet, the corrections of the two sides add. blend 0: patch_frame.
+std::optional<SurfaceFrame> joined_frame(const std::vector<BezierPatch>& patches, const PatchTopology& topo, int p, double u, double v, double blend);
 
 }  // namespace homotex
