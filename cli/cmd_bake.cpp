@@ -320,7 +320,7 @@ void add_bake(CLI::App& app)
     sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
     sub->add_flag("--jpeg", a->jpeg, "Store the atlas as JPEG instead of PNG");
     sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();
-    sub->add_option("--units", a->units, "The volume's units, overriding the file: mm, cm, m or um");
+    sub->add_option("--units", a->units, "The input's units, overriding a volume file's: mm, cm, m, um or in (.bpt files have none: mm unless given)");
     sub->add_option("--camera", a->camera, "Add a camera: eye=x,y,z:target=x,y,z[:up=x,y,z][:fov=deg] (world units)");
     sub->add_option("--join-blend", a->join_blend, "Bezier patches: world units over which the curvature the mapping sees is blended across smooth joins, so the pattern does not step there (default: half the pattern size; 0: none)");
     a->cavity.add_options(sub);

@@ -21,7 +21,8 @@ double metres_per_unit(const std::string& units, const std::string& what)
     if (units == "cm") return 1e-2;
     if (units == "m") return 1.0;
     if (units == "um") return 1e-6;
-    throw InputError(what, "unknown unit '" + units + "' (use mm, cm, m or um)");
+    if (units == "in") return 0.0254;
+    throw InputError(what, "unknown unit '" + units + "' (use mm, cm, m, um or in)");
 }
 
 Mat3 up_rotation(const std::string& up, const std::string& what)
