@@ -365,3 +365,56 @@ TEST_CASE("the volumetric teapot bakes through the head's pipeline and agrees wi
     CHECK(sv["area_p95"].get<double>() / sp["area_p95"].get<double>() == Approx(1).margin(0.1));
     CHECK(std::abs(sv["anisotropy_median"].get<double>() - sp["anisotropy_median"].get<double>()) < 0.1);
 }
+
+TEST_CASE("patches: the baked teapot's texture agrees across the joins of its patches", "[patches]")
+{
+    // Where a join is also a chart seam, each side's texels (gutter included) come from its own
+    // patch: the 8-bit colours sampled bilinearly on both sides at 4 points of the edge.
+    std::vector<BezierPatch> P = models::utah_teapot();
+    const PatchTopology topo = orient_patches(P, 1e-9);
+    TessellateOptions o;
+    o.max_error = 0.00725;
+    const PatchMesh pm = tessellate(P, topo, o, "teapot");
+    const Image pattern = models::skin(256, 1);
+    BakeParams bp;
+    bp.pattern_size = 0.5;
+    bp.box = bounds_of(pm.mesh, 0.065);
+    std::vector<double> d[2];
+    for (int blended = 0; blended < 2; ++blended) {
+        bp.join_blend = blended ? 0.25 : 0;
+        const BakeResult br = bake_patches(pm, P, topo, pattern, bp, "teapot");
+        const Mesh& m = pm.mesh;
+        const std::vector<std::int64_t> nb = edge_neighbours(m);
+        auto corner = [&](std::size_t t, int k) { return Eigen::Vector2d(br.atlas.corners[6 * t + 2 * k], br.atlas.corners[6 * t + 2 * k + 1]); };
+        for (std::size_t t = 0; t < m.triangle_count(); ++t)
+            for (int k = 0; k < 3; ++k) {
+                if (nb[3 * t + std::size_t(k)] <= std::int64_t(t)) continue;
+                const auto u = std::size_t(nb[3 * t + std::size_t(k)]);
+                if (pm.patch[t] == pm.patch[u]) continue;   // joins only
+                const std::uint32_t a = m.indices[3 * t + std::size_t(k)], b = m.indices[3 * t + std::size_t(k + 1) % 3];
+                int ua = 0, ub = 0;
+                while (m.indices[3 * u + std::size_t(ua)] != a) ++ua;
+                while (m.indices[3 * u + std::size_t(ub)] != b) ++ub;
+                if (br.atlas.triangle_chart[t] == br.atlas.triangle_chart[u] && corner(t, k) == corner(u, ua) && corner(t, (k + 1) % 3) == corner(u, ub))
+                    continue;   // laid out continuously: both sides read the same texels
+                const Image& pt = br.texels.pages[std::size_t(br.atlas.charts[br.atlas.triangle_chart[t]].page)];
+                const Image& pu = br.texels.pages[std::size_t(br.atlas.charts[br.atlas.triangle_chart[u]].page)];
+                for (int j = 0; j < 4; ++j) {
+                    const double f = (j + 0.5) / 4;
+                    const Eigen::Vector2d x = corner(t, k) + f * (corner(t, (k + 1) % 3) - corner(t, k)), y = corner(u, ua) + f * (corner(u, ub) - corner(u, ua));
+                    const Color c1 = sample_page(pt, x.x(), x.y()), c2 = sample_page(pu, y.x(), y.y());
+                    double worst = 0;
+                    for (int c = 0; c < 3; ++c) worst = std::max(worst, 255.0 * std::abs(double(c1[std::size_t(c)] - c2[std::size_t(c)])));
+                    d[blended].push_back(worst);
+                }
+            }
+    }
+    REQUIRE(d[1].size() > 400);   // 656: 164 join edges that are chart seams, 4 samples each
+    const double med = percentile(d[1], 50), p99 = percentile(d[1], 99), raw_p99 = percentile(d[0], 99);
+    INFO("blended: median " << med << ", p99 " << p99 << "; not blended: median " << percentile(d[0], 50) << ", p99 " << raw_p99);
+    // Measured: blended median 0.87, p99 11.6 (the asset's seams as a whole: 0.87, 12.2);
+    // not blended 1.39, 19.2.
+    CHECK(med <= 1);
+    CHECK(p99 <= 14);
+    CHECK(p99 < 0.75 * raw_p99);
+}
