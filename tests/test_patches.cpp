@@ -296,6 +296,15 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
     CHECK(s.metres_per_unit == 0.0254);                // which are inches: the teapot is 16 cm wide
     CHECK(s.asset.textures.size() == j["atlas"]["pages"].size());
 
+    // The single bicubic patch of models/ (the paper's Figure 7): one patch, four open sides.
+    const auto rf = test::run_homotex("bake '" + std::string(HOMOTEX_SOURCE_DIR) + "/models/patch.bpt' --pattern '" + skin + "' --pattern-size 5 -o '" +
+                                      dir.file("patch.glb") + "'");
+    INFO(rf.out << rf.err);
+    REQUIRE(rf.exit_code == 0);
+    CHECK(rf.out.find("patch.bpt: 1 patches in 1 connected set, 0 joins (0 creases), 0 poles, 4 open sides; ") != std::string::npos);
+    CHECK(test::validate_gltf(dir.file("patch.glb"))["errors"] == 0);
+    CHECK(test::validate_gltf(dir.file("patch.glb"))["warnings"] == 0);
+
     // A crease: two squares at right angles.
     const std::string hinge_file = dir.file("hinge.bpt");
     {
