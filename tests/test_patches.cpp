@@ -13,7 +13,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 
 using namespace homotex;
@@ -295,6 +297,17 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
     CHECK(hi - lo == Approx(6.433).epsilon(1e-3));   // read back in world units,
     CHECK(s.metres_per_unit == 0.0254);                // which are inches: the teapot is 16 cm wide
     CHECK(s.asset.textures.size() == j["atlas"]["pages"].size());
+
+    // The same bytes on one thread (the image is named after the file: same name, other folder).
+    std::filesystem::create_directory(dir.file("one"));
+    REQUIRE(test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.5 --units in --threads 1 -o '" + dir.file("one/teapot.glb") + "'")
+                .exit_code == 0);
+    {
+        std::ifstream a(out, std::ios::binary), b(dir.file("one/teapot.glb"), std::ios::binary);
+        const std::string x((std::istreambuf_iterator<char>(a)), {}), y((std::istreambuf_iterator<char>(b)), {});
+        CHECK(x.size() > 100000);
+        CHECK(x == y);
+    }
 
     // The single bicubic patch of models/ (the paper's Figure 7): one patch, four open sides.
     const auto rf = test::run_homotex("bake '" + std::string(HOMOTEX_SOURCE_DIR) + "/models/patch.bpt' --pattern '" + skin + "' --pattern-size 5 -o '" +
