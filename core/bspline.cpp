@@ -8,7 +8,10 @@
 
 namespace homotex {
 
-BSplineWeights bspline_weights(double t)
+namespace {
+// The weights up to derivative order Order (the rest left unset): what evaluate<Order> reads.
+template <int Order>
+inline BSplineWeights weights(double t)
 {
     const double t2 = t * t, t3 = t2 * t, s = 1.0 - t;
     BSplineWeights b;
@@ -16,58 +19,62 @@ BSplineWeights bspline_weights(double t)
     b.w[1] = (3 * t3 - 6 * t2 + 4) / 6.0;
     b.w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6.0;
     b.w[3] = t3 / 6.0;
-    b.d[0] = -s * s / 2.0;
-    b.d[1] = (3 * t2 - 4 * t) / 2.0;
-    b.d[2] = (-3 * t2 + 2 * t + 1) / 2.0;
-    b.d[3] = t2 / 2.0;
-    b.dd[0] = s;
-    b.dd[1] = 3 * t - 2;
-    b.dd[2] = 1 - 3 * t;
-    b.dd[3] = t;
+    if constexpr (Order >= 1) {
+        b.d[0] = -s * s / 2.0;
+        b.d[1] = (3 * t2 - 4 * t) / 2.0;
+        b.d[2] = (-3 * t2 + 2 * t + 1) / 2.0;
+        b.d[3] = t2 / 2.0;
+    }
+    if constexpr (Order >= 2) {
+        b.dd[0] = s;
+        b.dd[1] = 3 * t - 2;
+        b.dd[2] = 1 - 3 * t;
+        b.dd[3] = t;
+    }
     return b;
-}
-
-Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
-
-namespace {
-// Cell index and fraction along one axis, and the 4 clamped sample indices.
-inline void locate(double u, int n, int idx[4], double& tau)
-{
-    const double fl = std::floor(u);
-    tau = u - fl;
-    const long base = long(fl) - 1;
-    for (int k = 0; k < 4; ++k) idx[k] = int(std::clamp<long>(base + k, 0, n - 1));
 }
 }  // namespace
 
-Field::Stencil Field::stencil(const Vec3& x) const
-{
-    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
-    Stencil st;
-    double tx, ty, tz;
-    locate(u.x(), v_.nx, st.ix, tx);
-    locate(u.y(), v_.ny, st.iy, ty);
-    locate(u.z(), v_.nz, st.iz, tz);
-    st.bx = bspline_weights(tx), st.by = bspline_weights(ty), st.bz = bspline_weights(tz);
-    return st;
-}
+BSplineWeights bspline_weights(double t) { return weights<2>(t); }
+
+Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
+
 
 // The separable evaluation shared by sample(), value_gradient() and value(): reduce the 16 rows of
 // the neighbourhood along x, the results along y, then z, carrying the derivatives up to Order
 // (0: value, 1: and gradient, 2: and Hessian). Fewer orders skip their multiply-adds entirely.
+// Inside the grid (every one of the 4 x 4 x 4 samples unclamped, nearly every call) the rows are
+// read straight from memory; the arithmetic is the same either way, and so are the results.
 template <int Order>
 FieldSample Field::evaluate(const Vec3& x) const
 {
-    const Stencil st = stencil(x);
-    const BSplineWeights &bx = st.bx, &by = st.by, &bz = st.bz;
+    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
+    const double fx = std::floor(u.x()), fy = std::floor(u.y()), fz = std::floor(u.z());
+    const BSplineWeights bx = weights<Order>(u.x() - fx), by = weights<Order>(u.y() - fy), bz = weights<Order>(u.z() - fz);
+    const long x0 = long(fx) - 1, y0 = long(fy) - 1, z0 = long(fz) - 1;
     const float* d = v_.data.data();
     const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
+    const bool inside = x0 >= 0 && y0 >= 0 && z0 >= 0 && x0 + 3 < v_.nx && y0 + 3 < v_.ny && z0 + 3 < v_.nz;
+    int ix[4], iy[4], iz[4];
+    if (!inside)
+        for (int k = 0; k < 4; ++k) {
+            ix[k] = int(std::clamp<long>(x0 + k, 0, v_.nx - 1));
+            iy[k] = int(std::clamp<long>(y0 + k, 0, v_.ny - 1));
+            iz[k] = int(std::clamp<long>(z0 + k, 0, v_.nz - 1));
+        }
+    const float* corner = inside ? d + std::size_t(z0) * sz + std::size_t(y0) * sy + std::size_t(x0) : nullptr;
     double r = 0, rx = 0, ry = 0, rz = 0, rxx = 0, ryy = 0, rzz = 0, rxy = 0, rxz = 0, ryz = 0;
     for (int c = 0; c < 4; ++c) {
         double p = 0, px = 0, py = 0, pxx = 0, pyy = 0, pxy = 0;
         for (int b = 0; b < 4; ++b) {
-            const float* row = d + std::size_t(st.iz[c]) * sz + std::size_t(st.iy[b]) * sy;
-            const double v0 = row[st.ix[0]], v1 = row[st.ix[1]], v2 = row[st.ix[2]], v3 = row[st.ix[3]];
+            double v0, v1, v2, v3;
+            if (inside) {
+                const float* row = corner + std::size_t(c) * sz + std::size_t(b) * sy;
+                v0 = row[0], v1 = row[1], v2 = row[2], v3 = row[3];
+            } else {
+                const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
+                v0 = row[ix[0]], v1 = row[ix[1]], v2 = row[ix[2]], v3 = row[ix[3]];
+            }
             const double q = bx.w[0] * v0 + bx.w[1] * v1 + bx.w[2] * v2 + bx.w[3] * v3;
             p += by.w[b] * q;
             if constexpr (Order >= 1) {

@@ -36,12 +36,6 @@ public:
     double min_spacing() const { return v_.spacing.minCoeff(); }
 
 private:
-    // The 4x4x4 neighbourhood of x: clamped sample indices and weights per axis.
-    struct Stencil {
-        int ix[4], iy[4], iz[4];
-        BSplineWeights bx, by, bz;
-    };
-    Stencil stencil(const Vec3& x) const;
     template <int Order>
     FieldSample evaluate(const Vec3& x) const;
 

@@ -26,12 +26,11 @@ using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 Vec3 to_vec(const OMesh::Point& p) { return Vec3(p[0], p[1], p[2]); }
 
 // The points of a triangle where its distance to the level set is measured (see surface_error).
-// The collapse check uses the interior ones only (with_vertices false): vertices do not move.
 template <class F>
-void triangle_samples(const Vec3& a, const Vec3& b, const Vec3& c, F&& visit, bool with_vertices = true)
+void triangle_samples(const Vec3& a, const Vec3& b, const Vec3& c, F&& visit)
 {
     const Vec3 m = (a + b + c) / 3.0;
-    if (with_vertices) visit(a), visit(b), visit(c);
+    visit(a), visit(b), visit(c);
     visit(0.5 * (a + b)), visit(0.5 * (b + c)), visit(0.5 * (c + a));
     visit(m);
     visit(0.5 * (m + a)), visit(0.5 * (m + b)), visit(0.5 * (m + c));
@@ -42,28 +41,48 @@ class ModLevelSetT : public OpenMesh::Decimater::ModBaseT<MeshT> {
 public:
     DECIMATING_MODULE(ModLevelSetT, MeshT, SurfaceDistance);
 
-    explicit ModLevelSetT(MeshT& mesh) : Base(mesh, true) {}
+    explicit ModLevelSetT(MeshT& mesh) : Base(mesh, true) { mesh.add_property(gnorm_); }
+    ~ModLevelSetT() override { this->mesh().remove_property(gnorm_); }
     void configure(const SurfaceDistance* d, double max_error)
     {
         d_ = d;
         max_error_ = max_error;
     }
+    // Every vertex's gradient norm, once: vertices do not move when an edge collapses.
+    void initialize() override
+    {
+        MeshT& m = this->mesh();
+        for (auto v : m.vertices()) m.property(gnorm_, v) = d_->gradient_norm(to_vec(m.point(v)));
+    }
 
     float collapse_priority(const CollapseInfo& ci) override
     {
-        // Every face around v0 that survives the collapse, with v0 moved to v1's position.
-        for (auto fh : this->mesh().vf_range(ci.v0)) {
+        // The surface a collapse makes is the faces around v0 that survive it, with v0 moved to
+        // v1's position p1. Their points are checked as surface_error samples them, but those the
+        // collapse does not move only once or not at all: the edge opposite p1 in each face, and
+        // the edges from v1 to vl and vr, were there before; each new edge from p1 is shared by
+        // two faces. Interior points first: they are the farthest from the old surface.
+        const MeshT& m = this->mesh();
+        const Vec3 p1 = to_vec(ci.p1);
+        const double g1 = m.property(gnorm_, ci.v1);
+        double g = 0;   // the smallest gradient norm at the corners of the face being checked
+        auto far = [&](const Vec3& x) { return (g > 0 ? d_->estimate_with(x, g) : d_->estimate(x)) > max_error_; };
+        for (auto fh : m.vf_range(ci.v0)) {
             if (fh == ci.fl || fh == ci.fr) continue;
             Vec3 p[3];
             int k = 0;
-            for (auto vh : this->mesh().fv_range(fh)) p[k++] = vh == ci.v0 ? to_vec(ci.p1) : to_vec(this->mesh().point(vh));
-            bool ok = true;
-            triangle_samples(
-                p[0], p[1], p[2], [&](const Vec3& x) {
-                    if (ok && d_->estimate(x) > max_error_) ok = false;
-                },
-                false);
-            if (!ok) return float(Base::ILLEGAL_COLLAPSE);
+            g = g1;
+            for (auto vh : m.fv_range(fh)) {
+                p[k++] = vh == ci.v0 ? p1 : to_vec(m.point(vh));
+                if (vh != ci.v0) g = std::min(g, m.property(gnorm_, vh));
+            }
+            const Vec3 c = (p[0] + p[1] + p[2]) / 3.0;
+            if (far(c) || far(0.5 * (c + p[0])) || far(0.5 * (c + p[1])) || far(0.5 * (c + p[2]))) return float(Base::ILLEGAL_COLLAPSE);
+        }
+        for (auto vh : m.vv_range(ci.v0)) {
+            if (vh == ci.v1 || (ci.vl.is_valid() && vh == ci.vl) || (ci.vr.is_valid() && vh == ci.vr)) continue;
+            g = std::min(g1, m.property(gnorm_, vh));
+            if (far(0.5 * (p1 + to_vec(m.point(vh))))) return float(Base::ILLEGAL_COLLAPSE);
         }
         return float(Base::LEGAL_COLLAPSE);
     }
@@ -71,6 +90,7 @@ public:
 private:
     const SurfaceDistance* d_ = nullptr;
     double max_error_ = 0;
+    OpenMesh::VPropHandleT<double> gnorm_;
 };
 }  // namespace
 
@@ -96,6 +116,15 @@ double LevelSetDistance::measured(const Vec3& x) const
     const std::optional<Vec3> P = project_to_level(ls_.field, ls_.iso, x, po);
     return P ? (*P - x).norm() : est;
 }
+
+double LevelSetDistance::estimate_with(const Vec3& x, double gradient_norm) const
+{
+    const Volume& v = ls_.field.volume();
+    if ((x.array() < v.lo().array()).any() || (x.array() > v.hi().array()).any()) return 0;
+    return std::abs(ls_.field.value(x) - ls_.iso) / gradient_norm;
+}
+
+double LevelSetDistance::gradient_norm(const Vec3& x) const { return ls_.field.value_gradient(x).grad.norm(); }
 
 std::optional<Vec3> LevelSetDistance::normal(const Vec3& x) const { return outward_normal(ls_.field.value_gradient(x).grad, ls_.inside); }
 

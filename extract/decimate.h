@@ -26,18 +26,30 @@ class SurfaceDistance {
 public:
     virtual ~SurfaceDistance() = default;
     virtual double estimate(const Vec3& x) const = 0;
+    // The same estimate given the gradient's norm near x (the decimater passes the smallest of the
+    // face's corners', from gradient_norm), where that makes it cheaper; by default estimate(x).
+    virtual double estimate_with(const Vec3& x, double gradient_norm) const
+    {
+        (void)gradient_norm;
+        return estimate(x);
+    }
+    // The gradient's norm at a vertex for estimate_with, or 0 where there is none to give.
+    virtual double gradient_norm(const Vec3&) const { return 0; }
     virtual double measured(const Vec3& x) const { return estimate(x); }
     virtual std::optional<Vec3> normal(const Vec3& x) const = 0;
     virtual double spacing() const = 0;   // the default max_error is half of this
 };
 
 // The distance to a level set: |f - iso| / |grad f| (points outside the grid, on the padding's
-// caps, count as 0); measured by the walk onto the level set where that estimate is over a tenth
-// of a voxel; normals from the gradient.
+// caps, count as 0), or with the gradient's norm given, |f - iso| / that (the value alone costs
+// half as much; the corners' gradient stands for the face's); measured by the walk onto the level
+// set where that estimate is over a tenth of a voxel; normals from the gradient.
 class LevelSetDistance : public SurfaceDistance {
 public:
     explicit LevelSetDistance(const LevelSet& ls) : ls_(ls) {}
     double estimate(const Vec3& x) const override;
+    double estimate_with(const Vec3& x, double gradient_norm) const override;
+    double gradient_norm(const Vec3& x) const override;
     double measured(const Vec3& x) const override;
     std::optional<Vec3> normal(const Vec3& x) const override;
     double spacing() const override { return ls_.field.min_spacing(); }
