@@ -5,9 +5,9 @@
 #include "bake/texel_bake.h"
 
 #include "core/bezier.h"
-#include "extract/patch_joins.h"
 #include "core/error.h"
 #include "core/huge_pages.h"
+#include "extract/patch_joins.h"
 
 #include <oneapi/tbb/parallel_for.h>
 
@@ -57,7 +57,8 @@ struct Evaluated {
     double moved = 0;      // world units from the triangle's point to the frame's
 };
 
-// The plane of triangle t as a frame at X (clamped into the box): the fallback off the surface.
+// The plane of the triangle with corners P as a frame at X (clamped into the box): the fallback
+// off the surface.
 SurfaceFrame plane_frame(const Vec3* P, const Vec3& X, const Box& box)
 {
     SurfaceFrame pf;
@@ -231,7 +232,7 @@ struct PatchEvaluator {
         q = &pm.params[6 * std::size_t(t)];
         for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
     }
-    Evaluated frame(const double* b, double) 
+    Evaluated frame(const double* b, double)
     {
         Evaluated e;
         last = Vec2(b[0] * q[0] + b[1] * q[2] + b[2] * q[4], b[0] * q[1] + b[1] * q[3] + b[2] * q[5]);

@@ -22,6 +22,7 @@
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -162,8 +163,10 @@ void write_report(const std::string& path, nlohmann::ordered_json& r, const std:
     });
 }
 
-// The summary's atlas, seam and timing lines, both inputs.
-void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& units, std::map<std::string, double>& seconds, int threads)
+// The summary's atlas, seam and timing lines, both inputs; `stages` are the two input-specific
+// stages the timing line names (extract and decimate, or tessellate and joins).
+void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& units, std::map<std::string, double>& seconds, int threads,
+                const std::array<const char*, 2>& stages)
 {
     std::printf("atlas: %zu page%s (", br.atlas.pages.size(), br.atlas.pages.size() > 1 ? "s" : "");
     for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
@@ -172,10 +175,8 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
     std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
                 br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges, br.stats.scale.area_p5, br.stats.scale.area_median,
                 br.stats.scale.area_p95, br.stats.scale.aniso_median);
-    const bool volume = seconds.count("extract") != 0;
-    std::printf("wrote %s in %.2f s (%s %.2f, %s%.2f, atlas %.2f, bake %.2f) on %d thread%s\n", a.out.c_str(), seconds["total"], volume ? "extract" : "tessellate",
-                seconds[volume ? "extract" : "tessellate"], volume ? "decimate " : "joins ", seconds[volume ? "decimate" : "joins"], seconds["atlas"], seconds["bake"],
-                threads, threads > 1 ? "s" : "");
+    std::printf("wrote %s in %.2f s (%s %.2f, %s %.2f, atlas %.2f, bake %.2f) on %d thread%s\n", a.out.c_str(), seconds["total"], stages[0], seconds[stages[0]],
+                stages[1], seconds[stages[1]], seconds["atlas"], seconds["bake"], threads, threads > 1 ? "s" : "");
 }
 
 
@@ -293,7 +294,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
     if (topo.unorientable)
         std::fprintf(stderr, "homotex: warning: %s: %d joins run the same way on both sides even after reorienting (a one-sided set of patches); they are left open\n",
                      a.in.path.c_str(), topo.unorientable);
-    print_bake(a, br, units, seconds, threads);
+    print_bake(a, br, units, seconds, threads, {"tessellate", "joins"});
 }
 }  // namespace
 
@@ -511,7 +512,7 @@ void add_bake(CLI::App& app)
         }
         std::printf("%s: iso %g, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso, extracted, cr.kept,
                     cr.components, mesh.triangle_count());
-        print_bake(*a, br, units, seconds, threads);
+        print_bake(*a, br, units, seconds, threads, {"extract", "decimate"});
     });
 }
 
