@@ -372,7 +372,7 @@ void add_bake(CLI::App& app)
         const double iso = a->iso ? *a->iso : double(st.suggested_iso);
         check_iso_in_range(a->in.path, iso, st);
         FillReport fill;
-        const Volume v = a->outer ? fill_cavities(input, iso, inside, &fill) : input;
+        const Volume v = a->outer ? fill_outer(a->in.path, input, iso, inside, &fill) : input;
         seconds["read"] = now_since(t0);
 
         const Field f(v);

@@ -89,7 +89,7 @@ void add_raycast(CLI::App& app)
         const VolumeStats st = volume_stats(input, {});
         const double iso = a->iso ? *a->iso : double(st.suggested_iso);
         check_iso_in_range(a->in.path, iso, st);
-        const Volume v = a->outer ? fill_cavities(input, iso, inside) : input;
+        const Volume v = a->outer ? fill_outer(a->in.path, input, iso, inside) : input;
         const Field f(v);
         const LevelSet ls{f, iso, inside};
         const SurfaceBoxInfo sb = surface_box(ls, a->in.path);

@@ -2,6 +2,7 @@
 // command runs from the callback and throws InputError on bad input (main prints it, exits 1).
 #pragma once
 
+#include "core/fill.h"
 #include "core/frame.h"
 #include "core/volume_io.h"
 
@@ -38,6 +39,10 @@ Inside parse_inside(const std::string& s);
 
 // Throws InputError naming `path` when iso lies outside the volume's value range [st.min, st.max].
 void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st);
+
+// --outer: fill_cavities, with a warning naming `path` when it fills more than half of the samples
+// outside the object (its air level suits scans; on a distance field it fills nearly all).
+Volume fill_outer(const std::string& path, const Volume& v, double iso, Inside inside, FillReport* report = nullptr);
 
 // Parses "a,b,c" (or "a b c") into exactly n doubles; throws InputError naming `what`.
 std::vector<double> parse_list(const std::string& s, std::size_t n, const std::string& what);

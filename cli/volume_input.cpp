@@ -1,6 +1,8 @@
 #include "cli/commands.h"
+
 #include "core/error.h"
 
+#include <cstdio>
 #include <sstream>
 
 namespace homotex::cli {
@@ -32,6 +34,20 @@ void check_iso_in_range(const std::string& path, double iso, const VolumeStats& 
     std::ostringstream s;
     s << "iso " << iso << " is outside the data range [" << st.min << ", " << st.max << "]";
     throw InputError(path, s.str());
+}
+
+Volume fill_outer(const std::string& path, const Volume& v, double iso, Inside inside, FillReport* report)
+{
+    FillReport r;
+    Volume out = fill_cavities(v, iso, inside, &r);
+    const std::size_t outside = r.filled + r.exterior;
+    if (outside > 0 && double(r.filled) > 0.5 * double(outside))
+        std::fprintf(stderr,
+                     "homotex: warning: %s: --outer filled %.0f%% of the samples outside the object: its air level (a quarter of the way from the "
+                     "extreme value to iso) is made for scans, and this volume's outside is not air of that kind (a distance field?); leave --outer out\n",
+                     path.c_str(), 100.0 * double(r.filled) / double(outside));
+    if (report) *report = r;
+    return out;
 }
 
 void VolumeInput::add_options(CLI::App* app)

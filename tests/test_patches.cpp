@@ -379,6 +379,12 @@ TEST_CASE("the volumetric teapot bakes through the head's pipeline and agrees wi
     const nlohmann::json jv = nlohmann::json::parse(iv), jp = nlohmann::json::parse(ip);
     CHECK(jv["mesh"]["closed_manifold"] == true);
     CHECK(jv["mesh"]["genus"] == 1);   // the handle
+    // --outer on a distance field fills nearly all of the outside, and says so.
+    const auto ro = test::run_homotex("bake '" + vol + "' --iso 0 --outer --pattern '" + skin + "' --pattern-size 1 --max-texture 1024 -o '" +
+                                      dir.file("outer.glb") + "'");
+    INFO(ro.out << ro.err);
+    CHECK(ro.exit_code == 0);
+    CHECK(ro.err.find("homotex: warning: " + vol + ": --outer filled 96% of the samples outside the object") == 0);
     // Measured: volume 0.601 / 1.009 / 2.304, anisotropy 1.390; patches 0.609 / 1.011 / 2.318, 1.350.
     const nlohmann::json &sv = jv["scale"], &sp = jp["scale"];
     INFO("volume " << sv.dump() << "\npatches " << sp.dump());
