@@ -57,16 +57,24 @@ struct Evaluated {
     double moved = 0;      // world units from the triangle's point to the frame's
 };
 
-// The plane of the triangle with corners P as a frame at X (clamped into the box): the fallback
-// off the surface.
-SurfaceFrame plane_frame(const Vec3* P, const Vec3& X, const Box& box)
+// The evaluation of the texel whose point on the triangle with corners P is X: the surface's frame
+// when there is one, else the triangle's own plane as a frame at X (clamped into the box).
+Evaluated evaluated(std::optional<SurfaceFrame> frame, const Vec3* P, const Vec3& X, const Box& box)
 {
+    Evaluated e;
+    if (frame) {
+        e.moved = (frame->P - X).norm();
+        e.frame = std::move(frame);
+        return e;
+    }
     SurfaceFrame pf;
     pf.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
     const Vec3 n = (P[1] - P[0]).cross(P[2] - P[0]);
     pf.N = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
     tangent_basis(pf.N, pf.T1, pf.T2);
-    return pf;
+    e.frame = pf;
+    e.planar = true;
+    return e;
 }
 
 template <class MakeEvaluator>
@@ -184,24 +192,17 @@ struct LevelSetEvaluator {
     }
     Evaluated frame(const double* b, double dist) const
     {
-        Evaluated e;
         const Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
-        e.frame = at(X, cap ? near_cap : ProjectOptions{});
-        if (!e.frame && !cap && dist > 0) {
+        std::optional<SurfaceFrame> f = at(X, cap ? near_cap : ProjectOptions{});
+        if (!f && !cap && dist > 0) {
             // Beyond a sharp feature the extrapolated point can miss: try the nearest point of the triangle.
             double c[3];
             for (int k = 0; k < 3; ++k) c[k] = std::max(b[k], 0.0);
             const double s = c[0] + c[1] + c[2];
-            e.frame = near((c[0] * P[0] + c[1] * P[1] + c[2] * P[2]) / s);
+            f = near((c[0] * P[0] + c[1] * P[1] + c[2] * P[2]) / s);
         }
-        if (!e.frame) {
-            // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
-            e.frame = plane_frame(P, X, opt.map.box);
-            e.planar = true;
-        } else {
-            e.moved = (e.frame->P - X).norm();
-        }
-        return e;
+        // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
+        return evaluated(std::move(f), P, X, opt.map.box);
     }
     std::optional<SurfaceFrame> near(const Vec3& X) const { return at(X, ProjectOptions{}); }
 };
@@ -213,8 +214,7 @@ struct PatchEvaluator {
     const std::vector<BezierPatch>& patches;
     const PatchTopology& topo;
     const TexelBakeOptions& opt;
-    int index = 0;
-    const BezierPatch* patch = nullptr;
+    int index = 0;   // the triangle's patch
     const float* q = nullptr;
     Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
     Vec2 last = Vec2::Zero();   // the last texel's (u, v): where near() starts
@@ -228,30 +228,20 @@ struct PatchEvaluator {
     void triangle(std::uint32_t t)
     {
         index = int(pm.patch[t]);
-        patch = &patches[pm.patch[t]];
         q = &pm.params[6 * std::size_t(t)];
         for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
     }
     Evaluated frame(const double* b, double)
     {
-        Evaluated e;
         last = Vec2(b[0] * q[0] + b[1] * q[2] + b[2] * q[4], b[0] * q[1] + b[1] * q[3] + b[2] * q[5]);
-        const Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
-        e.frame = at(last.x(), last.y());
-        if (!e.frame) {
-            e.frame = plane_frame(P, X, opt.map.box);
-            e.planar = true;
-        } else {
-            e.moved = (e.frame->P - X).norm();
-        }
-        return e;
+        return evaluated(at(last.x(), last.y()), P, b[0] * P[0] + b[1] * P[1] + b[2] * P[2], opt.map.box);
     }
     // Gauss-Newton on |S(u, v) - X|^2 from the last texel's (u, v).
     std::optional<SurfaceFrame> near(const Vec3& X) const
     {
         Vec2 uv = last;
         for (int it = 0; it < 12; ++it) {
-            const PatchPoint s = evaluate(*patch, uv.x(), uv.y());
+            const PatchPoint s = evaluate(patches[std::size_t(index)], uv.x(), uv.y());
             Eigen::Matrix<double, 3, 2> J;
             J << s.Su, s.Sv;
             const Eigen::Matrix2d JtJ = J.transpose() * J;
