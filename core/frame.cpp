@@ -26,9 +26,6 @@ std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0,
         if (len > h) delta *= h / len;
         P += delta;
         if ((P - P0).norm() > max_dist) return std::nullopt;
-        // A step under sqrt(tolerance) voxels is the last: Newton's next residual is of the order
-        // of its square, within the tolerance, so it needs no evaluation to be confirmed.
-        if (len < opt.short_step * h) return P;
     }
     return std::nullopt;
 }

@@ -21,7 +21,6 @@ enum class Inside { greater, less };
 
 struct ProjectOptions {
     double tolerance = 1e-6;   // stop when |f - iso| < tolerance * |grad f| * min spacing
-    double short_step = 1e-3;  // project_to_level: or after a step shorter than this many voxels (about sqrt(tolerance))
     int max_steps = 20;
     double max_distance = 0;   // world units a point may move in all; 0: 4 voxels (min spacing)
 };
