@@ -10,9 +10,12 @@
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include <oneapi/tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <vector>
 
 namespace homotex {
 
@@ -132,20 +135,33 @@ SurfaceError surface_error(const Mesh& m, const LevelSet& ls) { return surface_e
 
 SurfaceError surface_error(const Mesh& m, const SurfaceDistance& dist)
 {
+    // Blocks of triangles in parallel, summed in block order: the same figures at any thread count.
+    constexpr std::size_t block = 4096;
+    const std::size_t nblocks = (m.triangle_count() + block - 1) / block;
+    std::vector<SurfaceError> part(nblocks);
+    std::vector<double> sums(nblocks, 0);
+    tbb::parallel_for(std::size_t(0), nblocks, [&](std::size_t b) {
+        SurfaceError& e = part[b];
+        for (std::size_t t = b * block; t < std::min(m.triangle_count(), (b + 1) * block); ++t) {
+            Vec3 p[3];
+            for (int k = 0; k < 3; ++k) {
+                const float* q = &m.positions[3 * std::size_t(m.indices[3 * t + std::size_t(k)])];
+                p[k] = Vec3(q[0], q[1], q[2]);
+            }
+            triangle_samples(p[0], p[1], p[2], [&](const Vec3& x) {
+                const double d = dist.measured(x);
+                e.max = std::max(e.max, d);
+                sums[b] += d;
+                ++e.samples;
+            });
+        }
+    });
     SurfaceError e;
     double sum = 0;
-    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
-        Vec3 p[3];
-        for (int k = 0; k < 3; ++k) {
-            const float* q = &m.positions[3 * std::size_t(m.indices[3 * t + std::size_t(k)])];
-            p[k] = Vec3(q[0], q[1], q[2]);
-        }
-        triangle_samples(p[0], p[1], p[2], [&](const Vec3& x) {
-            const double d = dist.measured(x);
-            e.max = std::max(e.max, d);
-            sum += d;
-            ++e.samples;
-        });
+    for (std::size_t b = 0; b < nblocks; ++b) {
+        e.max = std::max(e.max, part[b].max);
+        e.samples += part[b].samples;
+        sum += sums[b];
     }
     e.mean = e.samples ? sum / double(e.samples) : 0;
     return e;
