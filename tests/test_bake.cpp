@@ -285,10 +285,7 @@ TEST_CASE("textured glTF: ball, torus and dipole pass the validator and read bac
         for (const char* ext : {".glb", ".gltf"}) {
             const std::string file = dir.file(std::string(name) + ext);
             write_gltf(file, asset, g);
-            const nlohmann::json rep = test::validate_gltf(file);
-            INFO(file << ": " << rep.dump());
-            CHECK(rep["errors"] == 0);
-            CHECK(rep["warnings"] == 0);
+            test::check_validator_clean(file);
             tinygltf::TinyGLTF loader;
             tinygltf::Model model;
             std::string err, warn;

@@ -196,10 +196,7 @@ TEST_CASE("carving: the ray-cast reference and the baked carved ball agree", "[c
     const BakeResult br = bake_surface(mesh, *ball.ls, skin, bp, "ball");
     const std::string file = dir.file("carved.glb");
     write_gltf(file, GltfAsset{br.parts, br.texels.pages}, GltfOptions{});
-    const nlohmann::json v = test::validate_gltf(file);
-    INFO(v.dump());
-    CHECK(v["errors"] == 0);
-    CHECK(v["warnings"] == 0);
+    test::check_validator_clean(file);
     const GltfScene scene = read_gltf(file);
 
     const Camera cam = orbit_camera(surface_box(*ball.ls, "ball").surface, 30, 20);
@@ -240,7 +237,7 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
     CHECK(j["carve"]["grid"][0] == 81);
     CHECK(j["carve"]["undecided_samples"].get<long>() > 0);
     CHECK(j["mesh"]["closed_manifold"] == true);
-    CHECK(test::validate_gltf(out)["errors"] == 0);
+    test::check_validator_clean(out);
     const auto rc = test::run_homotex("raycast '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + skin +
                                       "' --cavity-mode depth --cavity-depth 0.5 --size 64x64 -o '" + dir.file("rc.png") + "'");
     INFO(rc.out << rc.err);
@@ -272,10 +269,7 @@ TEST_CASE("carving the MRI head: a validator-clean, closed, manifold asset whose
                                      "' --cavity-mode depth --cavity-depth 1.5 --supersample 1 -o '" + out + "' --report '" + rep + "'");
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
-    const nlohmann::json v = test::validate_gltf(out);
-    INFO(v.dump());
-    CHECK(v["errors"] == 0);
-    CHECK(v["warnings"] == 0);
+    test::check_validator_clean(out);
     std::ifstream in(rep);
     const nlohmann::json j = nlohmann::json::parse(in);
     CHECK(j["mesh"]["closed_manifold"] == true);

@@ -236,10 +236,7 @@ TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a w
     CHECK(r.err.rfind("homotex: warning: " + ramp + ": bottom row and left column differ by up to 1 ", 0) == 0);
     CHECK(count_lines(r.err) == 1);
     CHECK(r.out.find("wrote " + out) != std::string::npos);
-    const nlohmann::json v = test::validate_gltf(out);
-    INFO(v.dump());
-    CHECK(v["errors"] == 0);
-    CHECK(v["warnings"] == 0);
+    test::check_validator_clean(out);
     std::ifstream in(report);
     const nlohmann::json j = nlohmann::json::parse(in);
     CHECK(j["parameters"]["pattern_size"] == 3.0);
@@ -319,10 +316,7 @@ TEST_CASE("bake on the MRI head, as the demo runs it: valid, upright, life-sized
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
     CHECK(r.err.empty());
-    const nlohmann::json v = test::validate_gltf(out);
-    INFO(v.dump());
-    CHECK(v["errors"] == 0);
-    CHECK(v["warnings"] == 0);
+    test::check_validator_clean(out);
     std::ifstream in(rep);
     const nlohmann::json j = nlohmann::json::parse(in);
     INFO(j.dump(1));

@@ -60,10 +60,7 @@ TEST_CASE("a ball as .glb: valid, metres, +Y up, outward, and read back as writt
         if (mirrored) g.axes = Vec3(-1, 1, 1).asDiagonal();   // a grid stored right to left
         const std::string file = dir.file(mirrored ? "mirrored.glb" : "ball.glb");
         write_glb(file, m, g);
-        const nlohmann::json report = test::validate_gltf(file);
-        INFO(report.dump());
-        CHECK(report["errors"] == 0);
-        CHECK(report["warnings"] == 0);
+        test::check_validator_clean(file);
         tinygltf::Model model;
         const Mesh back = read_back(file, model);
         REQUIRE(back.vertex_count() == m.vertex_count());
@@ -99,10 +96,7 @@ TEST_CASE("the MRI head as .glb: valid, upright and life-sized", "[export][mri]"
     g.axes = v.axes;
     g.metres_per_unit = metres_per_unit(v.units);
     write_glb(dir.file("head.glb"), skin, g);
-    const nlohmann::json report = test::validate_gltf(dir.file("head.glb"));
-    INFO(report.dump());
-    CHECK(report["errors"] == 0);
-    CHECK(report["warnings"] == 0);
+    test::check_validator_clean(dir.file("head.glb"));
     tinygltf::Model model;
     const Mesh back = read_back(dir.file("head.glb"), model);
     CHECK(model.accessors[0].componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);

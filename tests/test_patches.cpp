@@ -269,10 +269,7 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
     REQUIRE(r.exit_code == 0);
     CHECK(r.err.empty());
     CHECK(r.out.find("teapot.bpt: 32 patches in 4 connected sets, 52 joins (0 creases), 8 poles, 16 open sides; ") != std::string::npos);
-    const nlohmann::json v = test::validate_gltf(out);
-    INFO(v.dump());
-    CHECK(v["errors"] == 0);
-    CHECK(v["warnings"] == 0);
+    test::check_validator_clean(out);
     std::ifstream in(rep);
     const nlohmann::json j = nlohmann::json::parse(in);
     CHECK(j["patches"]["joins"] == 52);
@@ -315,8 +312,7 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
     INFO(rf.out << rf.err);
     REQUIRE(rf.exit_code == 0);
     CHECK(rf.out.find("patch.bpt: 1 patches in 1 connected set, 0 joins (0 creases), 0 poles, 4 open sides; ") != std::string::npos);
-    CHECK(test::validate_gltf(dir.file("patch.glb"))["errors"] == 0);
-    CHECK(test::validate_gltf(dir.file("patch.glb"))["warnings"] == 0);
+    test::check_validator_clean(dir.file("patch.glb"));
 
     // A crease: two squares at right angles.
     const std::string hinge_file = dir.file("hinge.bpt");
@@ -369,12 +365,7 @@ TEST_CASE("the volumetric teapot bakes through the head's pipeline and agrees wi
                                       dir.file("patches.json") + "'");
     INFO(rp.out << rp.err);
     REQUIRE(rp.exit_code == 0);
-    for (const char* f : {"volume.glb", "patches.glb"}) {
-        const nlohmann::json v = test::validate_gltf(dir.file(f));
-        INFO(f << " " << v.dump());
-        CHECK(v["errors"] == 0);
-        CHECK(v["warnings"] == 0);
-    }
+    for (const char* f : {"volume.glb", "patches.glb"}) test::check_validator_clean(dir.file(f));
     std::ifstream iv(dir.file("volume.json")), ip(dir.file("patches.json"));
     const nlohmann::json jv = nlohmann::json::parse(iv), jp = nlohmann::json::parse(ip);
     CHECK(jv["mesh"]["closed_manifold"] == true);

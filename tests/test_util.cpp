@@ -94,4 +94,12 @@ void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir)
     }
 }
 
+void check_validator_clean(const std::string& file)
+{
+    const nlohmann::json report = validate_gltf(file);
+    INFO(file << ": " << report.dump());
+    CHECK(report["errors"] == 0);
+    CHECK(report["warnings"] == 0);
+}
+
 }  // namespace homotex::test

@@ -60,4 +60,7 @@ void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir);
 // The Khronos glTF validator's report for a file: {"errors":..,"warnings":..,"messages":[..]}.
 nlohmann::json validate_gltf(const std::string& file);
 
+// The validator finds no errors and no warnings in the file (its report shown when it does).
+void check_validator_clean(const std::string& file);
+
 }  // namespace homotex::test
