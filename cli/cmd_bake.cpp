@@ -192,10 +192,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
     EdgeMismatch em;
     const Image pattern = read_pattern(a, em);
     std::vector<BezierPatch> patches = read_bpt(a.in.path);
-    Vec3 lo = Vec3::Constant(1e300), hi = -lo;
-    for (const BezierPatch& p : patches)
-        for (const Vec3& q : p.P) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-    const double diag = (hi - lo).norm();
+    const double diag = control_box(patches).size().norm();
     if (!(diag > 0)) throw InputError(a.in.path, "every control point is the same point");
     const std::string units = a.units.empty() ? "unknown" : a.units;
     g.metres_per_unit = metres_per_unit(units, a.in.path);
@@ -212,11 +209,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
 
     // The box: the tessellation's bounds grown by 1% of their largest side (no texel point leaves it
     // by more than the chordal error; gutter points beyond are clamped in).
-    Box surface{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
-    for (std::size_t v = 0; v < pm.mesh.vertex_count(); ++v) {
-        surface.lo = surface.lo.cwiseMin(mesh_vertex(pm.mesh, std::uint32_t(v)));
-        surface.hi = surface.hi.cwiseMax(mesh_vertex(pm.mesh, std::uint32_t(v)));
-    }
+    const Box surface = mesh_bounds(pm.mesh);
     const double grow = std::max(pm.max_error, 0.01 * surface.size().maxCoeff());
     const Box box{surface.lo.array() - grow, surface.hi.array() + grow};
     std::map<std::string, std::unique_ptr<Progress>> bars;

@@ -99,6 +99,14 @@ std::optional<SurfaceFrame> patch_frame(const BezierPatch& p, double u, double v
     return f;
 }
 
+Box control_box(const std::vector<BezierPatch>& patches)
+{
+    Box b{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
+    for (const BezierPatch& p : patches)
+        for (const Vec3& q : p.P) b.lo = b.lo.cwiseMin(q), b.hi = b.hi.cwiseMax(q);
+    return b;
+}
+
 std::vector<BezierPatch> read_bpt(const std::string& path)
 {
     std::ifstream in(path);

@@ -2,6 +2,7 @@
 // second derivatives, the frame from the surface itself (no volume), and the classic .bpt file.
 #pragma once
 
+#include "core/box.h"
 #include "core/frame.h"
 
 #include <iosfwd>
@@ -22,6 +23,10 @@ struct PatchPoint {
     Vec3 S, Su, Sv, Suu, Suv, Svv;
 };
 PatchPoint evaluate(const BezierPatch& p, double u, double v);
+
+// The bounds of every control point: the patches lie within them (a Bezier patch lies in the
+// convex hull of its control points), though the surface's own bounds may be smaller.
+Box control_box(const std::vector<BezierPatch>& patches);
 
 // S(u, v) by de Casteljau's repeated linear interpolation: the reference evaluate() is tested against.
 Vec3 de_casteljau(const BezierPatch& p, double u, double v);

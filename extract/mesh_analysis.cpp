@@ -137,6 +137,16 @@ MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
     return r;
 }
 
+Box mesh_bounds(const Mesh& m)
+{
+    Box b{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        const Vec3 p(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+        b.lo = b.lo.cwiseMin(p), b.hi = b.hi.cwiseMax(p);
+    }
+    return b;
+}
+
 std::string describe(const MeshAnalysis& a)
 {
     std::ostringstream s;

@@ -1,6 +1,7 @@
 #include "models/teapot.h"
 
 #include "core/error.h"
+#include "extract/mesh_analysis.h"
 #include "extract/patch_joins.h"
 #include "extract/tessellate.h"
 
@@ -57,31 +58,20 @@ double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c)
 Volume patch_distance_volume(std::vector<BezierPatch> patches, int n, DistanceVolumeStats* stats)
 {
     HOMOTEX_CHECK(n >= 16 && !patches.empty(), "patch_distance_volume needs 16 samples and a patch");
-    Vec3 lo = Vec3::Constant(1e300), hi = -lo;
-    for (const BezierPatch& p : patches)
-        for (const Vec3& q : p.P) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-    const double diag = (hi - lo).norm();
-    const PatchTopology topo = orient_patches(patches, 1e-7 * diag);
+    const Box cb = control_box(patches);
+    const PatchTopology topo = orient_patches(patches, 1e-7 * cb.size().norm());
 
     constexpr int margin = 4;   // voxels on every side
     // Cubic voxels over the bounds of the tessellation (the control points' box can be larger),
     // tessellated again within a tenth of that voxel.
-    auto bounds = [](const Mesh& mesh, Vec3& blo, Vec3& bhi) {
-        blo = Vec3::Constant(1e300), bhi = -blo;
-        for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
-            const Vec3 p(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
-            blo = blo.cwiseMin(p), bhi = bhi.cwiseMax(p);
-        }
-    };
     TessellateOptions to;
-    to.max_error = (hi - lo).maxCoeff() / (n - 1 - 2 * margin) / 10;
-    Vec3 slo, shi;
-    bounds(tessellate(patches, topo, to, "patches").mesh, slo, shi);
-    const double h = (shi - slo).maxCoeff() / (n - 1 - 2 * margin);
+    to.max_error = cb.size().maxCoeff() / (n - 1 - 2 * margin) / 10;
+    const double h = mesh_bounds(tessellate(patches, topo, to, "patches").mesh).size().maxCoeff() / (n - 1 - 2 * margin);
     to.max_error = h / 10;
     const PatchMesh pm = tessellate(patches, topo, to, "patches");
     const Mesh& m = pm.mesh;
-    bounds(m, slo, shi);
+    const Box sb = mesh_bounds(m);
+    const Vec3 &slo = sb.lo, &shi = sb.hi;
     Volume vol;
     vol.spacing = Vec3::Constant(h);
     vol.origin = slo - Vec3::Constant(margin * h);

@@ -36,11 +36,7 @@ std::vector<BezierPatch> hinge(double angle)
 
 Box bounds_of(const Mesh& m, double grow)
 {
-    Box b{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
-    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
-        b.lo = b.lo.cwiseMin(mesh_vertex(m, std::uint32_t(v)));
-        b.hi = b.hi.cwiseMax(mesh_vertex(m, std::uint32_t(v)));
-    }
+    Box b = mesh_bounds(m);
     b.lo.array() -= grow;
     b.hi.array() += grow;
     return b;
