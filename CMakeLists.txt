@@ -12,6 +12,19 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(HOMOTEX_BUILD_TESTS "Build the Catch2 test suite" ON)
 
+# The hot loops (the field's 4x4x4 neighbourhood, the texels) are written for four doubles per
+# register: build for x86-64-v3 (AVX2) where this machine runs it, else for the baseline (the same
+# code, slower). No fused multiply-adds (-ffp-contract=off), so every AVX2 machine computes the
+# same bytes; sqrt without errno so it inlines.
+include(CheckCXXSourceRuns)
+set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }" HOMOTEX_X86_64_V3)
+unset(CMAKE_REQUIRED_FLAGS)
+add_compile_options(-ffp-contract=off -fno-math-errno)
+if(HOMOTEX_X86_64_V3)
+  add_compile_options(-march=x86-64-v3)
+endif()
+
 # Warnings live in one INTERFACE target that every project target links privately.
 add_library(homotex_warnings INTERFACE)
 target_compile_options(homotex_warnings INTERFACE -Wall -Wextra -Wpedantic)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <oneapi/tbb/parallel_for.h>
 
@@ -13,12 +14,14 @@ namespace {
 template <int Order>
 inline BSplineWeights weights(double t)
 {
+    // Multiplied by 1/6 rather than divided by 6: a division costs as much as the rest together.
+    constexpr double sixth = 1.0 / 6.0;
     const double t2 = t * t, t3 = t2 * t, s = 1.0 - t;
     BSplineWeights b;
-    b.w[0] = s * s * s / 6.0;
-    b.w[1] = (3 * t3 - 6 * t2 + 4) / 6.0;
-    b.w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6.0;
-    b.w[3] = t3 / 6.0;
+    b.w[0] = s * s * s * sixth;
+    b.w[1] = (3 * t3 - 6 * t2 + 4) * sixth;
+    b.w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) * sixth;
+    b.w[3] = t3 * sixth;
     if constexpr (Order >= 1) {
         b.d[0] = -s * s / 2.0;
         b.d[1] = (3 * t2 - 4 * t) / 2.0;
@@ -40,11 +43,21 @@ BSplineWeights bspline_weights(double t) { return weights<2>(t); }
 Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
 
 
-// The separable evaluation shared by sample(), value_gradient() and value(): reduce the 16 rows of
-// the neighbourhood along x, the results along y, then z, carrying the derivatives up to Order
-// (0: value, 1: and gradient, 2: and Hessian). Fewer orders skip their multiply-adds entirely.
-// Inside the grid (every one of the 4 x 4 x 4 samples unclamped, nearly every call) the rows are
-// read straight from memory; the arithmetic is the same either way, and so are the results.
+// The separable evaluation shared by sample(), value_gradient() and value(), carrying the
+// derivatives up to Order (0: value, 1: and gradient, 2: and Hessian; fewer orders skip their
+// multiply-adds). The four samples of a row along x are one vector (GCC's vector extension: SSE2
+// pairs, or one AVX register where the build allows), so the 16 rows of the neighbourhood are
+// reduced along y, then z, four x positions at a time, and the x weights come last. Plain IEEE
+// multiplies and adds in a fixed order (no fused multiply-add, no reassociation): the same results
+// whatever the instruction set. Inside the grid (every one of the 4 x 4 x 4 samples unclamped,
+// nearly every call) the rows are read straight from memory.
+namespace {
+using V4 = double __attribute__((vector_size(32)));
+using F4 = float __attribute__((vector_size(16)));
+
+inline double dot(const V4& a, const double* w) { return (a[0] * w[0] + a[1] * w[1]) + (a[2] * w[2] + a[3] * w[3]); }
+}  // namespace
+
 template <int Order>
 FieldSample Field::evaluate(const Vec3& x) const
 {
@@ -62,59 +75,54 @@ FieldSample Field::evaluate(const Vec3& x) const
             iy[k] = int(std::clamp<long>(y0 + k, 0, v_.ny - 1));
             iz[k] = int(std::clamp<long>(z0 + k, 0, v_.nz - 1));
         }
-    const float* corner = inside ? d + std::size_t(z0) * sz + std::size_t(y0) * sy + std::size_t(x0) : nullptr;
-    double r = 0, rx = 0, ry = 0, rz = 0, rxx = 0, ryy = 0, rzz = 0, rxy = 0, rxz = 0, ryz = 0;
-    for (int c = 0; c < 4; ++c) {
-        double p = 0, px = 0, py = 0, pxx = 0, pyy = 0, pxy = 0;
-        for (int b = 0; b < 4; ++b) {
-            double v0, v1, v2, v3;
-            if (inside) {
-                const float* row = corner + std::size_t(c) * sz + std::size_t(b) * sy;
-                v0 = row[0], v1 = row[1], v2 = row[2], v3 = row[3];
-            } else {
+    // The 16 rows of four samples each, converted to double once.
+    V4 rows[16];
+    if (inside) {
+        const float* corner = d + std::size_t(z0) * sz + std::size_t(y0) * sy + std::size_t(x0);
+        for (int c = 0; c < 4; ++c)
+            for (int b = 0; b < 4; ++b) {
+                F4 f;
+                std::memcpy(&f, corner + std::size_t(c) * sz + std::size_t(b) * sy, sizeof f);
+                rows[4 * c + b] = __builtin_convertvector(f, V4);
+            }
+    } else {
+        for (int c = 0; c < 4; ++c)
+            for (int b = 0; b < 4; ++b) {
                 const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
-                v0 = row[ix[0]], v1 = row[ix[1]], v2 = row[ix[2]], v3 = row[ix[3]];
+                rows[4 * c + b] = V4{row[ix[0]], row[ix[1]], row[ix[2]], row[ix[3]]};
             }
-            const double q = bx.w[0] * v0 + bx.w[1] * v1 + bx.w[2] * v2 + bx.w[3] * v3;
-            p += by.w[b] * q;
-            if constexpr (Order >= 1) {
-                const double qx = bx.d[0] * v0 + bx.d[1] * v1 + bx.d[2] * v2 + bx.d[3] * v3;
-                px += by.w[b] * qx;
-                py += by.d[b] * q;
-                if constexpr (Order >= 2) {
-                    const double qxx = bx.dd[0] * v0 + bx.dd[1] * v1 + bx.dd[2] * v2 + bx.dd[3] * v3;
-                    pxx += by.w[b] * qxx;
-                    pxy += by.d[b] * qx;
-                    pyy += by.dd[b] * q;
-                }
-            }
-        }
+    }
+    const V4 zero = {0, 0, 0, 0};
+    V4 r = zero, ry = zero, rz = zero, ryy = zero, ryz = zero, rzz = zero;   // over x, still to be weighted along x
+#pragma GCC unroll 4
+    for (int c = 0; c < 4; ++c) {
+        const V4* q = rows + 4 * c;
+        const V4 p = (by.w[0] * q[0] + by.w[1] * q[1]) + (by.w[2] * q[2] + by.w[3] * q[3]);
+        V4 py = zero, pyy = zero;
+        if constexpr (Order >= 1) py = (by.d[0] * q[0] + by.d[1] * q[1]) + (by.d[2] * q[2] + by.d[3] * q[3]);
+        if constexpr (Order >= 2) pyy = (by.dd[0] * q[0] + by.dd[1] * q[1]) + (by.dd[2] * q[2] + by.dd[3] * q[3]);
         r += bz.w[c] * p;
         if constexpr (Order >= 1) {
-            rx += bz.w[c] * px;
             ry += bz.w[c] * py;
             rz += bz.d[c] * p;
-            if constexpr (Order >= 2) {
-                rxx += bz.w[c] * pxx;
-                ryy += bz.w[c] * pyy;
-                rxy += bz.w[c] * pxy;
-                rxz += bz.d[c] * px;
-                ryz += bz.d[c] * py;
-                rzz += bz.dd[c] * p;
-            }
+        }
+        if constexpr (Order >= 2) {
+            ryy += bz.w[c] * pyy;
+            ryz += bz.d[c] * py;
+            rzz += bz.dd[c] * p;
         }
     }
     const Vec3& is = inv_spacing_;
     FieldSample s;
-    s.value = r;
-    if constexpr (Order >= 1) s.grad = Vec3(rx * is.x(), ry * is.y(), rz * is.z());
+    s.value = dot(r, bx.w);
+    if constexpr (Order >= 1) s.grad = Vec3(dot(r, bx.d) * is.x(), dot(ry, bx.w) * is.y(), dot(rz, bx.w) * is.z());
     if constexpr (Order >= 2) {
-        s.hess(0, 0) = rxx * is.x() * is.x();
-        s.hess(1, 1) = ryy * is.y() * is.y();
-        s.hess(2, 2) = rzz * is.z() * is.z();
-        s.hess(0, 1) = s.hess(1, 0) = rxy * is.x() * is.y();
-        s.hess(0, 2) = s.hess(2, 0) = rxz * is.x() * is.z();
-        s.hess(1, 2) = s.hess(2, 1) = ryz * is.y() * is.z();
+        s.hess(0, 0) = dot(r, bx.dd) * is.x() * is.x();
+        s.hess(1, 1) = dot(ryy, bx.w) * is.y() * is.y();
+        s.hess(2, 2) = dot(rzz, bx.w) * is.z() * is.z();
+        s.hess(0, 1) = s.hess(1, 0) = dot(ry, bx.d) * is.x() * is.y();
+        s.hess(0, 2) = s.hess(2, 0) = dot(rz, bx.d) * is.x() * is.z();
+        s.hess(1, 2) = s.hess(2, 1) = dot(ryz, bx.w) * is.y() * is.z();
     }
     return s;
 }
