@@ -1,6 +1,6 @@
 // Texel evaluation throughput: the MRI head's outer skin (as the demo bakes it: --outer, largest
 // component, undecimated, 12 mm pattern, 16 mm pattern smoothing), its atlas built once, then
-// the texels evaluated at 1 thread and at all threads. Not a test: numbers for README.md.
+// the texels evaluated at 1 thread and at all threads, the best of three runs each. Not a test: numbers for README.md.
 //
 //   build/bench/bench_bake [VOLUME] [ISO]     (default: ch2.nii.gz at iso 35)
 #include "bake/bake.h"
@@ -16,6 +16,7 @@
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -48,9 +49,14 @@ int main(int argc, char** argv)
     std::printf("\n");
     for (const int threads : {1, tbb::info::default_concurrency()}) {
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-        const auto t0 = std::chrono::steady_clock::now();
-        const TexelBakeResult r = bake_texels(m, atlas, ls, pattern, to);
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        // The best of three runs: the first touch of the pages and the machine's other work only slow a run down.
+        double s = 1e300;
+        TexelBakeResult r;
+        for (int run = 0; run < 3; ++run) {
+            const auto t0 = std::chrono::steady_clock::now();
+            r = bake_texels(m, atlas, ls, pattern, to);
+            s = std::min(s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        }
         const double n = double(r.inside_texels + r.gutter_texels);
         std::printf("%d thread%s: %.0f texels in %.2f s: %.2f M texels/s (%.2f M per thread)\n", threads, threads > 1 ? "s" : "", n, s, n / s * 1e-6,
                     n / s * 1e-6 / threads);

@@ -47,20 +47,24 @@ WallRatios wall_ratios(const Box& box, const WallHit& h, const SurfaceFrame& fr,
     Vec3 T1 = fr.T1, T2 = fr.T2, D1 = fr.dN1, D2 = fr.dN2;
     const double n1 = T1.norm();
     HOMOTEX_CHECK(n1 > 0, "zero tangent");
-    T1 /= n1;
-    D1 /= n1;
+    // (Multiplications by reciprocals: one division each instead of three or six.)
+    const double i1 = 1.0 / n1;
+    T1 *= i1;
+    D1 *= i1;
     const double c = T1.dot(T2);
     T2 -= c * T1;
     D2 -= c * D1;
     const double n2 = T2.norm();
     HOMOTEX_CHECK(n2 > 1e-12 * n1, "parallel tangents");
-    T2 /= n2;
-    D2 /= n2;
+    const double i2 = 1.0 / n2;
+    T2 *= i2;
+    D2 *= i2;
 
     const int i = h.axis;
     const Vec3& N = fr.N;
+    const double inv_Ni = 1.0 / N[i];
     auto dhit = [&](const Vec3& T, const Vec3& dN) {
-        const double dlam = (-T[i] - h.lambda * dN[i]) / N[i];
+        const double dlam = (-T[i] - h.lambda * dN[i]) * inv_Ni;
         return Vec3(T + dlam * N + h.lambda * dN);
     };
     const Vec3 H1 = dhit(T1, D1), H2 = dhit(T2, D2);
@@ -75,7 +79,7 @@ WallRatios wall_ratios(const Box& box, const WallHit& h, const SurfaceFrame& fr,
         const double den = std::max(std::abs(det), eps * na);
         if (std::abs(det) <= eps * na) r.clamped = true;
         const double Dlen = den > 0 ? na / den : 1.0 / eps;   // |D_k| = |J^-1 e_k| (orthonormal T)
-        r.R[k] = 1.0 / Dlen;
+        r.R[k] = den > 0 ? den / na : eps;                     // 1 / Dlen, not waiting for it
         r.S[k] = F[k == 0 ? h.a : h.b] * density * Dlen;
     }
     return r;

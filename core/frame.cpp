@@ -7,25 +7,54 @@
 
 namespace homotex {
 
+namespace {
+// One Newton step of MATH.md §2 from the sample s at P. The tests are written without square
+// roots and with one division (|r| < tol |g| h as r^2 < (tol h)^2 |g|^2; the step's length
+// against h squared): this loop is most of a texel's time, and each square root or division
+// would wait for the one before.
+enum class Newton { converged, failed, moved };
+
+struct NewtonLimits {
+    double h, tol_h2, h2, max_dist2;
+    NewtonLimits(double spacing, const ProjectOptions& opt)
+        : h(spacing), tol_h2(opt.tolerance * opt.tolerance * spacing * spacing), h2(spacing * spacing)
+    {
+        const double m = opt.max_distance > 0 ? opt.max_distance : 4.0 * spacing;
+        max_dist2 = m * m;
+    }
+};
+
+inline Newton newton_step(const FieldSample& s, double iso, const NewtonLimits& lim, const Vec3& start, Vec3& P)
+{
+    const double g2 = s.grad.squaredNorm();
+    if (!(g2 > 0) || !std::isfinite(g2)) return Newton::failed;
+    const double r = s.value - iso;
+    if (r * r < lim.tol_h2 * g2) return Newton::converged;
+    const double k = -r / g2;
+    Vec3 delta = k * s.grad;
+    // Newton can overshoot where the gradient is small; never step more than a voxel.
+    const double len2 = k * k * g2;
+    if (len2 > lim.h2) delta *= lim.h / std::sqrt(len2);
+    P += delta;
+    return (P - start).squaredNorm() > lim.max_dist2 ? Newton::failed : Newton::moved;
+}
+}  // namespace
+
 std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0, const ProjectOptions& opt)
 {
-    const double h = f.min_spacing();
-    const double max_dist = opt.max_distance > 0 ? opt.max_distance : 4.0 * h;
+    const NewtonLimits lim(f.min_spacing(), opt);
     Vec3 P = P0;
     for (int step = 0; step <= opt.max_steps; ++step) {
         const FieldSample s = f.value_gradient(P);
-        const double g2 = s.grad.squaredNorm();
-        const double g = std::sqrt(g2);
-        if (!(g > 0) || !std::isfinite(g)) return std::nullopt;
-        const double r = s.value - iso;
-        if (std::abs(r) < opt.tolerance * g * h) return P;
-        if (step == opt.max_steps) break;
-        Vec3 delta = -r * s.grad / g2;
-        // Newton can overshoot where the gradient is small; never step more than a voxel.
-        const double len = delta.norm();
-        if (len > h) delta *= h / len;
-        P += delta;
-        if ((P - P0).norm() > max_dist) return std::nullopt;
+        if (step == opt.max_steps) {
+            const double g2 = s.grad.squaredNorm(), r = s.value - iso;
+            return g2 > 0 && std::isfinite(g2) && r * r < lim.tol_h2 * g2 ? std::optional<Vec3>(P) : std::nullopt;
+        }
+        switch (newton_step(s, iso, lim, P0, P)) {
+        case Newton::converged: return P;
+        case Newton::failed: return std::nullopt;
+        case Newton::moved: break;
+        }
     }
     return std::nullopt;
 }
@@ -35,8 +64,9 @@ void tangent_basis(const Vec3& N, Vec3& T1, Vec3& T2)
     int least = 0;
     for (int a = 1; a < 3; ++a)
         if (std::abs(N[a]) < std::abs(N[least])) least = a;
-    const Vec3 e = Vec3::Unit(least);
-    T1 = (e - N * N.dot(e)).normalized();
+    Vec3 t = -N[least] * N;
+    t[least] += 1.0;   // e - N (N . e), e the least aligned axis
+    T1 = t * (1.0 / t.norm());
     T2 = N.cross(T1);
 }
 
@@ -45,11 +75,13 @@ SurfaceFrame frame_from_sample(const Vec3& P, const FieldSample& s, Inside insid
     const double g = s.grad.norm();
     HOMOTEX_CHECK(g > 0, "zero gradient at a surface point");
     const double sign = inside == Inside::greater ? 1.0 : -1.0;
+    const double k = -sign / g;
     SurfaceFrame fr;
     fr.P = P;
-    fr.N = outward_normal(s.grad, inside);
-    const Mat3 Pt = Mat3::Identity() - fr.N * fr.N.transpose();
-    fr.W = -sign * Pt * s.hess / g;
+    fr.N = k * s.grad;
+    // (I - N N^T) H as H - N (N^T H): 18 products instead of a 3x3 by 3x3.
+    const Eigen::RowVector3d NtH = fr.N.transpose() * s.hess;
+    fr.W = k * (s.hess - fr.N * NtH);
     tangent_basis(fr.N, fr.T1, fr.T2);
     fr.dN1 = fr.W * fr.T1;
     fr.dN2 = fr.W * fr.T2;
@@ -80,25 +112,17 @@ std::optional<SurfaceFrame> LevelSet::frame_near(const Vec3& X, const ProjectOpt
 {
     // project_to_level's Newton steps, with the gradient alone for the first step and the full
     // sample afterwards, so the sample that shows convergence also gives the frame.
-    const double h = field.min_spacing();
-    const double max_dist = opt.max_distance > 0 ? opt.max_distance : 4.0 * h;
+    const NewtonLimits lim(field.min_spacing(), opt);
     Vec3 P = X;
     for (int step = 0; step <= opt.max_steps; ++step) {
         FieldSample s = step == 0 ? field.value_gradient(P) : field.sample(P);
-        const double g2 = s.grad.squaredNorm();
-        const double g = std::sqrt(g2);
-        if (!(g > 0) || !std::isfinite(g)) return std::nullopt;
-        const double r = s.value - iso;
-        if (std::abs(r) < opt.tolerance * g * h) {
-            if (step == 0) s = field.sample(P);
-            return frame_from_sample(P, s, inside);
+        const Vec3 at = P;
+        const Newton n = newton_step(s, iso, lim, X, P);
+        if (n == Newton::converged) {
+            if (step == 0) s = field.sample(at);
+            return frame_from_sample(at, s, inside);
         }
-        if (step == opt.max_steps) break;
-        Vec3 delta = -r * s.grad / g2;
-        const double len = delta.norm();
-        if (len > h) delta *= h / len;
-        P += delta;
-        if ((P - X).norm() > max_dist) return std::nullopt;
+        if (n == Newton::failed || step == opt.max_steps) return std::nullopt;
     }
     return std::nullopt;
 }

@@ -39,7 +39,7 @@ double homotopy(double w, double S)
     double k = std::floor(x);
     if (k >= K) k = K - 1;   // w = 1 belongs to the last unit
     double u = x - k;
-    if (std::fmod(k, 2.0) == 1.0) u = 1.0 - u;
+    if (k - 2.0 * std::floor(0.5 * k) == 1.0) u = 1.0 - u;   // odd unit (exact for integral k; fmod is a library call)
     const double Su = S / K;          // in [1, 3]
     const double t = (Su - 1.0) / 2.0;
     const double a = 1.0 / Su, b = a * (1.0 + t);
