@@ -5,114 +5,83 @@
 #include <cmath>
 #include <cstring>
 
+#ifdef __AVX__
+#include <immintrin.h>
+#endif
+
 #include <oneapi/tbb/parallel_for.h>
 
 namespace homotex {
 
 namespace {
-// The weights up to derivative order Order (the rest left unset): what evaluate<Order> reads.
-template <int Order>
-inline BSplineWeights weights(double t)
-{
-    // Multiplied by 1/6 rather than divided by 6: a division costs as much as the rest together.
-    constexpr double sixth = 1.0 / 6.0;
-    const double t2 = t * t, t3 = t2 * t, s = 1.0 - t;
-    BSplineWeights b;
-    b.w[0] = s * s * s * sixth;
-    b.w[1] = (3 * t3 - 6 * t2 + 4) * sixth;
-    b.w[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) * sixth;
-    b.w[3] = t3 * sixth;
-    if constexpr (Order >= 1) {
-        b.d[0] = -s * s / 2.0;
-        b.d[1] = (3 * t2 - 4 * t) / 2.0;
-        b.d[2] = (-3 * t2 + 2 * t + 1) / 2.0;
-        b.d[3] = t2 / 2.0;
-    }
-    if constexpr (Order >= 2) {
-        b.dd[0] = s;
-        b.dd[1] = 3 * t - 2;
-        b.dd[2] = 1 - 3 * t;
-        b.dd[3] = t;
-    }
-    return b;
-}
-}  // namespace
-
-BSplineWeights bspline_weights(double t) { return weights<2>(t); }
-
-Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
-
-
-// The separable evaluation shared by sample(), value_gradient() and value(), carrying the
-// derivatives up to Order (0: value, 1: and gradient, 2: and Hessian; fewer orders skip their
-// multiply-adds). The four samples of a row along x are one vector (GCC's vector extension: SSE2
-// pairs, or one AVX register where the build allows), so the 16 rows of the neighbourhood are
-// reduced along y, then z, four x positions at a time, and the x weights come last. Plain IEEE
-// multiplies and adds in a fixed order (no fused multiply-add, no reassociation): the same results
-// whatever the instruction set. Inside the grid (every one of the 4 x 4 x 4 samples unclamped,
-// nearly every call) the rows are read straight from memory.
-namespace {
 using V4 = double __attribute__((vector_size(32)));
 using F4 = float __attribute__((vector_size(16)));
 
-inline double dot(const V4& a, const double* w) { return (a[0] * w[0] + a[1] * w[1]) + (a[2] * w[2] + a[3] * w[3]); }
-}  // namespace
+// The four weights of one axis, and their first and second derivatives with respect to tau, as
+// vectors: each weight is a cubic in tau (MATH.md §1's table), evaluated for all four at once by
+// Horner's rule with these coefficients (highest power first).
+struct AxisWeights {
+    V4 w, d, dd;
+};
+constexpr double sixth = 1.0 / 6.0;
+constexpr V4 w3 = {-sixth, 3 * sixth, -3 * sixth, sixth}, w2 = {3 * sixth, -6 * sixth, 3 * sixth, 0}, w1 = {-3 * sixth, 0, 3 * sixth, 0},
+             w0 = {sixth, 4 * sixth, sixth, 0};
+constexpr V4 d2 = {-0.5, 1.5, -1.5, 0.5}, d1 = {1, -2, 1, 0}, d0 = {-0.5, 0, 0.5, 0};
+constexpr V4 dd1 = {-1, 3, -3, 1}, dd0 = {1, -2, 1, 0};
 
+// The weights up to derivative order Order (the rest left unset): what evaluate<Order> reads.
 template <int Order>
-FieldSample Field::evaluate(const Vec3& x) const
+inline AxisWeights weights(double t)
 {
-    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
-    const double fx = std::floor(u.x()), fy = std::floor(u.y()), fz = std::floor(u.z());
-    const BSplineWeights bx = weights<Order>(u.x() - fx), by = weights<Order>(u.y() - fy), bz = weights<Order>(u.z() - fz);
-    const long x0 = long(fx) - 1, y0 = long(fy) - 1, z0 = long(fz) - 1;
-    const float* d = v_.data.data();
-    const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
-    const bool inside = x0 >= 0 && y0 >= 0 && z0 >= 0 && x0 + 3 < v_.nx && y0 + 3 < v_.ny && z0 + 3 < v_.nz;
-    int ix[4], iy[4], iz[4];
-    if (!inside)
-        for (int k = 0; k < 4; ++k) {
-            ix[k] = int(std::clamp<long>(x0 + k, 0, v_.nx - 1));
-            iy[k] = int(std::clamp<long>(y0 + k, 0, v_.ny - 1));
-            iz[k] = int(std::clamp<long>(z0 + k, 0, v_.nz - 1));
-        }
-    // The 16 rows of four samples each, converted to double once.
-    V4 rows[16];
-    if (inside) {
-        const float* corner = d + std::size_t(z0) * sz + std::size_t(y0) * sy + std::size_t(x0);
-        for (int c = 0; c < 4; ++c)
-            for (int b = 0; b < 4; ++b) {
-                F4 f;
-                std::memcpy(&f, corner + std::size_t(c) * sz + std::size_t(b) * sy, sizeof f);
-                rows[4 * c + b] = __builtin_convertvector(f, V4);
-            }
-    } else {
-        for (int c = 0; c < 4; ++c)
-            for (int b = 0; b < 4; ++b) {
-                const float* row = d + std::size_t(iz[c]) * sz + std::size_t(iy[b]) * sy;
-                rows[4 * c + b] = V4{row[ix[0]], row[ix[1]], row[ix[2]], row[ix[3]]};
-            }
-    }
+    AxisWeights a;
+    a.w = ((w3 * t + w2) * t + w1) * t + w0;
+    if constexpr (Order >= 1) a.d = (d2 * t + d1) * t + d0;
+    if constexpr (Order >= 2) a.dd = dd1 * t + dd0;
+    return a;
+}
+
+// Four floats from memory as four doubles (one instruction with AVX).
+inline V4 load_row(const float* p)
+{
+#ifdef __AVX__
+    return _mm256_cvtps_pd(_mm_loadu_ps(p));
+#else
+    F4 f;
+    std::memcpy(&f, p, sizeof f);
+    return __builtin_convertvector(f, V4);
+#endif
+}
+
+inline double dot(const V4& a, const V4& w)
+{
+    const V4 m = a * w;
+    return (m[0] + m[1]) + (m[2] + m[3]);
+}
+
+// The reduction of the 4 x 4 x 4 neighbourhood, row(c, b) giving the four samples along x of
+// row b (y) of slice c (z): along y, then z, four x positions at a time, the x weights last.
+template <int Order, class Row>
+inline FieldSample reduce(const Row& row, const AxisWeights& bx, const AxisWeights& by, const AxisWeights& bz, const Vec3& is)
+{
     const V4 zero = {0, 0, 0, 0};
     V4 r = zero, ry = zero, rz = zero, ryy = zero, ryz = zero, rzz = zero;   // over x, still to be weighted along x
 #pragma GCC unroll 4
     for (int c = 0; c < 4; ++c) {
-        const V4* q = rows + 4 * c;
-        const V4 p = (by.w[0] * q[0] + by.w[1] * q[1]) + (by.w[2] * q[2] + by.w[3] * q[3]);
-        V4 py = zero, pyy = zero;
-        if constexpr (Order >= 1) py = (by.d[0] * q[0] + by.d[1] * q[1]) + (by.d[2] * q[2] + by.d[3] * q[3]);
-        if constexpr (Order >= 2) pyy = (by.dd[0] * q[0] + by.dd[1] * q[1]) + (by.dd[2] * q[2] + by.dd[3] * q[3]);
+        const V4 q0 = row(c, 0), q1 = row(c, 1), q2 = row(c, 2), q3 = row(c, 3);
+        const V4 p = (by.w[0] * q0 + by.w[1] * q1) + (by.w[2] * q2 + by.w[3] * q3);
         r += bz.w[c] * p;
         if constexpr (Order >= 1) {
+            const V4 py = (by.d[0] * q0 + by.d[1] * q1) + (by.d[2] * q2 + by.d[3] * q3);
             ry += bz.w[c] * py;
             rz += bz.d[c] * p;
-        }
-        if constexpr (Order >= 2) {
-            ryy += bz.w[c] * pyy;
-            ryz += bz.d[c] * py;
-            rzz += bz.dd[c] * p;
+            if constexpr (Order >= 2) {
+                const V4 pyy = (by.dd[0] * q0 + by.dd[1] * q1) + (by.dd[2] * q2 + by.dd[3] * q3);
+                ryy += bz.w[c] * pyy;
+                ryz += bz.d[c] * py;
+                rzz += bz.dd[c] * p;
+            }
         }
     }
-    const Vec3& is = inv_spacing_;
     FieldSample s;
     s.value = dot(r, bx.w);
     if constexpr (Order >= 1) s.grad = Vec3(dot(r, bx.d) * is.x(), dot(ry, bx.w) * is.y(), dot(rz, bx.w) * is.z());
@@ -125,6 +94,53 @@ FieldSample Field::evaluate(const Vec3& x) const
         s.hess(1, 2) = s.hess(2, 1) = dot(ryz, bx.w) * is.y() * is.z();
     }
     return s;
+}
+}  // namespace
+
+BSplineWeights bspline_weights(double t)
+{
+    const AxisWeights a = weights<2>(t);
+    BSplineWeights b;
+    for (int k = 0; k < 4; ++k) b.w[k] = a.w[k], b.d[k] = a.d[k], b.dd[k] = a.dd[k];
+    return b;
+}
+
+Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
+
+// The separable evaluation shared by sample(), value_gradient() and value(), carrying the
+// derivatives up to Order (0: value, 1: and gradient, 2: and Hessian; fewer orders skip their
+// multiply-adds). The four samples of a row along x are one vector (GCC's vector extension: one
+// AVX register where the build allows, SSE2 pairs otherwise). Plain IEEE multiplies and adds in a
+// fixed order (no fused multiply-add, no reassociation): the same results on every machine of an
+// instruction set. Inside the grid (every one of the 4 x 4 x 4 samples unclamped, nearly every
+// call) the rows are read straight from memory; at the border through clamped indices.
+template <int Order>
+FieldSample Field::evaluate(const Vec3& x) const
+{
+    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
+    const double fx = std::floor(u.x()), fy = std::floor(u.y()), fz = std::floor(u.z());
+    const AxisWeights bx = weights<Order>(u.x() - fx), by = weights<Order>(u.y() - fy), bz = weights<Order>(u.z() - fz);
+    const long x0 = long(fx) - 1, y0 = long(fy) - 1, z0 = long(fz) - 1;
+    const float* d = v_.data.data();
+    const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
+    if (x0 >= 0 && y0 >= 0 && z0 >= 0 && x0 + 3 < v_.nx && y0 + 3 < v_.ny && z0 + 3 < v_.nz) {
+        const float* corner = d + std::size_t(z0) * sz + std::size_t(y0) * sy + std::size_t(x0);
+        return reduce<Order>(
+            [&](int c, int b) { return load_row(corner + std::size_t(c) * sz + std::size_t(b) * sy); },
+            bx, by, bz, inv_spacing_);
+    }
+    std::size_t ix[4], iy[4], iz[4];
+    for (int k = 0; k < 4; ++k) {
+        ix[k] = std::size_t(std::clamp<long>(x0 + k, 0, v_.nx - 1));
+        iy[k] = std::size_t(std::clamp<long>(y0 + k, 0, v_.ny - 1)) * sy;
+        iz[k] = std::size_t(std::clamp<long>(z0 + k, 0, v_.nz - 1)) * sz;
+    }
+    return reduce<Order>(
+        [&](int c, int b) {
+            const float* row = d + iz[c] + iy[b];
+            return V4{row[ix[0]], row[ix[1]], row[ix[2]], row[ix[3]]};
+        },
+        bx, by, bz, inv_spacing_);
 }
 
 FieldSample Field::sample(const Vec3& x) const { return evaluate<2>(x); }
