@@ -57,9 +57,21 @@ struct Evaluated {
     double moved = 0;      // world units from the triangle's point to the frame's
 };
 
-// The evaluation of the texel whose point on the triangle with corners P is X: the surface's frame
-// when there is one, else the triangle's own plane as a frame at X (clamped into the box).
-Evaluated evaluated(std::optional<SurfaceFrame> frame, const Vec3* P, const Vec3& X, const Box& box)
+// The frame of a triangle's own plane (N, T1, T2; P and the curvature left to the texel), made
+// once per triangle for the texels no surface frame reaches.
+SurfaceFrame plane_frame(const Vec3* P)
+{
+    SurfaceFrame pf;
+    const Vec3 n = (P[1] - P[0]).cross(P[2] - P[0]);
+    pf.N = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
+    tangent_basis(pf.N, pf.T1, pf.T2);
+    pf.orthonormal = true;
+    return pf;
+}
+
+// The evaluation of the texel whose point on the triangle is X: the surface's frame when there
+// is one, else the triangle's plane frame at X (clamped into the box).
+Evaluated evaluated(std::optional<SurfaceFrame> frame, const SurfaceFrame& plane, const Vec3& X, const Box& box)
 {
     Evaluated e;
     if (frame) {
@@ -67,12 +79,8 @@ Evaluated evaluated(std::optional<SurfaceFrame> frame, const Vec3* P, const Vec3
         e.frame = std::move(frame);
         return e;
     }
-    SurfaceFrame pf;
-    pf.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
-    const Vec3 n = (P[1] - P[0]).cross(P[2] - P[0]);
-    pf.N = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
-    tangent_basis(pf.N, pf.T1, pf.T2);
-    e.frame = pf;
+    e.frame = plane;
+    e.frame->P = X.cwiseMax(box.lo).cwiseMin(box.hi);
     e.planar = true;
     return e;
 }
@@ -169,6 +177,7 @@ struct LevelSetEvaluator {
     Vec3 grid_lo, grid_hi;
     ProjectOptions near_cap;
     Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+    SurfaceFrame plane;
     bool cap = false;
 
     LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
@@ -189,6 +198,7 @@ struct LevelSetEvaluator {
         for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(m, m.indices[3 * t + std::size_t(j)]);
         auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
         cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
+        plane = plane_frame(P);
     }
     Evaluated frame(const double* b, double dist) const
     {
@@ -202,7 +212,7 @@ struct LevelSetEvaluator {
             f = near((c[0] * P[0] + c[1] * P[1] + c[2] * P[2]) / s);
         }
         // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
-        return evaluated(std::move(f), P, X, opt.map.box);
+        return evaluated(std::move(f), plane, X, opt.map.box);
     }
     std::optional<SurfaceFrame> near(const Vec3& X) const { return at(X, ProjectOptions{}); }
 };
@@ -217,6 +227,7 @@ struct PatchEvaluator {
     int index = 0;   // the triangle's patch
     const float* q = nullptr;
     Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+    SurfaceFrame plane{};
     Vec2 last = Vec2::Zero();   // the last texel's (u, v): where near() starts
 
     std::optional<SurfaceFrame> at(double u, double v) const
@@ -230,11 +241,12 @@ struct PatchEvaluator {
         index = int(pm.patch[t]);
         q = &pm.params[6 * std::size_t(t)];
         for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
+        plane = plane_frame(P);
     }
     Evaluated frame(const double* b, double)
     {
         last = Vec2(b[0] * q[0] + b[1] * q[2] + b[2] * q[4], b[0] * q[1] + b[1] * q[3] + b[2] * q[5]);
-        return evaluated(at(last.x(), last.y()), P, b[0] * P[0] + b[1] * P[1] + b[2] * P[2], opt.map.box);
+        return evaluated(at(last.x(), last.y()), plane, b[0] * P[0] + b[1] * P[1] + b[2] * P[2], opt.map.box);
     }
     // Gauss-Newton on |S(u, v) - X|^2 from the last texel's (u, v).
     std::optional<SurfaceFrame> near(const Vec3& X) const

@@ -43,22 +43,25 @@ WallHit wall_hit(const Box& box, const Vec3& P, const Vec3& N)
 
 WallRatios wall_ratios(const Box& box, const WallHit& h, const SurfaceFrame& fr, double density, double eps)
 {
-    // Orthonormalise the tangent pair (Gram-Schmidt), carrying dN along linearly.
+    // Orthonormalise the tangent pair (Gram-Schmidt), carrying dN along linearly; a volume's
+    // frame comes orthonormal (tangent_basis) and is used as it is.
     Vec3 T1 = fr.T1, T2 = fr.T2, D1 = fr.dN1, D2 = fr.dN2;
-    const double n1 = T1.norm();
-    HOMOTEX_CHECK(n1 > 0, "zero tangent");
-    // (Multiplications by reciprocals: one division each instead of three or six.)
-    const double i1 = 1.0 / n1;
-    T1 *= i1;
-    D1 *= i1;
-    const double c = T1.dot(T2);
-    T2 -= c * T1;
-    D2 -= c * D1;
-    const double n2 = T2.norm();
-    HOMOTEX_CHECK(n2 > 1e-12 * n1, "parallel tangents");
-    const double i2 = 1.0 / n2;
-    T2 *= i2;
-    D2 *= i2;
+    if (!fr.orthonormal) {
+        const double n1 = T1.norm();
+        HOMOTEX_CHECK(n1 > 0, "zero tangent");
+        // (Multiplications by reciprocals: one division each instead of three or six.)
+        const double i1 = 1.0 / n1;
+        T1 *= i1;
+        D1 *= i1;
+        const double c = T1.dot(T2);
+        T2 -= c * T1;
+        D2 -= c * D1;
+        const double n2 = T2.norm();
+        HOMOTEX_CHECK(n2 > 1e-12 * n1, "parallel tangents");
+        const double i2 = 1.0 / n2;
+        T2 *= i2;
+        D2 *= i2;
+    }
 
     const int i = h.axis;
     const Vec3& N = fr.N;

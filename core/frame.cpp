@@ -59,14 +59,24 @@ std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0,
     return std::nullopt;
 }
 
+namespace {
+// T1 for the normal along v (any length, not zero): e - N (N . e) normalised, e the axis least
+// aligned with v (the first of equals), written as (|v|^2 e - v_e v) / sqrt(|v|^2 (|v|^2 - v_e^2)),
+// so it needs neither N nor |v| first, and in registers (writing one component of a vector in
+// memory and reading it back stalls).
+inline Vec3 first_tangent(const Vec3& v)
+{
+    const double ax = std::abs(v.x()), ay = std::abs(v.y()), az = std::abs(v.z());
+    const int least = ay < ax ? (az < ay ? 2 : 1) : (az < ax ? 2 : 0);
+    const double vl = v[least], v2 = v.squaredNorm();
+    const Vec3 t(least == 0 ? v2 - vl * v.x() : -vl * v.x(), least == 1 ? v2 - vl * v.y() : -vl * v.y(), least == 2 ? v2 - vl * v.z() : -vl * v.z());
+    return t * (1.0 / std::sqrt(v2 * (v2 - vl * vl)));
+}
+}  // namespace
+
 void tangent_basis(const Vec3& N, Vec3& T1, Vec3& T2)
 {
-    int least = 0;
-    for (int a = 1; a < 3; ++a)
-        if (std::abs(N[a]) < std::abs(N[least])) least = a;
-    Vec3 t = -N[least] * N;
-    t[least] += 1.0;   // e - N (N . e), e the least aligned axis
-    T1 = t * (1.0 / t.norm());
+    T1 = first_tangent(N);
     T2 = N.cross(T1);
 }
 
@@ -82,7 +92,9 @@ SurfaceFrame frame_from_sample(const Vec3& P, const FieldSample& s, Inside insid
     // (I - N N^T) H as H - N (N^T H): 18 products instead of a 3x3 by 3x3.
     const Eigen::RowVector3d NtH = fr.N.transpose() * s.hess;
     fr.W = k * (s.hess - fr.N * NtH);
-    tangent_basis(fr.N, fr.T1, fr.T2);
+    fr.T1 = first_tangent(s.grad);   // tangent_basis(N), not waiting for N
+    fr.T2 = fr.N.cross(fr.T1);
+    fr.orthonormal = true;
     fr.dN1 = fr.W * fr.T1;
     fr.dN2 = fr.W * fr.T2;
     return fr;
