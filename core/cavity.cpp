@@ -27,8 +27,8 @@ double CarvedField::intensity(const Vec3& x, const FieldSample& s) const
     // The frame needs the Hessian: s may come without it (value_gradient).
     FieldSample m;
     if (p_.mapping_field) m = p_.mapping_field->sample(x);
-    if (!p_.mapping_field || !(m.grad.norm() > 0)) m = s.hess.isZero() ? ls_.field.sample(x) : s;
-    if (!(m.grad.norm() > 0)) return 0;
+    if (!p_.mapping_field || !(m.grad.squaredNorm() > 0)) m = s.hess.isZero() ? ls_.field.sample(x) : s;
+    if (!(m.grad.squaredNorm() > 0)) return 0;
     SurfaceFrame fr = frame_from_sample(x, m, ls_.inside);
     fr.P = fr.P.cwiseMax(p_.map.box.lo).cwiseMin(p_.map.box.hi);
     const Color c = shade_frame(fr, p_.map, img_);

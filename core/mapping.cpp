@@ -107,8 +107,8 @@ std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* 
         const std::optional<Vec3> P = project_to_level(surface.field, surface.iso, X, opt);
         if (!P) return std::nullopt;
         FieldSample s = mapping_field->sample(*P);
-        if (!(s.grad.norm() > 0)) s = surface.field.sample(*P);
-        if (!(s.grad.norm() > 0)) return std::nullopt;
+        if (!(s.grad.squaredNorm() > 0)) s = surface.field.sample(*P);
+        if (!(s.grad.squaredNorm() > 0)) return std::nullopt;
         fr = frame_from_sample(*P, s, surface.inside);
     }
     if (fr) fr->P = fr->P.cwiseMax(box.lo).cwiseMin(box.hi);
@@ -118,8 +118,8 @@ std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* 
 std::optional<SurfaceFrame> mapping_frame_at(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X)
 {
     FieldSample s = mapping_field ? mapping_field->sample(X) : surface.field.sample(X);
-    if (!(s.grad.norm() > 0) && mapping_field) s = surface.field.sample(X);
-    if (!(s.grad.norm() > 0)) return std::nullopt;
+    if (!(s.grad.squaredNorm() > 0) && mapping_field) s = surface.field.sample(X);
+    if (!(s.grad.squaredNorm() > 0)) return std::nullopt;
     SurfaceFrame fr = frame_from_sample(X, s, surface.inside);
     fr.P = fr.P.cwiseMax(box.lo).cwiseMin(box.hi);
     return fr;

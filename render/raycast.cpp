@@ -238,7 +238,7 @@ Vec3 carved_normal(const CarvedField& g, const RayHit& hit, double h)
         e[a] = h;
         grad[a] = g.value(hit.P + e) - g.value(hit.P - e);
     }
-    return grad.norm() > 0 ? Vec3(-grad.normalized()) : Vec3::UnitZ();
+    return grad.squaredNorm() > 0 ? Vec3(-grad.normalized()) : Vec3::UnitZ();
 }
 
 struct PixelOut {
@@ -270,12 +270,12 @@ PixelOut paint_ray(const LevelSet& ls, const ValueBlocks& blocks, const Image& p
         const FieldSample s = ls.field.sample(p);
         ++st.field_evaluations;
         const double a = std::clamp((greater ? s.value - ls.iso : ls.iso - s.value) / width, 0.0, 1.0);
-        if (a > 0 && s.grad.norm() > 0) {
+        if (a > 0 && s.grad.squaredNorm() > 0) {
             const double alpha = 1 - std::exp(-k * a);
             FieldSample ms = s;
             if (opt.mapping_field) {
                 ms = opt.mapping_field->sample(p);
-                if (!(ms.grad.norm() > 0)) ms = s;
+                if (!(ms.grad.squaredNorm() > 0)) ms = s;
             }
             SurfaceFrame fr = frame_from_sample(p, ms, ls.inside);
             fr.P = fr.P.cwiseMax(opt.map.box.lo).cwiseMin(opt.map.box.hi);
