@@ -71,7 +71,7 @@ SurfaceFrame plane_frame(const Vec3* P)
 
 // The evaluation of the texel whose point on the triangle is X: the surface's frame when there
 // is one, else the triangle's plane frame at X (clamped into the box).
-Evaluated evaluated(std::optional<SurfaceFrame> frame, const SurfaceFrame& plane, const Vec3& X, const Box& box)
+Evaluated evaluated(std::optional<SurfaceFrame>&& frame, const SurfaceFrame& plane, const Vec3& X, const Box& box)
 {
     Evaluated e;
     if (frame) {

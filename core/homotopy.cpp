@@ -42,8 +42,11 @@ double homotopy(double w, double S)
     if (k - 2.0 * std::floor(0.5 * k) == 1.0) u = 1.0 - u;   // odd unit (exact for integral k; fmod is a library call)
     const double Su = S / K;          // in [1, 3]
     const double t = (Su - 1.0) / 2.0;
-    const double a = 1.0 / Su, b = a * (1.0 + t);
-    const double h = u <= a ? u * Su : u <= b ? 1.0 - (u - a) * Su : (1.0 - t) + (u - b) * Su;
+    // With us = u Su the turning points a = 1/Su and b = a (1 + t) are us = 1 and us = 1 + t, and
+    // the three legs u Su, 1 - (u - a) Su, (1 - t) + (u - b) Su are us, 2 - us, us - 2t: the same
+    // mapping without waiting for 1/Su.
+    const double us = u * Su;
+    const double h = us <= 1.0 ? us : us <= 1.0 + t ? 2.0 - us : us - 2.0 * t;
     return std::clamp(h, 0.0, 1.0);   // rounding only: the exact value is in [0,1]
 }
 
