@@ -45,16 +45,10 @@ std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0,
     const NewtonLimits lim(f.min_spacing(), opt);
     Vec3 P = P0;
     for (int step = 0; step <= opt.max_steps; ++step) {
-        const FieldSample s = f.value_gradient(P);
-        if (step == opt.max_steps) {
-            const double g2 = s.grad.squaredNorm(), r = s.value - iso;
-            return g2 > 0 && std::isfinite(g2) && r * r < lim.tol_h2 * g2 ? std::optional<Vec3>(P) : std::nullopt;
-        }
-        switch (newton_step(s, iso, lim, P0, P)) {
-        case Newton::converged: return P;
-        case Newton::failed: return std::nullopt;
-        case Newton::moved: break;
-        }
+        const Vec3 at = P;
+        const Newton n = newton_step(f.value_gradient(P), iso, lim, P0, P);
+        if (n == Newton::converged) return at;
+        if (n == Newton::failed || step == opt.max_steps) return std::nullopt;
     }
     return std::nullopt;
 }
