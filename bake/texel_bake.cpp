@@ -57,21 +57,37 @@ struct Evaluated {
     double moved = 0;      // world units from the triangle's point to the frame's
 };
 
-// The frame of a triangle's own plane (N, T1, T2; P and the curvature left to the texel), made
-// once per triangle for the texels no surface frame reaches.
-SurfaceFrame plane_frame(const Vec3* P)
-{
-    SurfaceFrame pf;
-    const Vec3 n = (P[1] - P[0]).cross(P[2] - P[0]);
-    pf.N = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
-    tangent_basis(pf.N, pf.T1, pf.T2);
-    pf.orthonormal = true;
-    return pf;
-}
+// The frame of a triangle's own plane (N, T1, T2; P and the curvature left to the texel), for
+// the texels no surface frame reaches: made the first time one of the triangle's texels needs it
+// (the owning triangle changes every few texels, most triangles never need it).
+class TrianglePlane {
+public:
+    void reset(const Vec3* P)
+    {
+        P_ = P;
+        ready_ = false;
+    }
+    const SurfaceFrame& frame()
+    {
+        if (!ready_) {
+            const Vec3 n = (P_[1] - P_[0]).cross(P_[2] - P_[0]);
+            frame_.N = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
+            tangent_basis(frame_.N, frame_.T1, frame_.T2);
+            frame_.orthonormal = true;
+            ready_ = true;
+        }
+        return frame_;
+    }
+
+private:
+    const Vec3* P_ = nullptr;
+    SurfaceFrame frame_{};
+    bool ready_ = false;
+};
 
 // The evaluation of the texel whose point on the triangle is X: the surface's frame when there
 // is one, else the triangle's plane frame at X (clamped into the box).
-Evaluated evaluated(std::optional<SurfaceFrame>&& frame, const SurfaceFrame& plane, const Vec3& X, const Box& box)
+Evaluated evaluated(std::optional<SurfaceFrame>&& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
     Evaluated e;
     if (frame) {
@@ -79,7 +95,7 @@ Evaluated evaluated(std::optional<SurfaceFrame>&& frame, const SurfaceFrame& pla
         e.frame = std::move(frame);
         return e;
     }
-    e.frame = plane;
+    e.frame = plane.frame();
     e.frame->P = X.cwiseMax(box.lo).cwiseMin(box.hi);
     e.planar = true;
     return e;
@@ -177,7 +193,7 @@ struct LevelSetEvaluator {
     Vec3 grid_lo, grid_hi;
     ProjectOptions near_cap;
     Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-    SurfaceFrame plane;
+    TrianglePlane plane;
     bool cap = false;
 
     LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
@@ -198,9 +214,9 @@ struct LevelSetEvaluator {
         for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(m, m.indices[3 * t + std::size_t(j)]);
         auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
         cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
-        plane = plane_frame(P);
+        plane.reset(P);
     }
-    Evaluated frame(const double* b, double dist) const
+    Evaluated frame(const double* b, double dist)
     {
         const Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
         std::optional<SurfaceFrame> f = at(X, cap ? near_cap : ProjectOptions{});
@@ -227,7 +243,7 @@ struct PatchEvaluator {
     int index = 0;   // the triangle's patch
     const float* q = nullptr;
     Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-    SurfaceFrame plane{};
+    TrianglePlane plane{};
     Vec2 last = Vec2::Zero();   // the last texel's (u, v): where near() starts
 
     std::optional<SurfaceFrame> at(double u, double v) const
@@ -241,7 +257,7 @@ struct PatchEvaluator {
         index = int(pm.patch[t]);
         q = &pm.params[6 * std::size_t(t)];
         for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
-        plane = plane_frame(P);
+        plane.reset(P);
     }
     Evaluated frame(const double* b, double)
     {
