@@ -3,6 +3,7 @@
 #include "core/box.h"
 
 #include "core/error.h"
+#include "core/mapping_kernel.h"
 
 #include <cmath>
 #include <limits>
@@ -22,30 +23,27 @@ WallHit wall_hit(const Box& box, const Vec3& P, const Vec3& N)
         s << "point (" << P.transpose() << ") outside the box (" << box.lo.transpose() << ") - (" << box.hi.transpose() << ")";
         HOMOTEX_CHECK(false, s.str());
     }
+    const double lo[3] = {box.lo.x(), box.lo.y(), box.lo.z()}, hi[3] = {box.hi.x(), box.hi.y(), box.hi.z()};
+    const double p[3] = {P.x(), P.y(), P.z()}, n[3] = {N.x(), N.y(), N.z()};
+    kernel::WallOut<double> o;
+    kernel::wall(lo, hi, p, n, o);
+    HOMOTEX_CHECK(std::isfinite(o.best), "zero normal");
     WallHit h;
-    double best = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < 3; ++j) {
-        if (N[j] == 0) continue;
-        const double lam = ((N[j] > 0 ? box.hi[j] : box.lo[j]) - P[j]) / N[j];
-        if (lam < best) best = lam, h.axis = j, h.sign = N[j] > 0 ? 1 : -1;
-    }
-    HOMOTEX_CHECK(std::isfinite(best), "zero normal");
-    h.lambda = std::max(0.0, best);
+    h.axis = int(o.axis);
+    h.sign = int(o.sign);
+    h.lambda = o.lambda;
     h.a = h.axis == 0 ? 1 : 0;
     h.b = h.axis == 2 ? 1 : 2;
-    h.hit = P + h.lambda * N;
-    h.hit[h.axis] = h.sign > 0 ? box.hi[h.axis] : box.lo[h.axis];
-    const Vec3 F = box.size();
-    h.w = Vec2(std::clamp((h.hit[h.a] - box.lo[h.a]) / F[h.a], 0.0, 1.0),
-               std::clamp((h.hit[h.b] - box.lo[h.b]) / F[h.b], 0.0, 1.0));
+    h.hit = Vec3(o.hit[0], o.hit[1], o.hit[2]);
+    h.w = Vec2(o.w[0], o.w[1]);
     return h;
 }
 
-WallRatios wall_ratios(const Box& box, const WallHit& h, const SurfaceFrame& fr, double density, double eps)
+void orthonormal_tangents(const SurfaceFrame& fr, Vec3& T1, Vec3& T2, Vec3& D1, Vec3& D2)
 {
     // Orthonormalise the tangent pair (Gram-Schmidt), carrying dN along linearly; a volume's
     // frame comes orthonormal (tangent_basis) and is used as it is.
-    Vec3 T1 = fr.T1, T2 = fr.T2, D1 = fr.dN1, D2 = fr.dN2;
+    T1 = fr.T1, T2 = fr.T2, D1 = fr.dN1, D2 = fr.dN2;
     if (!fr.orthonormal) {
         const double n1 = T1.norm();
         HOMOTEX_CHECK(n1 > 0, "zero tangent");
@@ -62,29 +60,27 @@ WallRatios wall_ratios(const Box& box, const WallHit& h, const SurfaceFrame& fr,
         T2 *= i2;
         D2 *= i2;
     }
+}
 
-    const int i = h.axis;
-    const Vec3& N = fr.N;
-    const double inv_Ni = 1.0 / N[i];
-    auto dhit = [&](const Vec3& T, const Vec3& dN) {
-        const double dlam = (-T[i] - h.lambda * dN[i]) * inv_Ni;
-        return Vec3(T + dlam * N + h.lambda * dN);
-    };
-    const Vec3 H1 = dhit(T1, D1), H2 = dhit(T2, D2);
+WallRatios wall_ratios(const Box& box, const WallHit& h, const SurfaceFrame& fr, double density, double eps)
+{
+    Vec3 T1, T2, D1, D2;
+    orthonormal_tangents(fr, T1, T2, D1, D2);
+    const double lo[3] = {box.lo.x(), box.lo.y(), box.lo.z()}, hi[3] = {box.hi.x(), box.hi.y(), box.hi.z()};
+    kernel::WallOut<double> o;
+    o.axis = h.axis;
+    o.sign = h.sign;
+    o.lambda = h.lambda;
+    const double N[3] = {fr.N.x(), fr.N.y(), fr.N.z()};
+    const double t1[3] = {T1.x(), T1.y(), T1.z()}, t2[3] = {T2.x(), T2.y(), T2.z()};
+    const double d1[3] = {D1.x(), D1.y(), D1.z()}, d2[3] = {D2.x(), D2.y(), D2.z()};
+    kernel::RatiosOut<double> q;
+    kernel::ratios(lo, hi, o, N, t1, t2, d1, d2, density, eps, q);
     WallRatios r;
-    r.J << H1[h.a], H2[h.a], H1[h.b], H2[h.b];
-    const double det = r.J.determinant();
-    Eigen::Matrix2d adj;
-    adj << r.J(1, 1), -r.J(0, 1), -r.J(1, 0), r.J(0, 0);
-    const Vec3 F = box.size();
-    for (int k = 0; k < 2; ++k) {
-        const double na = adj.col(k).norm();   // |adj(J) e_k|
-        const double den = std::max(std::abs(det), eps * na);
-        if (std::abs(det) <= eps * na) r.clamped = true;
-        const double Dlen = den > 0 ? na / den : 1.0 / eps;   // |D_k| = |J^-1 e_k| (orthonormal T)
-        r.R[k] = den > 0 ? den / na : eps;                     // 1 / Dlen, not waiting for it
-        r.S[k] = F[k == 0 ? h.a : h.b] * density * Dlen;
-    }
+    r.J << q.J[0][0], q.J[0][1], q.J[1][0], q.J[1][1];
+    r.R = Vec2(q.R[0], q.R[1]);
+    r.S = Vec2(q.S[0], q.S[1]);
+    r.clamped = q.clamped;
     return r;
 }
 

@@ -50,4 +50,8 @@ struct WallRatios {
 // clamp means the same thing for volumes and patches. density: pattern instances per world unit.
 WallRatios wall_ratios(const Box& box, const WallHit& hit, const SurfaceFrame& fr, double density, double eps = 1e-3);
 
+// The orthonormal tangent pair wall_ratios works in: the frame's own when it is orthonormal, else
+// Gram-Schmidt on T1, T2 with dN carried along linearly (D1, D2: dN along the new T1, T2).
+void orthonormal_tangents(const SurfaceFrame& fr, Vec3& T1, Vec3& T2, Vec3& D1, Vec3& D2);
+
 }  // namespace homotex

@@ -2,8 +2,10 @@
 #include "core/frame.h"
 
 #include "core/error.h"
+#include "core/mapping_kernel.h"
 
 #include <cmath>
+#include <string>
 
 namespace homotex {
 
@@ -53,44 +55,65 @@ std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0,
     return std::nullopt;
 }
 
-namespace {
-// T1 for the normal along v (any length, not zero): e - N (N . e) normalised, e the axis least
-// aligned with v (the first of equals), written as (|v|^2 e - v_e v) / sqrt(|v|^2 (|v|^2 - v_e^2)),
-// so it needs neither N nor |v| first, and in registers (writing one component of a vector in
-// memory and reading it back stalls).
-inline Vec3 first_tangent(const Vec3& v)
+void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std::span<const ProjectOptions* const> opt, std::span<std::optional<Vec3>> out)
 {
-    const double ax = std::abs(v.x()), ay = std::abs(v.y()), az = std::abs(v.z());
-    const int least = ay < ax ? (az < ay ? 2 : 1) : (az < ax ? 2 : 0);
-    const double vl = v[least], v2 = v.squaredNorm();
-    const Vec3 t(least == 0 ? v2 - vl * v.x() : -vl * v.x(), least == 1 ? v2 - vl * v.y() : -vl * v.y(), least == 2 ? v2 - vl * v.z() : -vl * v.z());
-    return t * (1.0 / std::sqrt(v2 * (v2 - vl * vl)));
+    constexpr std::size_t most = 16;
+    const std::size_t n = P0.size();
+    HOMOTEX_CHECK(n <= most && opt.size() == n && out.size() == n, "project_to_level: " + std::to_string(n) + " points");
+    std::optional<NewtonLimits> lim[most];
+    Vec3 P[most];
+    FieldSample s[most];
+    std::size_t active[most], live = 0;
+    for (std::size_t l = 0; l < n; ++l) {
+        lim[l].emplace(f.min_spacing(), *opt[l]);
+        P[l] = P0[l];
+        out[l].reset();
+        active[live++] = l;
+    }
+    // Step by step for all points still moving: first every point's field sample (independent of
+    // each other, so one's evaluation overlaps the next's), then every point's Newton step.
+    for (int step = 0; live > 0; ++step) {
+        for (std::size_t k = 0; k < live; ++k) s[k] = f.value_gradient(P[active[k]]);
+        std::size_t still = 0;
+        for (std::size_t k = 0; k < live; ++k) {
+            const std::size_t l = active[k];
+            const Vec3 at = P[l];
+            const Newton r = newton_step(s[k], iso, *lim[l], P0[l], P[l]);
+            if (r == Newton::converged) out[l] = at;
+            else if (r == Newton::moved && step < opt[l]->max_steps) active[still++] = l;
+        }
+        live = still;
+    }
 }
-}  // namespace
 
 void tangent_basis(const Vec3& N, Vec3& T1, Vec3& T2)
 {
-    T1 = first_tangent(N);
+    const double n[3] = {N.x(), N.y(), N.z()};
+    double t[3];
+    kernel::first_tangent(n, t);
+    T1 = Vec3(t[0], t[1], t[2]);
     T2 = N.cross(T1);
 }
 
 SurfaceFrame frame_from_sample(const Vec3& P, const FieldSample& s, Inside inside)
 {
-    const double g = s.grad.norm();
-    HOMOTEX_CHECK(g > 0, "zero gradient at a surface point");
-    const double sign = inside == Inside::greater ? 1.0 : -1.0;
-    const double k = -sign / g;
+    const double g[3] = {s.grad.x(), s.grad.y(), s.grad.z()};
+    HOMOTEX_CHECK(kernel::squared_norm(g) > 0, "zero gradient at a surface point");
+    double H[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) H[i][j] = s.hess(i, j);
+    kernel::FrameOut<double> o;
+    kernel::frame(g, H, inside == Inside::greater ? 1.0 : -1.0, o);
     SurfaceFrame fr;
     fr.P = P;
-    fr.N = k * s.grad;
-    // (I - N N^T) H as H - N (N^T H): 18 products instead of a 3x3 by 3x3.
-    const Eigen::RowVector3d NtH = fr.N.transpose() * s.hess;
-    fr.W = k * (s.hess - fr.N * NtH);
-    fr.T1 = first_tangent(s.grad);   // tangent_basis(N), not waiting for N
-    fr.T2 = fr.N.cross(fr.T1);
+    fr.N = Vec3(o.N[0], o.N[1], o.N[2]);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) fr.W(i, j) = o.W[i][j];
+    fr.T1 = Vec3(o.T1[0], o.T1[1], o.T1[2]);
+    fr.T2 = Vec3(o.T2[0], o.T2[1], o.T2[2]);
+    fr.dN1 = Vec3(o.dN1[0], o.dN1[1], o.dN1[2]);
+    fr.dN2 = Vec3(o.dN2[0], o.dN2[1], o.dN2[2]);
     fr.orthonormal = true;
-    fr.dN1 = fr.W * fr.T1;
-    fr.dN2 = fr.W * fr.T2;
     return fr;
 }
 
@@ -114,7 +137,7 @@ SurfaceFrame frame_from_tangents(const Vec3& P, const Vec3& Su, const Vec3& Sv, 
     return fr;
 }
 
-std::optional<SurfaceFrame> LevelSet::frame_near(const Vec3& X, const ProjectOptions& opt) const
+std::optional<SurfaceSample> LevelSet::sample_near(const Vec3& X, const ProjectOptions& opt) const
 {
     // project_to_level's Newton steps, with the gradient alone for the first step and the full
     // sample afterwards, so the sample that shows convergence also gives the frame.
@@ -126,11 +149,18 @@ std::optional<SurfaceFrame> LevelSet::frame_near(const Vec3& X, const ProjectOpt
         const Newton n = newton_step(s, iso, lim, X, P);
         if (n == Newton::converged) {
             if (step == 0) s = field.sample(at);
-            return frame_from_sample(at, s, inside);
+            return SurfaceSample{at, s};
         }
         if (n == Newton::failed || step == opt.max_steps) return std::nullopt;
     }
     return std::nullopt;
+}
+
+std::optional<SurfaceFrame> LevelSet::frame_near(const Vec3& X, const ProjectOptions& opt) const
+{
+    const std::optional<SurfaceSample> q = sample_near(X, opt);
+    if (!q) return std::nullopt;
+    return frame_from_sample(q->P, q->s, inside);
 }
 
 }  // namespace homotex

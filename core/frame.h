@@ -5,6 +5,7 @@
 #include "core/bspline.h"
 
 #include <optional>
+#include <span>
 
 namespace homotex {
 
@@ -30,6 +31,10 @@ struct ProjectOptions {
 // (MATH.md §2). Returns nothing when the gradient vanishes, the steps do not converge, or the
 // point would travel farther than max_distance.
 std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P, const ProjectOptions& opt = {});
+// The same for up to 16 points at once, each with its own options: out[i] is what
+// project_to_level(f, iso, P[i], *opt[i]) returns, bit for bit. The points' steps are interleaved
+// (every point's field sample, then every point's step), so one's evaluation overlaps another's.
+void project_to_level(const Field& f, double iso, std::span<const Vec3> P, std::span<const ProjectOptions* const> opt, std::span<std::optional<Vec3>> out);
 
 // An orthonormal tangent pair for unit normal N, chosen deterministically (T1 lies in the plane of N
 // and the coordinate axis least aligned with it). Any pair gives the same mapping (MATH.md §4).
@@ -53,6 +58,12 @@ SurfaceFrame frame_from_sample(const Vec3& P, const FieldSample& s, Inside insid
 // N = Su x Sv / |Su x Sv|, with dN along Su and Sv given.
 SurfaceFrame frame_from_tangents(const Vec3& P, const Vec3& Su, const Vec3& Sv, const Vec3& Nu, const Vec3& Nv);
 
+// A point of a level set and the field's sample there: what its frame is made from.
+struct SurfaceSample {
+    Vec3 P = Vec3::Zero();
+    FieldSample s;
+};
+
 // A level set {f = iso} of a field, with the side that is the object.
 struct LevelSet {
     const Field& field;
@@ -61,6 +72,8 @@ struct LevelSet {
 
     // Projects X onto the level set and returns the frame there (nothing where projection fails).
     std::optional<SurfaceFrame> frame_near(const Vec3& X, const ProjectOptions& opt = {}) const;
+    // The same before the frame is made: frame_near is frame_from_sample(P, s, inside) of it.
+    std::optional<SurfaceSample> sample_near(const Vec3& X, const ProjectOptions& opt = {}) const;
 };
 
 }  // namespace homotex

@@ -6,6 +6,7 @@
 #include "core/homotopy.h"
 
 #include <cmath>
+#include <string>
 
 namespace homotex {
 
@@ -99,20 +100,40 @@ Color shade_frame(const SurfaceFrame& fr, const MappingParams& p, const Image& p
 
 std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X, const ProjectOptions& opt)
 {
-    std::optional<SurfaceFrame> fr;
+    const ProjectOptions* po = &opt;
+    std::optional<SurfaceSample> q;
+    mapping_samples(surface, mapping_field, box, std::span(&X, 1), std::span(&po, 1), std::span(&q, 1));
+    if (!q) return std::nullopt;
+    return frame_from_sample(q->P, q->s, surface.inside);
+}
+
+void mapping_samples(const LevelSet& surface, const Field* mapping_field, const Box& box, std::span<const Vec3> X, std::span<const ProjectOptions* const> opt,
+                     std::span<std::optional<SurfaceSample>> out)
+{
+    constexpr std::size_t most = 16;
+    const std::size_t n = X.size();
+    HOMOTEX_CHECK(n <= most && opt.size() == n && out.size() == n, "mapping_samples: " + std::to_string(n) + " points");
     if (!mapping_field) {
-        fr = surface.frame_near(X, opt);
-    } else {
-        // Only the position comes from the surface's field: no Hessian needed there.
-        const std::optional<Vec3> P = project_to_level(surface.field, surface.iso, X, opt);
-        if (!P) return std::nullopt;
-        FieldSample s = mapping_field->sample(*P);
-        if (!(s.grad.squaredNorm() > 0)) s = surface.field.sample(*P);
-        if (!(s.grad.squaredNorm() > 0)) return std::nullopt;
-        fr = frame_from_sample(*P, s, surface.inside);
+        // The surface's own field: its sample where the projection converges.
+        for (std::size_t l = 0; l < n; ++l) {
+            out[l] = surface.sample_near(X[l], *opt[l]);
+            if (out[l]) out[l]->P = out[l]->P.cwiseMax(box.lo).cwiseMin(box.hi);
+        }
+        return;
     }
-    if (fr) fr->P = fr->P.cwiseMax(box.lo).cwiseMin(box.hi);
-    return fr;
+    // Only the position comes from the surface's field (no Hessian needed there); the normal and
+    // shape operator from the mapping field, or the surface's own where its gradient vanishes.
+    std::optional<Vec3> P[most];
+    project_to_level(surface.field, surface.iso, X, opt, std::span(P, n));
+    for (std::size_t l = 0; l < n; ++l) {
+        out[l].reset();
+        if (P[l]) out[l] = SurfaceSample{P[l]->cwiseMax(box.lo).cwiseMin(box.hi), mapping_field->sample(*P[l])};
+    }
+    for (std::size_t l = 0; l < n; ++l) {
+        if (!out[l] || out[l]->s.grad.squaredNorm() > 0) continue;
+        out[l]->s = surface.field.sample(*P[l]);
+        if (!(out[l]->s.grad.squaredNorm() > 0)) out[l].reset();
+    }
 }
 
 std::optional<SurfaceFrame> mapping_frame_at(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X)
