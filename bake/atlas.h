@@ -72,7 +72,8 @@ public:
     // Distance from p to the triangle (0 inside) and p's barycentric coordinates (extrapolated
     // outside). Where the distance exceeds `limit`, a lower bound above limit may be returned
     // instead (cheaply, from the edge lines alone) and bary is left unset.
-    double distance(const Eigen::Vector2d& p, double* bary, double limit = 1e300) const;
+    double distance(const Eigen::Vector2d& p, double* bary, double limit = 1e300) const { return distance(p.x(), p.y(), bary, limit); }
+    double distance(double px, double py, double* bary, double limit = 1e300) const;
 
 private:
     Eigen::Vector2d q_[3], n_[3];   // corners; unit inward normals of the edges opposite each corner
@@ -87,16 +88,19 @@ inline double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& 
     return (p - (a + s * ab)).norm();
 }
 
-inline double PlaneTriangle::distance(const Eigen::Vector2d& p, double* bary, double limit) const
+inline double PlaneTriangle::distance(double px, double py, double* bary, double limit) const
 {
+    // (The point as two numbers, not a vector in memory: the baker calls this once per texel, and
+    // a vector just written would be read back before its halves have landed.)
     double e[3], lower = 0;
     for (int k = 0; k < 3; ++k) {
-        e[k] = n_[k].dot(p) + c_[k];
+        e[k] = n_[k].x() * px + n_[k].y() * py + c_[k];
         lower = std::max(lower, -e[k]);
     }
     if (lower > limit) return lower;
     for (int k = 0; k < 3; ++k) bary[k] = h_[k] != 0 ? e[k] / h_[k] : 1.0 / 3;
     if (lower == 0) return 0;
+    const Eigen::Vector2d p(px, py);
     double best = 1e300;
     for (int k = 0; k < 3; ++k) best = std::min(best, segment_distance(p, q_[k], q_[(k + 1) % 3]));
     return best;

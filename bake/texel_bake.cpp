@@ -7,15 +7,19 @@
 #include "core/bezier.h"
 #include "core/error.h"
 #include "core/huge_pages.h"
+#include "core/mapping_lanes.h"
 #include "extract/patch_joins.h"
 
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <span>
+#include <string>
 
 namespace homotex {
 
@@ -47,14 +51,14 @@ Color mean_colour(const Image& img)
     return c;
 }
 
-// What the loop asks of the surface, one evaluator per chart (it keeps per-triangle state):
-//   void triangle(std::uint32_t t)                  the texels that follow belong to triangle t
-//   Evaluated frame(const double b[3], double dist)  the frame at barycentric b (dist > 0: gutter)
-//   std::optional<SurfaceFrame> near(const Vec3& X) the frame nearest X (measure_scale's steps)
+// A texel's evaluation: the point it is mapped at and what the frame there is made of.
 struct Evaluated {
-    std::optional<SurfaceFrame> frame;
+    Vec3 P = Vec3::Zero();
+    std::optional<FieldSample> sample;   // the frame is frame_from_sample(P, *sample, inside) ...
+    std::optional<SurfaceFrame> frame;   // ... or this one
     bool planar = false;   // mapped with the triangle's own plane
     double moved = 0;      // world units from the triangle's point to the frame's
+    SurfaceFrame made(Inside inside) const { return sample ? frame_from_sample(P, *sample, inside) : *frame; }
 };
 
 // The frame of a triangle's own plane (N, T1, T2; P and the curvature left to the texel), for
@@ -85,24 +89,62 @@ private:
     bool ready_ = false;
 };
 
-// The evaluation of the texel whose point on the triangle is X: the surface's frame when there
-// is one, else the triangle's plane frame at X (clamped into the box).
-Evaluated evaluated(std::optional<SurfaceFrame>&& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
+// The evaluation of the texel whose point on the triangle is X: the surface's frame (or sample)
+// when there is one, else the triangle's plane frame at X (clamped into the box).
+Evaluated planar(TrianglePlane& plane, const Vec3& X, const Box& box)
 {
     Evaluated e;
-    if (frame) {
-        e.moved = (frame->P - X).norm();
-        e.frame = std::move(frame);
-        return e;
-    }
     e.frame = plane.frame();
     e.frame->P = X.cwiseMax(box.lo).cwiseMin(box.hi);
+    e.P = e.frame->P;
     e.planar = true;
     return e;
 }
+Evaluated evaluated(std::optional<SurfaceFrame>&& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
+{
+    if (!frame) return planar(plane, X, box);
+    Evaluated e;
+    e.P = frame->P;
+    e.moved = (frame->P - X).norm();
+    e.frame = std::move(frame);
+    return e;
+}
+Evaluated evaluated(std::optional<SurfaceSample>&& q, TrianglePlane& plane, const Vec3& X, const Box& box)
+{
+    if (!q) return planar(plane, X, box);
+    Evaluated e;
+    e.P = q->P;
+    e.moved = (q->P - X).norm();
+    e.sample = std::move(q->s);
+    return e;
+}
 
+// The triangles of a batch's texels (each texel names its slot): a ring as long as the batch, so
+// a slot is reused only after the batch that needed it has been evaluated.
+template <class Slot, std::size_t N>
+class TriangleRing {
+public:
+    Slot& next()
+    {
+        current_ = (current_ + 1) % N;
+        return slots_[current_];
+    }
+    std::size_t current() const { return current_; }
+    Slot& operator[](std::size_t i) { return slots_[i]; }
+
+private:
+    std::array<Slot, N> slots_{};
+    std::size_t current_ = N - 1;
+};
+
+// What the loop asks of the surface, one evaluator per chart (it keeps per-triangle state):
+//   static constexpr std::size_t batch              how many texels it evaluates at once
+//   void triangle(std::uint32_t t)                  the texels that follow belong to triangle t
+//   void add(const double b[3], double dist)        a texel at barycentric b (dist > 0: gutter)
+//   void frames(std::span<Evaluated> out)         the frames of the texels added, in order; then none
+//   std::optional<SurfaceFrame> near(const Vec3& X) the frame nearest X (measure_scale's steps)
 template <class MakeEvaluator>
-TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt, const MakeEvaluator& make_evaluator)
+TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt, Inside inside, const MakeEvaluator& make_evaluator)
 {
     HOMOTEX_CHECK(pattern.width > 0 && pattern.channels > 0, "empty pattern");
     TexelBakeResult res;
@@ -138,14 +180,63 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
             const int pw = atlas.pages[std::size_t(c.page)][0], ph = atlas.pages[std::size_t(c.page)][1];
             Image& page = res.pages[std::size_t(c.page)];
             auto ev = make_evaluator();
+            using Ev = decltype(ev);
+            // Batches go through map_lanes (the same bits as shade_frame, fewer instructions).
+            const bool lanes = Ev::batch > 1 && opt.map.kind == MappingKind::homotopy;
             const FrameAt frame_at = [&ev](const Vec3& X) { return ev.near(X); };
+            // The texels waiting for evaluation, and their results.
+            struct Pending {
+                int x, y;
+                double dist;
+            };
+            std::array<Pending, Ev::batch> pending;
+            std::array<Evaluated, Ev::batch> evaluated;
+            std::array<LanePoint, Ev::batch> points;
+            std::array<Vec2, Ev::batch> uv;
+            std::size_t n = 0;
+            auto flush = [&] {
+                ev.frames(std::span(evaluated.data(), n));
+                if (lanes) {
+                    // The homotopy mapping, eight texels in the lanes of one computation.
+                    for (std::size_t l = 0; l < n; ++l) {
+                        const Evaluated& e = evaluated[l];
+                        points[l] = {e.P, e.sample ? &*e.sample : nullptr, e.frame ? &*e.frame : nullptr};
+                    }
+                    for (std::size_t k = 0; k < n; k += map_lanes_width) {
+                        const std::size_t m = std::min(map_lanes_width, n - k);
+                        map_lanes(std::span(points.data() + k, m), inside, opt.map, std::span(uv.data() + k, m));
+                    }
+                }
+                for (std::size_t l = 0; l < n; ++l) {
+                    const Pending& p = pending[l];
+                    const Evaluated& e = evaluated[l];
+                    if (e.planar) ++o.planar;
+                    else o.max_move = std::max(o.max_move, e.moved);
+                    const Color col = lanes ? sample_pattern(pattern, uv[l][0], uv[l][1]) : shade_frame(e.made(inside), opt.map, pattern);
+                    if (!e.planar && p.dist == 0 && opt.scale_every > 0 && picked(c.page, p.x, p.y, opt.scale_every))
+                        if (auto sc = measure_scale(frame_at, e.made(inside), opt.map, step)) o.scale.push_back(*sc);
+                    (p.dist == 0 ? o.inside : o.gutter) += 1;
+                    float* dst = page.at(p.x, p.y);
+                    for (int k = 0; k < channels; ++k) dst[k] = col[std::size_t(k)];
+                }
+                n = 0;
+            };
             // The owning triangle changes rarely from one texel to the next.
             std::int64_t cached = -1;
             std::optional<PlaneTriangle> tri;
-            for (int y = 0; y < std::min(c.height, ph - c.y); ++y)
+            const int rows = std::min(c.height, ph - c.y);
+            for (int y = 0; y < rows; ++y) {
+                const std::int32_t* row = owner.data() + std::size_t(c.y + y) * std::size_t(pw) + std::size_t(c.x);
+                // The row after next, on its way into the cache while this one is evaluated (rows
+                // are a page's width apart, too far for the hardware to guess).
+                if (y + 2 < rows)
+                    for (int x = 0; x < c.width; x += 16) __builtin_prefetch(row + 2 * std::size_t(pw) + std::size_t(x));
                 for (int x = 0; x < c.width; ++x) {
-                    const std::int32_t own = owner[std::size_t(c.y + y) * std::size_t(pw) + std::size_t(c.x + x)];
-                    if (own < 0 || atlas.triangle_chart[std::size_t(own)] != ci) continue;   // the rectangles of charts may overlap, their texels not
+                    const std::int32_t own = row[x];
+                    // The rectangles of charts may overlap, their texels not (the triangle of the
+                    // texel before is this chart's).
+                    if (own < 0 || (own != cached && atlas.triangle_chart[std::size_t(own)] != ci)) continue;
+                    if (n == Ev::batch) flush();
                     const auto t = std::uint32_t(own);
                     if (cached != own) {
                         V2 q[3];
@@ -155,17 +246,12 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                         cached = own;
                     }
                     double b[3] = {0, 0, 0};
-                    const double dist = tri->distance(V2(c.x + x + 0.5, c.y + y + 0.5), b);
-                    const Evaluated e = ev.frame(b, dist);
-                    if (e.planar) ++o.planar;
-                    else o.max_move = std::max(o.max_move, e.moved);
-                    const Color col = shade_frame(*e.frame, opt.map, pattern);
-                    if (!e.planar && dist == 0 && opt.scale_every > 0 && picked(c.page, c.x + x, c.y + y, opt.scale_every))
-                        if (auto sc = measure_scale(frame_at, *e.frame, opt.map, step)) o.scale.push_back(*sc);
-                    (dist == 0 ? o.inside : o.gutter) += 1;
-                    float* dst = page.at(c.x + x, c.y + y);
-                    for (int k = 0; k < channels; ++k) dst[k] = col[std::size_t(k)];
+                    const double dist = tri->distance(c.x + x + 0.5, c.y + y + 0.5, b);
+                    ev.add(b, dist);
+                    pending[n++] = {c.x + x, c.y + y, dist};
                 }
+            }
+            flush();
             const long d = ++done;
             if (opt.progress && d % 16 == 0) {
                 std::unique_lock lock(progress_mutex, std::try_to_lock);
@@ -184,17 +270,30 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
 }
 
 // Level sets: the triangle's point, projected onto the level set (or mapped where it is, for a
-// carved surface). Triangles wholly outside the grid are the caps that close a surface at its
-// border: the field has no surface there, but near the rim.
+// carved surface), 8 texels at a time. Triangles wholly outside the grid are the caps that close
+// a surface at its border: the field has no surface there, but near the rim.
 struct LevelSetEvaluator {
+    static constexpr std::size_t batch = 8;
+    struct Triangle {
+        Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+        bool cap = false;
+        TrianglePlane plane;
+    };
+    struct Lane {
+        Vec3 X;
+        double b[3];
+        double dist;
+        std::size_t slot;
+    };
+
     const Mesh& m;
     const LevelSet& surface;
     const TexelBakeOptions& opt;
     Vec3 grid_lo, grid_hi;
-    ProjectOptions near_cap;
-    Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-    TrianglePlane plane;
-    bool cap = false;
+    ProjectOptions near_surface, near_cap;
+    TriangleRing<Triangle, batch> triangles;
+    std::array<Lane, batch> lanes;
+    std::size_t n = 0;
 
     LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
         : m(mesh), surface(ls), opt(o), grid_lo(ls.field.volume().lo()), grid_hi(ls.field.volume().hi())
@@ -211,31 +310,61 @@ struct LevelSetEvaluator {
     }
     void triangle(std::uint32_t t)
     {
-        for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(m, m.indices[3 * t + std::size_t(j)]);
+        Triangle& tr = triangles.next();
+        for (int j = 0; j < 3; ++j) tr.P[j] = mesh_vertex(m, m.indices[3 * t + std::size_t(j)]);
         auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
-        cap = off_grid(P[0]) && off_grid(P[1]) && off_grid(P[2]);
-        plane.reset(P);
+        tr.cap = off_grid(tr.P[0]) && off_grid(tr.P[1]) && off_grid(tr.P[2]);
+        tr.plane.reset(tr.P);
     }
-    Evaluated frame(const double* b, double dist)
+    void add(const double* b, double dist)
     {
-        const Vec3 X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
-        std::optional<SurfaceFrame> f = at(X, cap ? near_cap : ProjectOptions{});
-        if (!f && !cap && dist > 0) {
-            // Beyond a sharp feature the extrapolated point can miss: try the nearest point of the triangle.
-            double c[3];
-            for (int k = 0; k < 3; ++k) c[k] = std::max(b[k], 0.0);
-            const double s = c[0] + c[1] + c[2];
-            f = near((c[0] * P[0] + c[1] * P[1] + c[2] * P[2]) / s);
-        }
-        // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
-        return evaluated(std::move(f), plane, X, opt.map.box);
+        const std::size_t slot = triangles.current();
+        const Triangle& tr = triangles[slot];
+        lanes[n++] = {b[0] * tr.P[0] + b[1] * tr.P[1] + b[2] * tr.P[2], {b[0], b[1], b[2]}, dist, slot};
     }
-    std::optional<SurfaceFrame> near(const Vec3& X) const { return at(X, ProjectOptions{}); }
+    void frames(std::span<Evaluated> out)
+    {
+        HOMOTEX_CHECK(out.size() == n, "batch of " + std::to_string(n));
+        std::array<std::optional<SurfaceSample>, batch> q;
+        if (opt.project) {
+            std::array<Vec3, batch> X;
+            std::array<const ProjectOptions*, batch> po;
+            for (std::size_t l = 0; l < n; ++l) {
+                X[l] = lanes[l].X;
+                po[l] = triangles[lanes[l].slot].cap ? &near_cap : &near_surface;
+            }
+            mapping_samples(surface, opt.mapping_field, opt.map.box, std::span<const Vec3>(X.data(), n), std::span<const ProjectOptions* const>(po.data(), n),
+                            std::span(q.data(), n));
+        }
+        for (std::size_t l = 0; l < n; ++l) {
+            const Lane& ln = lanes[l];
+            Triangle& tr = triangles[ln.slot];
+            if (opt.project && q[l]) {
+                out[l] = evaluated(std::move(q[l]), tr.plane, ln.X, opt.map.box);
+                continue;
+            }
+            std::optional<SurfaceFrame> f;
+            if (!opt.project) f = mapping_frame_at(surface, opt.mapping_field, opt.map.box, ln.X);
+            if (!f && !tr.cap && ln.dist > 0) {
+                // Beyond a sharp feature the extrapolated point can miss: try the nearest point of the triangle.
+                double c[3];
+                for (int k = 0; k < 3; ++k) c[k] = std::max(ln.b[k], 0.0);
+                const double s = c[0] + c[1] + c[2];
+                f = near((c[0] * tr.P[0] + c[1] * tr.P[1] + c[2] * tr.P[2]) / s);
+            }
+            // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
+            out[l] = evaluated(std::move(f), tr.plane, ln.X, opt.map.box);
+        }
+        n = 0;
+    }
+    std::optional<SurfaceFrame> near(const Vec3& X) const { return at(X, near_surface); }
 };
 
 // Patches: the texel's (u, v) on the triangle's patch, from the corners' (u, v); beyond the
 // patch's edge (gutter texels) the patch's own polynomial continues it. The frame is joined_frame's.
+// One texel at a time (near() starts from the last texel's (u, v)).
 struct PatchEvaluator {
+    static constexpr std::size_t batch = 1;
     const PatchMesh& pm;
     const std::vector<BezierPatch>& patches;
     const PatchTopology& topo;
@@ -245,6 +374,7 @@ struct PatchEvaluator {
     Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
     TrianglePlane plane{};
     Vec2 last = Vec2::Zero();   // the last texel's (u, v): where near() starts
+    Vec3 X = Vec3::Zero();      // the last texel's point on the triangle
 
     std::optional<SurfaceFrame> at(double u, double v) const
     {
@@ -259,10 +389,14 @@ struct PatchEvaluator {
         for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
         plane.reset(P);
     }
-    Evaluated frame(const double* b, double)
+    void add(const double* b, double)
     {
         last = Vec2(b[0] * q[0] + b[1] * q[2] + b[2] * q[4], b[0] * q[1] + b[1] * q[3] + b[2] * q[5]);
-        return evaluated(at(last.x(), last.y()), plane, b[0] * P[0] + b[1] * P[1] + b[2] * P[2], opt.map.box);
+        X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
+    }
+    void frames(std::span<Evaluated> out)
+    {
+        if (!out.empty()) out[0] = evaluated(at(last.x(), last.y()), plane, X, opt.map.box);
     }
     // Gauss-Newton on |S(u, v) - X|^2 from the last texel's (u, v).
     std::optional<SurfaceFrame> near(const Vec3& X) const
@@ -286,13 +420,13 @@ struct PatchEvaluator {
 
 TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt)
 {
-    return bake_with(atlas, pattern, opt, [&] { return LevelSetEvaluator(m, surface, opt); });
+    return bake_with(atlas, pattern, opt, surface.inside, [&] { return LevelSetEvaluator(m, surface, opt); });
 }
 
 TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Atlas& atlas, const Image& pattern,
                                   const TexelBakeOptions& opt)
 {
-    return bake_with(atlas, pattern, opt, [&] { return PatchEvaluator{pm, patches, topo, opt}; });
+    return bake_with(atlas, pattern, opt, Inside::greater, [&] { return PatchEvaluator{pm, patches, topo, opt}; });   // (patch frames come made)
 }
 
 }  // namespace homotex
