@@ -119,29 +119,11 @@ Evaluated evaluated(std::optional<SurfaceSample>&& q, TrianglePlane& plane, cons
     return e;
 }
 
-// The triangles of a batch's texels (each texel names its slot): a ring as long as the batch, so
-// a slot is reused only after the batch that needed it has been evaluated.
-template <class Slot, std::size_t N>
-class TriangleRing {
-public:
-    Slot& next()
-    {
-        current_ = (current_ + 1) % N;
-        return slots_[current_];
-    }
-    std::size_t current() const { return current_; }
-    Slot& operator[](std::size_t i) { return slots_[i]; }
-
-private:
-    std::array<Slot, N> slots_{};
-    std::size_t current_ = N - 1;
-};
-
-// What the loop asks of the surface, one evaluator per chart (it keeps per-triangle state):
+// What the loop asks of the surface, one evaluator per chart:
 //   static constexpr std::size_t batch              how many texels it evaluates at once
-//   void triangle(std::uint32_t t)                  the texels that follow belong to triangle t
-//   void add(const double b[3], double dist)        a texel at barycentric b (dist > 0: gutter)
-//   void frames(std::span<Evaluated> out)         the frames of the texels added, in order; then none
+//   void chart(std::span<const std::uint32_t> t)    the chart's triangles (texels name them by position in t)
+//   void add(std::size_t i, const double b[3], double dist)  a texel of triangle t[i] at barycentric b (dist > 0: gutter)
+//   void frames(std::span<Evaluated> out)           the frames of the texels added, in order; then none
 //   std::optional<SurfaceFrame> near(const Vec3& X) the frame nearest X (measure_scale's steps)
 template <class MakeEvaluator>
 TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt, Inside inside, const MakeEvaluator& make_evaluator)
@@ -171,6 +153,10 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
     std::atomic<long> done{0};
     std::mutex progress_mutex;
     const long total = long(atlas.charts.size());
+    // Each triangle's position in its chart's list.
+    std::vector<std::uint32_t> local(atlas.triangle_chart.size());
+    for (const Chart& c : atlas.charts)
+        for (std::size_t i = 0; i < c.triangles.size(); ++i) local[c.triangles[i]] = std::uint32_t(i);
 
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, atlas.charts.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t ci = r.begin(); ci != r.end(); ++ci) {
@@ -221,9 +207,17 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                 }
                 n = 0;
             };
-            // The owning triangle changes rarely from one texel to the next.
-            std::int64_t cached = -1;
-            std::optional<PlaneTriangle> tri;
+            // The chart's triangles laid out for distance queries, and the evaluator's view of
+            // them, made once for the chart (a loop of independent steps, so the memory they read
+            // arrives in parallel; the texels revisit each triangle on every row it spans).
+            std::vector<PlaneTriangle> tris;
+            tris.reserve(c.triangles.size());
+            for (const std::uint32_t t : c.triangles) {
+                V2 q[3];
+                for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j], atlas.corners[6 * t + 2 * j + 1]);
+                tris.emplace_back(q);
+            }
+            ev.chart(c.triangles);
             const int rows = std::min(c.height, ph - c.y);
             for (int y = 0; y < rows; ++y) {
                 const std::int32_t* row = owner.data() + std::size_t(c.y + y) * std::size_t(pw) + std::size_t(c.x);
@@ -233,21 +227,13 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                     for (int x = 0; x < c.width; x += 16) __builtin_prefetch(row + 2 * std::size_t(pw) + std::size_t(x));
                 for (int x = 0; x < c.width; ++x) {
                     const std::int32_t own = row[x];
-                    // The rectangles of charts may overlap, their texels not (the triangle of the
-                    // texel before is this chart's).
-                    if (own < 0 || (own != cached && atlas.triangle_chart[std::size_t(own)] != ci)) continue;
+                    // The rectangles of charts may overlap, their texels not.
+                    if (own < 0 || atlas.triangle_chart[std::size_t(own)] != ci) continue;
                     if (n == Ev::batch) flush();
-                    const auto t = std::uint32_t(own);
-                    if (cached != own) {
-                        V2 q[3];
-                        for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j], atlas.corners[6 * t + 2 * j + 1]);
-                        tri.emplace(q);
-                        ev.triangle(t);
-                        cached = own;
-                    }
+                    const std::uint32_t i = local[std::size_t(own)];
                     double b[3] = {0, 0, 0};
-                    const double dist = tri->distance(c.x + x + 0.5, c.y + y + 0.5, b);
-                    ev.add(b, dist);
+                    const double dist = tris[i].distance(c.x + x + 0.5, c.y + y + 0.5, b);
+                    ev.add(i, b, dist);
                     pending[n++] = {c.x + x, c.y + y, dist};
                 }
             }
@@ -283,7 +269,7 @@ struct LevelSetEvaluator {
         Vec3 X;
         double b[3];
         double dist;
-        std::size_t slot;
+        std::size_t tri;   // in the chart's list
     };
 
     const Mesh& m;
@@ -291,7 +277,7 @@ struct LevelSetEvaluator {
     const TexelBakeOptions& opt;
     Vec3 grid_lo, grid_hi;
     ProjectOptions near_surface, near_cap;
-    TriangleRing<Triangle, batch> triangles;
+    std::vector<Triangle> triangles;   // the chart's
     std::array<Lane, batch> lanes;
     std::size_t n = 0;
 
@@ -308,19 +294,21 @@ struct LevelSetEvaluator {
         // border (the field's clamp continues it); such points are mapped from the box's nearest point.
         return opt.project ? mapping_frame(surface, opt.mapping_field, opt.map.box, X, po) : mapping_frame_at(surface, opt.mapping_field, opt.map.box, X);
     }
-    void triangle(std::uint32_t t)
+    void chart(std::span<const std::uint32_t> ts)
     {
-        Triangle& tr = triangles.next();
-        for (int j = 0; j < 3; ++j) tr.P[j] = mesh_vertex(m, m.indices[3 * t + std::size_t(j)]);
+        triangles = std::vector<Triangle>(ts.size());   // (the planes point into it: no reallocation after this)
         auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
-        tr.cap = off_grid(tr.P[0]) && off_grid(tr.P[1]) && off_grid(tr.P[2]);
-        tr.plane.reset(tr.P);
+        for (std::size_t i = 0; i < ts.size(); ++i) {
+            Triangle& tr = triangles[i];
+            for (int j = 0; j < 3; ++j) tr.P[j] = mesh_vertex(m, m.indices[3 * ts[i] + std::size_t(j)]);
+            tr.cap = off_grid(tr.P[0]) && off_grid(tr.P[1]) && off_grid(tr.P[2]);
+            tr.plane.reset(tr.P);
+        }
     }
-    void add(const double* b, double dist)
+    void add(std::size_t i, const double* b, double dist)
     {
-        const std::size_t slot = triangles.current();
-        const Triangle& tr = triangles[slot];
-        lanes[n++] = {b[0] * tr.P[0] + b[1] * tr.P[1] + b[2] * tr.P[2], {b[0], b[1], b[2]}, dist, slot};
+        const Triangle& tr = triangles[i];
+        lanes[n++] = {b[0] * tr.P[0] + b[1] * tr.P[1] + b[2] * tr.P[2], {b[0], b[1], b[2]}, dist, i};
     }
     void frames(std::span<Evaluated> out)
     {
@@ -331,14 +319,14 @@ struct LevelSetEvaluator {
             std::array<const ProjectOptions*, batch> po;
             for (std::size_t l = 0; l < n; ++l) {
                 X[l] = lanes[l].X;
-                po[l] = triangles[lanes[l].slot].cap ? &near_cap : &near_surface;
+                po[l] = triangles[lanes[l].tri].cap ? &near_cap : &near_surface;
             }
             mapping_samples(surface, opt.mapping_field, opt.map.box, std::span<const Vec3>(X.data(), n), std::span<const ProjectOptions* const>(po.data(), n),
                             std::span(q.data(), n));
         }
         for (std::size_t l = 0; l < n; ++l) {
             const Lane& ln = lanes[l];
-            Triangle& tr = triangles[ln.slot];
+            Triangle& tr = triangles[ln.tri];
             if (opt.project && q[l]) {
                 out[l] = evaluated(std::move(q[l]), tr.plane, ln.X, opt.map.box);
                 continue;
@@ -375,6 +363,8 @@ struct PatchEvaluator {
     TrianglePlane plane{};
     Vec2 last = Vec2::Zero();   // the last texel's (u, v): where near() starts
     Vec3 X = Vec3::Zero();      // the last texel's point on the triangle
+    std::span<const std::uint32_t> triangles{};   // the chart's
+    std::uint32_t current = std::uint32_t(-1);  // the triangle P, q and plane are of
 
     std::optional<SurfaceFrame> at(double u, double v) const
     {
@@ -382,15 +372,17 @@ struct PatchEvaluator {
         if (f) f->P = f->P.cwiseMax(opt.map.box.lo).cwiseMin(opt.map.box.hi);
         return f;
     }
-    void triangle(std::uint32_t t)
+    void chart(std::span<const std::uint32_t> ts) { triangles = ts; }
+    void add(std::size_t i, const double* b, double)
     {
-        index = int(pm.patch[t]);
-        q = &pm.params[6 * std::size_t(t)];
-        for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
-        plane.reset(P);
-    }
-    void add(const double* b, double)
-    {
+        const std::uint32_t t = triangles[i];
+        if (t != current) {
+            index = int(pm.patch[t]);
+            q = &pm.params[6 * std::size_t(t)];
+            for (int j = 0; j < 3; ++j) P[j] = mesh_vertex(pm.mesh, pm.mesh.indices[3 * t + std::size_t(j)]);
+            plane.reset(P);
+            current = t;
+        }
         last = Vec2(b[0] * q[0] + b[1] * q[2] + b[2] * q[4], b[0] * q[1] + b[1] * q[3] + b[2] * q[5]);
         X = b[0] * P[0] + b[1] * P[1] + b[2] * P[2];
     }
