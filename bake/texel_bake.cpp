@@ -213,6 +213,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
             std::vector<PlaneTriangle> tris;
             tris.reserve(c.triangles.size());
             for (const std::uint32_t t : c.triangles) {
+                __builtin_prefetch(&local[t]);   // read by every texel of the triangle
                 V2 q[3];
                 for (int j = 0; j < 3; ++j) q[j] = V2(atlas.corners[6 * t + 2 * j], atlas.corners[6 * t + 2 * j + 1]);
                 tris.emplace_back(q);
@@ -227,10 +228,12 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                     for (int x = 0; x < c.width; x += 16) __builtin_prefetch(row + 2 * std::size_t(pw) + std::size_t(x));
                 for (int x = 0; x < c.width; ++x) {
                     const std::int32_t own = row[x];
-                    // The rectangles of charts may overlap, their texels not.
-                    if (own < 0 || atlas.triangle_chart[std::size_t(own)] != ci) continue;
-                    if (n == Ev::batch) flush();
+                    if (own < 0) continue;
+                    // The rectangles of charts may overlap, their texels not: the triangle is
+                    // this chart's if it is at its place in this chart's list.
                     const std::uint32_t i = local[std::size_t(own)];
+                    if (i >= c.triangles.size() || c.triangles[i] != std::uint32_t(own)) continue;
+                    if (n == Ev::batch) flush();
                     double b[3] = {0, 0, 0};
                     const double dist = tris[i].distance(c.x + x + 0.5, c.y + y + 0.5, b);
                     ev.add(i, b, dist);
@@ -279,6 +282,7 @@ struct LevelSetEvaluator {
     ProjectOptions near_surface, near_cap;
     std::vector<Triangle> triangles;   // the chart's
     std::array<Lane, batch> lanes;
+    std::array<std::optional<SurfaceSample>, batch> q;   // the batch's samples (kept: not made anew for every batch)
     std::size_t n = 0;
 
     LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
@@ -313,7 +317,6 @@ struct LevelSetEvaluator {
     void frames(std::span<Evaluated> out)
     {
         HOMOTEX_CHECK(out.size() == n, "batch of " + std::to_string(n));
-        std::array<std::optional<SurfaceSample>, batch> q;
         if (opt.project) {
             std::array<Vec3, batch> X;
             std::array<const ProjectOptions*, batch> po;

@@ -17,7 +17,8 @@ namespace {
 enum class Newton { converged, failed, moved };
 
 struct NewtonLimits {
-    double h, tol_h2, h2, max_dist2;
+    double h = 0, tol_h2 = 0, h2 = 0, max_dist2 = 0;
+    NewtonLimits() = default;
     NewtonLimits(double spacing, const ProjectOptions& opt)
         : h(spacing), tol_h2(opt.tolerance * opt.tolerance * spacing * spacing), h2(spacing * spacing)
     {
@@ -26,14 +27,14 @@ struct NewtonLimits {
     }
 };
 
-inline Newton newton_step(const FieldSample& s, double iso, const NewtonLimits& lim, const Vec3& start, Vec3& P)
+inline Newton newton_step(double value, const Vec3& grad, double iso, const NewtonLimits& lim, const Vec3& start, Vec3& P)
 {
-    const double g2 = s.grad.squaredNorm();
+    const double g2 = grad.squaredNorm();
     if (!(g2 > 0) || !std::isfinite(g2)) return Newton::failed;
-    const double r = s.value - iso;
+    const double r = value - iso;
     if (r * r < lim.tol_h2 * g2) return Newton::converged;
     const double k = -r / g2;
-    Vec3 delta = k * s.grad;
+    Vec3 delta = k * grad;
     // Newton can overshoot where the gradient is small; never step more than a voxel.
     const double len2 = k * k * g2;
     if (len2 > lim.h2) delta *= lim.h / std::sqrt(len2);
@@ -48,7 +49,8 @@ std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0,
     Vec3 P = P0;
     for (int step = 0; step <= opt.max_steps; ++step) {
         const Vec3 at = P;
-        const Newton n = newton_step(f.value_gradient(P), iso, lim, P0, P);
+        const FieldSample s = f.value_gradient(P);
+        const Newton n = newton_step(s.value, s.grad, iso, lim, P0, P);
         if (n == Newton::converged) return at;
         if (n == Newton::failed || step == opt.max_steps) return std::nullopt;
     }
@@ -60,12 +62,13 @@ void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std:
     constexpr std::size_t most = 16;
     const std::size_t n = P0.size();
     HOMOTEX_CHECK(n <= most && opt.size() == n && out.size() == n, "project_to_level: " + std::to_string(n) + " points");
-    std::optional<NewtonLimits> lim[most];
-    Vec3 P[most];
-    FieldSample s[most];
+    // (Plain arrays, not FieldSamples: those would be zeroed first, Hessian and all.)
+    NewtonLimits lim[most];
+    Vec3 P[most], grad[most];
+    double value[most];
     std::size_t active[most], live = 0;
     for (std::size_t l = 0; l < n; ++l) {
-        lim[l].emplace(f.min_spacing(), *opt[l]);
+        lim[l] = NewtonLimits(f.min_spacing(), *opt[l]);
         P[l] = P0[l];
         out[l].reset();
         active[live++] = l;
@@ -73,12 +76,16 @@ void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std:
     // Step by step for all points still moving: first every point's field sample (independent of
     // each other, so one's evaluation overlaps the next's), then every point's Newton step.
     for (int step = 0; live > 0; ++step) {
-        for (std::size_t k = 0; k < live; ++k) s[k] = f.value_gradient(P[active[k]]);
+        for (std::size_t k = 0; k < live; ++k) {
+            const FieldSample s = f.value_gradient(P[active[k]]);
+            value[k] = s.value;
+            grad[k] = s.grad;
+        }
         std::size_t still = 0;
         for (std::size_t k = 0; k < live; ++k) {
             const std::size_t l = active[k];
             const Vec3 at = P[l];
-            const Newton r = newton_step(s[k], iso, *lim[l], P0[l], P[l]);
+            const Newton r = newton_step(value[k], grad[k], iso, lim[l], P0[l], P[l]);
             if (r == Newton::converged) out[l] = at;
             else if (r == Newton::moved && step < opt[l]->max_steps) active[still++] = l;
         }
@@ -146,7 +153,7 @@ std::optional<SurfaceSample> LevelSet::sample_near(const Vec3& X, const ProjectO
     for (int step = 0; step <= opt.max_steps; ++step) {
         FieldSample s = step == 0 ? field.value_gradient(P) : field.sample(P);
         const Vec3 at = P;
-        const Newton n = newton_step(s, iso, lim, X, P);
+        const Newton n = newton_step(s.value, s.grad, iso, lim, X, P);
         if (n == Newton::converged) {
             if (step == 0) s = field.sample(at);
             return SurfaceSample{at, s};

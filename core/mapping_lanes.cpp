@@ -19,44 +19,49 @@ void map_lanes(std::span<const LanePoint> in, Inside inside, const MappingParams
     HOMOTEX_CHECK(p.density > 0, "density must be positive");
     if (n == 0) return;
     const double slack = 1e-9 * p.box.size().maxCoeff();
-    // The field samples, lane by lane (unused lanes repeat the first point; lanes with a frame
-    // get a harmless stand-in, replaced below).
-    D4 P[3], g[3], H[3][3];
+    // Lanes past n repeat the first point; lanes with a frame get a stand-in sample (a valid one,
+    // its frame replaced below). The vectors are built from numbers in registers: written lane
+    // by lane into memory and read back whole, each would wait for its four parts.
+    static const FieldSample stand_in{0, Vec3::UnitZ(), Mat3::Zero()};
+    const LanePoint* q[map_lanes_width];
+    const FieldSample* s[map_lanes_width];
     for (std::size_t l = 0; l < map_lanes_width; ++l) {
-        const LanePoint& q = in[l < n ? l : 0];
-        if (!p.box.contains(q.P, slack)) wall_hit(p.box, q.P, Vec3::UnitZ());   // says which point, and stops
-        for (int c = 0; c < 3; ++c) P[c][l] = q.P[c];
-        const bool own = q.sample != nullptr;
-        for (int c = 0; c < 3; ++c) g[c][l] = own ? q.sample->grad[c] : (c == 2 ? 1.0 : 0.0);
-        for (int i = 0; i < 3; ++i)
-            for (int j = 0; j < 3; ++j) H[i][j][l] = own ? q.sample->hess(i, j) : 0.0;
+        q[l] = &in[l < n ? l : 0];
+        if (!p.box.contains(q[l]->P, slack)) wall_hit(p.box, q[l]->P, Vec3::UnitZ());   // says which point, and stops
+        s[l] = q[l]->sample ? q[l]->sample : &stand_in;
+        if (q[l]->sample) HOMOTEX_CHECK(q[l]->sample->grad.squaredNorm() > 0, "zero gradient at a surface point");
+        else HOMOTEX_CHECK(q[l]->frame, "map_lanes: a point without a frame");
+    }
+    static_assert(map_lanes_width == 4);
+    auto lanes_of = [](auto get) { return D4{get(0), get(1), get(2), get(3)}; };
+    D4 P[3], g[3], H[3][3];
+    for (int c = 0; c < 3; ++c) {
+        P[c] = lanes_of([&](int l) { return q[l]->P[c]; });
+        g[c] = lanes_of([&](int l) { return s[l]->grad[c]; });
+        for (int k = 0; k < 3; ++k) H[c][k] = lanes_of([&](int l) { return s[l]->hess(c, k); });
     }
     kernel::FrameOut<D4> f;
     kernel::frame(g, H, inside == Inside::greater ? 1.0 : -1.0, f);
-    for (std::size_t l = 0; l < n; ++l) {
-        if (in[l].sample) {
-            HOMOTEX_CHECK(g[0][l] * g[0][l] + g[1][l] * g[1][l] + g[2][l] * g[2][l] > 0, "zero gradient at a surface point");
-            continue;
-        }
-        HOMOTEX_CHECK(in[l].frame, "map_lanes: a point without a frame");
-        Vec3 T1, T2, D1, D2;
-        orthonormal_tangents(*in[l].frame, T1, T2, D1, D2);
+    // Frames given as such (the triangle's plane, patches): theirs, orthonormalised as wall_ratios does.
+    bool given = false;
+    Vec3 T[4][map_lanes_width];
+    lanes::M4 mask{};
+    for (std::size_t l = 0; l < map_lanes_width; ++l) {
+        if (q[l]->sample) continue;
+        given = true;
+        mask[l] = -1;
+        orthonormal_tangents(*q[l]->frame, T[0][l], T[1][l], T[2][l], T[3][l]);
+    }
+    if (given) {
+        auto pick = [&](D4& v, auto get) { v = lanes::select(mask, lanes_of([&](int l) { return q[l]->sample ? 0.0 : get(l); }), v); };
         for (int c = 0; c < 3; ++c) {
-            f.N[c][l] = in[l].frame->N[c];
-            f.T1[c][l] = T1[c];
-            f.T2[c][l] = T2[c];
-            f.dN1[c][l] = D1[c];
-            f.dN2[c][l] = D2[c];
+            pick(f.N[c], [&](int l) { return q[l]->frame->N[c]; });
+            pick(f.T1[c], [&](int l) { return T[0][l][c]; });
+            pick(f.T2[c], [&](int l) { return T[1][l][c]; });
+            pick(f.dN1[c], [&](int l) { return T[2][l][c]; });
+            pick(f.dN2[c], [&](int l) { return T[3][l][c]; });
         }
     }
-    for (std::size_t l = n; l < map_lanes_width; ++l)
-        for (int c = 0; c < 3; ++c) {
-            f.N[c][l] = f.N[c][0];
-            f.T1[c][l] = f.T1[c][0];
-            f.T2[c][l] = f.T2[c][0];
-            f.dN1[c][l] = f.dN1[c][0];
-            f.dN2[c][l] = f.dN2[c][0];
-        }
     const double lo[3] = {p.box.lo.x(), p.box.lo.y(), p.box.lo.z()}, hi[3] = {p.box.hi.x(), p.box.hi.y(), p.box.hi.z()};
     kernel::WallOut<D4> w;
     kernel::wall(lo, hi, P, f.N, w);
