@@ -58,6 +58,21 @@ inline double dot(const V4& a, const V4& w)
     return (m[0] + m[1]) + (m[2] + m[3]);
 }
 
+// Four dots at once, {dot(a, wa), dot(b, wb), dot(c, wc), dot(d, wd)}, each summed in dot's order
+// ((m0 + m1) + (m2 + m3)): two horizontal adds and one add across the halves instead of four
+// shuffles and adds per dot.
+inline V4 dots(const V4& a, const V4& wa, const V4& b, const V4& wb, const V4& c, const V4& wc, const V4& d, const V4& wd)
+{
+#ifdef __AVX__
+    const __m256d ab = _mm256_hadd_pd((__m256d)(a * wa), (__m256d)(b * wb));   // a01 b01 a23 b23
+    const __m256d cd = _mm256_hadd_pd((__m256d)(c * wc), (__m256d)(d * wd));   // c01 d01 c23 d23
+    const __m256d lo = _mm256_permute2f128_pd(ab, cd, 0x20), hi = _mm256_permute2f128_pd(ab, cd, 0x31);
+    return (V4)lo + (V4)hi;
+#else
+    return V4{dot(a, wa), dot(b, wb), dot(c, wc), dot(d, wd)};
+#endif
+}
+
 // The reduction of the 4 x 4 x 4 neighbourhood, row(c, b) giving the four samples along x of
 // row b (y) of slice c (z): along y, then z, four x positions at a time, the x weights last.
 template <int Order, class Row>
@@ -83,15 +98,22 @@ inline FieldSample reduce(const Row& row, const AxisWeights& bx, const AxisWeigh
         }
     }
     FieldSample s;
-    s.value = dot(r, bx.w);
-    if constexpr (Order >= 1) s.grad = Vec3(dot(r, bx.d) * is.x(), dot(ry, bx.w) * is.y(), dot(rz, bx.w) * is.z());
-    if constexpr (Order >= 2) {
-        s.hess(0, 0) = dot(r, bx.dd) * is.x() * is.x();
-        s.hess(1, 1) = dot(ryy, bx.w) * is.y() * is.y();
-        s.hess(2, 2) = dot(rzz, bx.w) * is.z() * is.z();
-        s.hess(0, 1) = s.hess(1, 0) = dot(ry, bx.d) * is.x() * is.y();
-        s.hess(0, 2) = s.hess(2, 0) = dot(rz, bx.d) * is.x() * is.z();
-        s.hess(1, 2) = s.hess(2, 1) = dot(ryz, bx.w) * is.y() * is.z();
+    if constexpr (Order == 0) {
+        s.value = dot(r, bx.w);
+    } else {
+        const V4 v = dots(r, bx.w, r, bx.d, ry, bx.w, rz, bx.w);
+        s.value = v[0];
+        s.grad = Vec3(v[1] * is.x(), v[2] * is.y(), v[3] * is.z());
+        if constexpr (Order >= 2) {
+            const V4 e = dots(r, bx.dd, ryy, bx.w, rzz, bx.w, ry, bx.d);
+            const V4 o = dots(rz, bx.d, ryz, bx.w, rz, bx.d, ryz, bx.w);   // (the last two repeat: four lanes for two)
+            s.hess(0, 0) = e[0] * is.x() * is.x();
+            s.hess(1, 1) = e[1] * is.y() * is.y();
+            s.hess(2, 2) = e[2] * is.z() * is.z();
+            s.hess(0, 1) = s.hess(1, 0) = e[3] * is.x() * is.y();
+            s.hess(0, 2) = s.hess(2, 0) = o[0] * is.x() * is.z();
+            s.hess(1, 2) = s.hess(2, 1) = o[1] * is.y() * is.z();
+        }
     }
     return s;
 }

@@ -17,8 +17,8 @@ namespace {
 enum class Newton { converged, failed, moved };
 
 struct NewtonLimits {
-    double h = 0, tol_h2 = 0, h2 = 0, max_dist2 = 0;
-    NewtonLimits() = default;
+    double h, tol_h2, h2, max_dist2;
+    NewtonLimits() = default;   // (unset: the batch's array is filled before use, not zeroed first)
     NewtonLimits(double spacing, const ProjectOptions& opt)
         : h(spacing), tol_h2(opt.tolerance * opt.tolerance * spacing * spacing), h2(spacing * spacing)
     {
