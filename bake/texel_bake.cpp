@@ -57,7 +57,7 @@ struct Evaluated {
     std::optional<FieldSample> sample;   // the frame is frame_from_sample(P, *sample, inside) ...
     std::optional<SurfaceFrame> frame;   // ... or this one
     bool planar = false;   // mapped with the triangle's own plane
-    double moved = 0;      // world units from the triangle's point to the frame's
+    double moved2 = 0;     // squared world units from the triangle's point to the frame's
     SurfaceFrame made(Inside inside) const { return sample ? frame_from_sample(P, *sample, inside) : *frame; }
 };
 
@@ -91,32 +91,33 @@ private:
 
 // The evaluation of the texel whose point on the triangle is X: the surface's frame (or sample)
 // when there is one, else the triangle's plane frame at X (clamped into the box).
-Evaluated planar(TrianglePlane& plane, const Vec3& X, const Box& box)
+// (Written into the batch's entry in place: an Evaluated is a few hundred bytes, and a temporary
+// would be zeroed and copied for every texel.)
+void set_planar(Evaluated& e, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
-    Evaluated e;
+    e.sample.reset();
     e.frame = plane.frame();
     e.frame->P = X.cwiseMax(box.lo).cwiseMin(box.hi);
     e.P = e.frame->P;
     e.planar = true;
-    return e;
+    e.moved2 = 0;
 }
-Evaluated evaluated(std::optional<SurfaceFrame>&& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
+void set_evaluated(Evaluated& e, std::optional<SurfaceFrame>&& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
-    if (!frame) return planar(plane, X, box);
-    Evaluated e;
+    if (!frame) return set_planar(e, plane, X, box);
+    e.sample.reset();
     e.P = frame->P;
-    e.moved = (frame->P - X).norm();
+    e.moved2 = (frame->P - X).squaredNorm();
     e.frame = std::move(frame);
-    return e;
+    e.planar = false;
 }
-Evaluated evaluated(std::optional<SurfaceSample>&& q, TrianglePlane& plane, const Vec3& X, const Box& box)
+void set_evaluated(Evaluated& e, const SurfaceSample& q, const Vec3& X)
 {
-    if (!q) return planar(plane, X, box);
-    Evaluated e;
-    e.P = q->P;
-    e.moved = (q->P - X).norm();
-    e.sample = std::move(q->s);
-    return e;
+    e.frame.reset();
+    e.P = q.P;
+    e.moved2 = (q.P - X).squaredNorm();
+    e.sample = q.s;
+    e.planar = false;
 }
 
 // What the loop asks of the surface, one evaluator per chart:
@@ -145,7 +146,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
 
     struct ChartOut {
         long inside = 0, gutter = 0, planar = 0;
-        double max_move = 0;
+        double max_move2 = 0;
         std::vector<ScaleSample> scale;
     };
     std::vector<ChartOut> out(atlas.charts.size());
@@ -197,7 +198,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                     const Pending& p = pending[l];
                     const Evaluated& e = evaluated[l];
                     if (e.planar) ++o.planar;
-                    else o.max_move = std::max(o.max_move, e.moved);
+                    else o.max_move2 = std::max(o.max_move2, e.moved2);
                     const Color col = lanes ? sample_pattern(pattern, uv[l][0], uv[l][1]) : shade_frame(e.made(inside), opt.map, pattern);
                     if (!e.planar && p.dist == 0 && opt.scale_every > 0 && picked(c.page, p.x, p.y, opt.scale_every))
                         if (auto sc = measure_scale(frame_at, e.made(inside), opt.map, step)) o.scale.push_back(*sc);
@@ -219,6 +220,8 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                 tris.emplace_back(q);
             }
             ev.chart(c.triangles);
+            std::int32_t last = -1;   // the last texel's triangle, this chart's, at place i of its list
+            std::uint32_t i = 0;
             const int rows = std::min(c.height, ph - c.y);
             for (int y = 0; y < rows; ++y) {
                 const std::int32_t* row = owner.data() + std::size_t(c.y + y) * std::size_t(pw) + std::size_t(c.x);
@@ -230,9 +233,14 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                     const std::int32_t own = row[x];
                     if (own < 0) continue;
                     // The rectangles of charts may overlap, their texels not: the triangle is
-                    // this chart's if it is at its place in this chart's list.
-                    const std::uint32_t i = local[std::size_t(own)];
-                    if (i >= c.triangles.size() || c.triangles[i] != std::uint32_t(own)) continue;
+                    // this chart's if it is at its place in this chart's list (known already when
+                    // it is the texel before's, as it mostly is).
+                    if (own != last) {
+                        const std::uint32_t j = local[std::size_t(own)];
+                        if (j >= c.triangles.size() || c.triangles[j] != std::uint32_t(own)) continue;
+                        last = own;
+                        i = j;
+                    }
                     if (n == Ev::batch) flush();
                     double b[3] = {0, 0, 0};
                     const double dist = tris[i].distance(c.x + x + 0.5, c.y + y + 0.5, b);
@@ -252,7 +260,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
         res.inside_texels += o.inside;
         res.gutter_texels += o.gutter;
         res.planar_texels += o.planar;
-        res.max_move = std::max(res.max_move, o.max_move);
+        res.max_move = std::max(res.max_move, std::sqrt(o.max_move2));   // (the root of the largest square is the largest root)
         res.scale.insert(res.scale.end(), o.scale.begin(), o.scale.end());
     }
     return res;
@@ -331,7 +339,7 @@ struct LevelSetEvaluator {
             const Lane& ln = lanes[l];
             Triangle& tr = triangles[ln.tri];
             if (opt.project && q[l]) {
-                out[l] = evaluated(std::move(q[l]), tr.plane, ln.X, opt.map.box);
+                set_evaluated(out[l], *q[l], ln.X);
                 continue;
             }
             std::optional<SurfaceFrame> f;
@@ -344,7 +352,7 @@ struct LevelSetEvaluator {
                 f = near((c[0] * tr.P[0] + c[1] * tr.P[1] + c[2] * tr.P[2]) / s);
             }
             // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
-            out[l] = evaluated(std::move(f), tr.plane, ln.X, opt.map.box);
+            set_evaluated(out[l], std::move(f), tr.plane, ln.X, opt.map.box);
         }
         n = 0;
     }
@@ -391,7 +399,7 @@ struct PatchEvaluator {
     }
     void frames(std::span<Evaluated> out)
     {
-        if (!out.empty()) out[0] = evaluated(at(last.x(), last.y()), plane, X, opt.map.box);
+        if (!out.empty()) set_evaluated(out[0], at(last.x(), last.y()), plane, X, opt.map.box);
     }
     // Gauss-Newton on |S(u, v) - X|^2 from the last texel's (u, v).
     std::optional<SurfaceFrame> near(const Vec3& X) const
