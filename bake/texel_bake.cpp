@@ -54,11 +54,19 @@ Color mean_colour(const Image& img)
 // A texel's evaluation: the point it is mapped at and what the frame there is made of.
 struct Evaluated {
     Vec3 P = Vec3::Zero();
-    std::optional<FieldSample> sample;   // the frame is frame_from_sample(P, *sample, inside) ...
-    std::optional<SurfaceFrame> frame;   // ... or this one
+    std::optional<FieldSample> sample;     // the frame is frame_from_sample(P, *sample, inside) ...
+    std::optional<SurfaceFrame> frame;     // ... or this one ...
+    const SurfaceFrame* plane = nullptr;   // ... or this one (the triangle's plane) moved to P
     bool planar = false;   // mapped with the triangle's own plane
     double moved2 = 0;     // squared world units from the triangle's point to the frame's
-    SurfaceFrame made(Inside inside) const { return sample ? frame_from_sample(P, *sample, inside) : *frame; }
+    const SurfaceFrame* given() const { return frame ? &*frame : plane; }
+    SurfaceFrame made(Inside inside) const
+    {
+        if (sample) return frame_from_sample(P, *sample, inside);
+        SurfaceFrame f = *given();
+        f.P = P;
+        return f;
+    }
 };
 
 // The frame of a triangle's own plane (N, T1, T2; P and the curvature left to the texel), for
@@ -96,9 +104,9 @@ private:
 void set_planar(Evaluated& e, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
     e.sample.reset();
-    e.frame = plane.frame();
-    e.frame->P = X.cwiseMax(box.lo).cwiseMin(box.hi);
-    e.P = e.frame->P;
+    e.frame.reset();
+    e.plane = &plane.frame();
+    e.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
     e.planar = true;
     e.moved2 = 0;
 }
@@ -106,6 +114,7 @@ void set_evaluated(Evaluated& e, std::optional<SurfaceFrame>&& frame, TrianglePl
 {
     if (!frame) return set_planar(e, plane, X, box);
     e.sample.reset();
+    e.plane = nullptr;
     e.P = frame->P;
     e.moved2 = (frame->P - X).squaredNorm();
     e.frame = std::move(frame);
@@ -114,6 +123,7 @@ void set_evaluated(Evaluated& e, std::optional<SurfaceFrame>&& frame, TrianglePl
 void set_evaluated(Evaluated& e, const SurfaceSample& q, const Vec3& X)
 {
     e.frame.reset();
+    e.plane = nullptr;
     e.P = q.P;
     e.moved2 = (q.P - X).squaredNorm();
     e.sample = q.s;
@@ -187,7 +197,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                     // The homotopy mapping, eight texels in the lanes of one computation.
                     for (std::size_t l = 0; l < n; ++l) {
                         const Evaluated& e = evaluated[l];
-                        points[l] = {e.P, e.sample ? &*e.sample : nullptr, e.frame ? &*e.frame : nullptr};
+                        points[l] = {e.P, e.sample ? &*e.sample : nullptr, e.sample ? nullptr : e.given()};
                     }
                     for (std::size_t k = 0; k < n; k += map_lanes_width) {
                         const std::size_t m = std::min(map_lanes_width, n - k);
