@@ -214,7 +214,11 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                         if (auto sc = measure_scale(frame_at, e.made(inside), opt.map, step)) o.scale.push_back(*sc);
                     (p.dist == 0 ? o.inside : o.gutter) += 1;
                     float* dst = page.at(p.x, p.y);
-                    for (int k = 0; k < channels; ++k) dst[k] = col[std::size_t(k)];
+                    // (Three or four stores: a loop of either length becomes a library call per texel.)
+                    dst[0] = col[0];
+                    dst[1] = col[1];
+                    dst[2] = col[2];
+                    if (channels == 4) dst[3] = col[3];
                 }
                 n = 0;
             };
