@@ -194,7 +194,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
             auto flush = [&] {
                 ev.frames(std::span(evaluated.data(), n));
                 if (lanes) {
-                    // The homotopy mapping, eight texels in the lanes of one computation.
+                    // The homotopy mapping, four texels at a time in the lanes of one computation.
                     for (std::size_t l = 0; l < n; ++l) {
                         const Evaluated& e = evaluated[l];
                         points[l] = {e.P, e.sample ? &*e.sample : nullptr, e.sample ? nullptr : e.given()};
