@@ -291,7 +291,6 @@ struct LevelSetEvaluator {
         TrianglePlane plane;
     };
     struct Lane {
-        Vec3 X;
         double b[3];
         double dist;
         std::size_t tri;   // in the chart's list
@@ -304,6 +303,8 @@ struct LevelSetEvaluator {
     ProjectOptions near_surface, near_cap;
     std::vector<Triangle> triangles;   // the chart's
     std::array<Lane, batch> lanes;
+    std::array<Vec3, batch> X;                     // the texels' points on their triangles
+    std::array<const ProjectOptions*, batch> po;   // and how far they may move
     std::array<std::optional<SurfaceSample>, batch> q;   // the batch's samples (kept: not made anew for every batch)
     std::size_t n = 0;
 
@@ -334,30 +335,25 @@ struct LevelSetEvaluator {
     void add(std::size_t i, const double* b, double dist)
     {
         const Triangle& tr = triangles[i];
-        lanes[n++] = {b[0] * tr.P[0] + b[1] * tr.P[1] + b[2] * tr.P[2], {b[0], b[1], b[2]}, dist, i};
+        X[n] = b[0] * tr.P[0] + b[1] * tr.P[1] + b[2] * tr.P[2];
+        po[n] = tr.cap ? &near_cap : &near_surface;
+        lanes[n++] = {{b[0], b[1], b[2]}, dist, i};
     }
     void frames(std::span<Evaluated> out)
     {
         HOMOTEX_CHECK(out.size() == n, "batch of " + std::to_string(n));
-        if (opt.project) {
-            std::array<Vec3, batch> X;
-            std::array<const ProjectOptions*, batch> po;
-            for (std::size_t l = 0; l < n; ++l) {
-                X[l] = lanes[l].X;
-                po[l] = triangles[lanes[l].tri].cap ? &near_cap : &near_surface;
-            }
+        if (opt.project)
             mapping_samples(surface, opt.mapping_field, opt.map.box, std::span<const Vec3>(X.data(), n), std::span<const ProjectOptions* const>(po.data(), n),
                             std::span(q.data(), n));
-        }
         for (std::size_t l = 0; l < n; ++l) {
             const Lane& ln = lanes[l];
             Triangle& tr = triangles[ln.tri];
             if (opt.project && q[l]) {
-                set_evaluated(out[l], *q[l], ln.X);
+                set_evaluated(out[l], *q[l], X[l]);
                 continue;
             }
             std::optional<SurfaceFrame> f;
-            if (!opt.project) f = mapping_frame_at(surface, opt.mapping_field, opt.map.box, ln.X);
+            if (!opt.project) f = mapping_frame_at(surface, opt.mapping_field, opt.map.box, X[l]);
             if (!f && !tr.cap && ln.dist > 0) {
                 // Beyond a sharp feature the extrapolated point can miss: try the nearest point of the triangle.
                 double c[3];
@@ -366,7 +362,7 @@ struct LevelSetEvaluator {
                 f = near((c[0] * tr.P[0] + c[1] * tr.P[1] + c[2] * tr.P[2]) / s);
             }
             // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
-            set_evaluated(out[l], std::move(f), tr.plane, ln.X, opt.map.box);
+            set_evaluated(out[l], std::move(f), tr.plane, X[l], opt.map.box);
         }
         n = 0;
     }

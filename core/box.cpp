@@ -6,7 +6,6 @@
 #include "core/mapping_kernel.h"
 
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 namespace homotex {

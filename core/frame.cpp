@@ -45,16 +45,10 @@ inline Newton newton_step(double value, const Vec3& grad, double iso, const Newt
 
 std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0, const ProjectOptions& opt)
 {
-    const NewtonLimits lim(f.min_spacing(), opt);
-    Vec3 P = P0;
-    for (int step = 0; step <= opt.max_steps; ++step) {
-        const Vec3 at = P;
-        const FieldSample s = f.value_gradient(P);
-        const Newton n = newton_step(s.value, s.grad, iso, lim, P0, P);
-        if (n == Newton::converged) return at;
-        if (n == Newton::failed || step == opt.max_steps) return std::nullopt;
-    }
-    return std::nullopt;
+    const ProjectOptions* po = &opt;
+    std::optional<Vec3> P;
+    project_to_level(f, iso, std::span(&P0, 1), std::span(&po, 1), std::span(&P, 1));
+    return P;
 }
 
 void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std::span<const ProjectOptions* const> opt, std::span<std::optional<Vec3>> out)
