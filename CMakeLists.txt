@@ -14,8 +14,9 @@ option(HOMOTEX_BUILD_TESTS "Build the Catch2 test suite" ON)
 
 # The hot loops (the field's 4x4x4 neighbourhood, the texels) are written for four doubles per
 # register: build for x86-64-v3 (AVX2) where this machine runs it, else for the baseline (the same
-# code, slower). No fused multiply-adds (-ffp-contract=off), so every x86-64-v3 machine with the
-# same libraries computes the same bytes; sqrt without errno so it inlines.
+# code, slower). The compiler fuses no multiply-adds (-ffp-contract=off; the field's evaluation asks
+# for its own, core/bspline.cpp), so every x86-64-v3 machine with the same libraries computes the
+# same bytes; sqrt without errno so it inlines.
 include(CheckCXXSourceRuns)
 set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
 check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }" HOMOTEX_X86_64_V3)

@@ -52,6 +52,17 @@ inline V4 load_row(const float* p)
 #endif
 }
 
+// a * b + c, fused (one rounding) where the build has FMA: half the instructions of the rows' weighting.
+inline V4 fma(const V4& a, const V4& b, const V4& c)
+{
+#ifdef __FMA__
+    return (V4)_mm256_fmadd_pd((__m256d)a, (__m256d)b, (__m256d)c);
+#else
+    return a * b + c;
+#endif
+}
+inline V4 splat(double x) { return V4{x, x, x, x}; }
+
 inline double dot(const V4& a, const V4& w)
 {
     const V4 m = a * w;
@@ -83,17 +94,17 @@ inline FieldSample reduce(const Row& row, const AxisWeights& bx, const AxisWeigh
 #pragma GCC unroll 4
     for (int c = 0; c < 4; ++c) {
         const V4 q0 = row(c, 0), q1 = row(c, 1), q2 = row(c, 2), q3 = row(c, 3);
-        const V4 p = (by.w[0] * q0 + by.w[1] * q1) + (by.w[2] * q2 + by.w[3] * q3);
-        r += bz.w[c] * p;
+        const V4 p = fma(splat(by.w[3]), q3, fma(splat(by.w[2]), q2, fma(splat(by.w[1]), q1, by.w[0] * q0)));
+        r = fma(splat(bz.w[c]), p, r);
         if constexpr (Order >= 1) {
-            const V4 py = (by.d[0] * q0 + by.d[1] * q1) + (by.d[2] * q2 + by.d[3] * q3);
-            ry += bz.w[c] * py;
-            rz += bz.d[c] * p;
+            const V4 py = fma(splat(by.d[3]), q3, fma(splat(by.d[2]), q2, fma(splat(by.d[1]), q1, by.d[0] * q0)));
+            ry = fma(splat(bz.w[c]), py, ry);
+            rz = fma(splat(bz.d[c]), p, rz);
             if constexpr (Order >= 2) {
-                const V4 pyy = (by.dd[0] * q0 + by.dd[1] * q1) + (by.dd[2] * q2 + by.dd[3] * q3);
-                ryy += bz.w[c] * pyy;
-                ryz += bz.d[c] * py;
-                rzz += bz.dd[c] * p;
+                const V4 pyy = fma(splat(by.dd[3]), q3, fma(splat(by.dd[2]), q2, fma(splat(by.dd[1]), q1, by.dd[0] * q0)));
+                ryy = fma(splat(bz.w[c]), pyy, ryy);
+                ryz = fma(splat(bz.d[c]), py, ryz);
+                rzz = fma(splat(bz.dd[c]), p, rzz);
             }
         }
     }
@@ -132,10 +143,12 @@ Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
 // The separable evaluation shared by sample(), value_gradient() and value(), carrying the
 // derivatives up to Order (0: value, 1: and gradient, 2: and Hessian; fewer orders skip their
 // multiply-adds). The four samples of a row along x are one vector (GCC's vector extension: one
-// AVX register where the build allows, SSE2 pairs otherwise). Plain IEEE multiplies and adds in a
-// fixed order (no fused multiply-add, no reassociation): the same results on every machine of an
-// instruction set. Inside the grid (every one of the 4 x 4 x 4 samples unclamped, nearly every
-// call) the rows are read straight from memory; at the border through clamped indices.
+// AVX register where the build allows, SSE2 pairs otherwise). The rows are weighted by fused
+// multiply-adds where the build has them (x86-64-v3), plain multiplies and adds otherwise, in a
+// fixed order either way (no reassociation): the same results on every machine of an instruction
+// set (the two instruction sets' results differ in the last bits). Inside the grid (every one of
+// the 4 x 4 x 4 samples unclamped, nearly every call) the rows are read straight from memory; at
+// the border through clamped indices.
 template <int Order>
 FieldSample Field::evaluate(const Vec3& x) const
 {
