@@ -150,7 +150,14 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
         img.channels = channels;
         reserve_huge(img.pixels, std::size_t(w) * std::size_t(h) * std::size_t(channels));   // written once, 100 MB on the head
         img.pixels.resize(std::size_t(w) * std::size_t(h) * std::size_t(channels));
-        for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = background[i % std::size_t(channels)];
+        // (Row by row in parallel, three or four stores a pixel: not a division per float.)
+        tbb::parallel_for(0, h, [&](int y) {
+            float* p = img.at(0, y);
+            if (channels == 4)
+                for (int x = 0; x < w; ++x, p += 4) p[0] = background[0], p[1] = background[1], p[2] = background[2], p[3] = background[3];
+            else
+                for (int x = 0; x < w; ++x, p += 3) p[0] = background[0], p[1] = background[1], p[2] = background[2];
+        });
         res.pages.push_back(std::move(img));
     }
 
