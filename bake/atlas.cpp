@@ -562,10 +562,13 @@ Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& u
         for (int y = std::max(0, int(std::floor(y0 - 0.5))); y <= std::min(height - 1, int(std::ceil(y1 - 0.5))); ++y)
             for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(width - 1, int(std::ceil(x1 - 0.5))); ++x) {
                 double b[3];
-                const double d = tri.distance(V2(x + 0.5, y + 0.5), b, g);
+                const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
+                // Where an earlier triangle is nearer than this one's edge lines, this one cannot
+                // win (ties go to the earlier) and the texel is in the mask already, so the edge
+                // lines' lower bound decides there; the exact distance only where it can matter.
+                const double d = tri.distance(x + 0.5, y + 0.5, b, std::min(g, double(dist[i])));
                 if (d > g) continue;
                 mk.bits[std::size_t(y) * std::size_t(mk.words) + std::size_t(x / 64)] |= std::uint64_t(1) << (x % 64);
-                const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
                 if (float(d) < dist[i]) {   // ties to the earlier triangle
                     dist[i] = float(d);
                     mk.owner[i] = std::int32_t(t);
@@ -886,6 +889,14 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
             if (placed) continue;
             no_gap.emplace_back(c.width, c.height);
         }
+        // The chart's column profile for the skyline: its lowest row per column, or far above any
+        // skyline where the column is empty (so it never decides), and its height, 0 when empty.
+        std::vector<int> l_or_never(std::size_t(c.width));
+        int profile_height = 0;
+        for (int col = 0; col < c.width; ++col) {
+            l_or_never[std::size_t(col)] = h[std::size_t(col)] >= 0 ? l[std::size_t(col)] : std::numeric_limits<int>::max() / 2;
+            if (h[std::size_t(col)] >= 0) profile_height = std::max(profile_height, h[std::size_t(col)] + 1);
+        }
         int best_page = -1, best_x = 0, best_y = 0, best_top = std::numeric_limits<int>::max();
         for (std::size_t pg = 0; best_page < 0; ++pg) {
             if (pg == sky.size()) {
@@ -898,13 +909,13 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
                 sky.emplace_back(std::size_t(width), 0);
                 used.push_back(0);
             }
-            const std::vector<int>& s = sky[pg];
+            const int* s = sky[pg].data();
             for (int x = 0; x + c.width <= width; ++x) {
-                int y = 0, top = 0;
-                for (int col = 0; col < c.width; ++col)
-                    if (h[std::size_t(col)] >= 0) y = std::max(y, s[std::size_t(x + col)] - l[std::size_t(col)]);
-                for (int col = 0; col < c.width; ++col)
-                    if (h[std::size_t(col)] >= 0) top = std::max(top, y + h[std::size_t(col)] + 1);
+                // The lowest row the chart can drop to at column offset x, and its top there
+                // (the profile's height above it). (No tests in the loop: it vectorises.)
+                int y = 0;
+                for (int col = 0; col < c.width; ++col) y = std::max(y, s[x + col] - l_or_never[std::size_t(col)]);
+                const int top = profile_height > 0 ? y + profile_height : 0;
                 if (top <= opt.max_texture && top < best_top) {
                     best_top = top;
                     best_x = x;
