@@ -75,24 +75,27 @@ bool overlap(const V2* a, const V2* b, double tol)
     return true;
 }
 
-double point_segment(const V2& p, const V2& a, const V2& b)
+double point_segment2(const V2& p, const V2& a, const V2& b)
 {
     const V2 ab = b - a;
     const double l2 = ab.squaredNorm();
     const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    return (p - (a + s * ab)).norm();
+    return (p - (a + s * ab)).squaredNorm();
 }
 
-// Distance between two triangles that do not overlap.
-double separation(const V2* a, const V2* b)
+// Whether two triangles that do not overlap are at least `d` apart: the root of the least squared
+// distance of a corner to an edge, one root for the eighteen pairs (the root of the least square is
+// the least root), and none once a pair is closer than d squared.
+bool separated(const V2* a, const V2* b, double d)
 {
-    double d = std::numeric_limits<double>::max();
+    const double d2 = d * d;
+    double least = std::numeric_limits<double>::max();
     for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 3; ++k) {
-            d = std::min(d, point_segment(a[i], b[k], b[(k + 1) % 3]));
-            d = std::min(d, point_segment(b[i], a[k], a[(k + 1) % 3]));
+            least = std::min({least, point_segment2(a[i], b[k], b[(k + 1) % 3]), point_segment2(b[i], a[k], a[(k + 1) % 3])});
+            if (least < 0.25 * d2) return false;
         }
-    return d;
+    return std::sqrt(least) >= d;
 }
 
 // The affine map from a laid-out triangle to its place in space: X(q) = o + A (q - q0).
@@ -235,7 +238,7 @@ struct Grower {
             const std::uint32_t u = members[s];
             const V2* qu = &uv[3 * u];
             const bool over = overlap(q, qu, 1e-6);
-            if (!over && separation(q, qu) >= near) return true;
+            if (!over && separated(q, qu, near)) return true;
             // Overlapping or close in the plane: allowed only where both show the same surface
             // to within max_mismatch texels (neighbours around a vertex whose angles do not sum to 360
             // degrees), so the texels there serve either.
@@ -513,7 +516,7 @@ std::vector<std::uint32_t> check_disk(const Mesh& m, const AtlasOptions& opt, co
             const std::uint32_t u = kept[sl];
             const V2* qu = &uv[3 * std::size_t(u)];
             const bool over = overlap(q, qu, 1e-6);
-            if (!over && separation(q, qu) >= grid.reach) return true;
+            if (!over && separated(q, qu, grid.reach)) return true;
             if (share_corner(m, t, u)) return true;   // the layout is continuous through their common corner
             if (over) return false;
             // Close in the plane, apart in the mesh: fine where they are as close on the surface
