@@ -557,27 +557,44 @@ Mask chart_mask(const std::vector<std::uint32_t>& tris, const std::vector<V2>& u
     mk.bits.assign(std::size_t(mk.words) * std::size_t(height), 0);
     mk.owner.assign(std::size_t(width) * std::size_t(height), -1);
     std::vector<float> dist(mk.owner.size(), std::numeric_limits<float>::max());
-    for (const std::uint32_t t : tris) {
+    auto set = [&](int x, int y) { mk.bits[std::size_t(y) * std::size_t(mk.words) + std::size_t(x / 64)] |= std::uint64_t(1) << (x % 64); };
+    // Every texel whose centre is within distance `reach` of a triangle, with its index and the
+    // triangle's layout, triangle by triangle in order.
+    auto cover = [&](const std::uint32_t t, double reach, auto&& visit) {
         const V2* q = &uv[3 * t];
-        const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - g, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + g;
-        const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - g, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + g;
+        const double x0 = std::min({q[0].x(), q[1].x(), q[2].x()}) - reach, x1 = std::max({q[0].x(), q[1].x(), q[2].x()}) + reach;
+        const double y0 = std::min({q[0].y(), q[1].y(), q[2].y()}) - reach, y1 = std::max({q[0].y(), q[1].y(), q[2].y()}) + reach;
         const PlaneTriangle tri(q);
         for (int y = std::max(0, int(std::floor(y0 - 0.5))); y <= std::min(height - 1, int(std::ceil(y1 - 0.5))); ++y)
-            for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(width - 1, int(std::ceil(x1 - 0.5))); ++x) {
-                double b[3];
-                const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
-                // Where an earlier triangle is nearer than this one's edge lines, this one cannot
-                // win (ties go to the earlier) and the texel is in the mask already, so the edge
-                // lines' lower bound decides there; the exact distance only where it can matter.
-                const double d = tri.distance(x + 0.5, y + 0.5, b, std::min(g, double(dist[i])));
-                if (d > g) continue;
-                mk.bits[std::size_t(y) * std::size_t(mk.words) + std::size_t(x / 64)] |= std::uint64_t(1) << (x % 64);
-                if (float(d) < dist[i]) {   // ties to the earlier triangle
-                    dist[i] = float(d);
-                    mk.owner[i] = std::int32_t(t);
-                }
+            for (int x = std::max(0, int(std::floor(x0 - 0.5))); x <= std::min(width - 1, int(std::ceil(x1 - 0.5))); ++x)
+                visit(tri, x, y, std::size_t(y) * std::size_t(width) + std::size_t(x));
+    };
+    // The texels inside a triangle first: theirs is the first triangle holding them (distance 0,
+    // ties to the earlier), whatever comes later. Then the gutters, for the texels inside none: the
+    // nearest triangle, ties to the earlier, as if all had gone in one pass in triangle order.
+    for (const std::uint32_t t : tris)
+        cover(t, 0.0, [&](const PlaneTriangle& tri, int x, int y, std::size_t i) {
+            double b[3];
+            if (dist[i] == 0 || tri.distance(x + 0.5, y + 0.5, b, 0.0) > 0) return;
+            set(x, y);
+            dist[i] = 0;
+            mk.owner[i] = std::int32_t(t);
+        });
+    for (const std::uint32_t t : tris)
+        cover(t, g, [&](const PlaneTriangle& tri, int x, int y, std::size_t i) {
+            if (dist[i] == 0) return;
+            // Where an earlier triangle is nearer than this one's edge lines, this one cannot win
+            // and the texel is in the mask already, so the edge lines' lower bound decides there;
+            // the exact distance only where it can matter.
+            double b[3];
+            const double d = tri.distance(x + 0.5, y + 0.5, b, std::min(g, double(dist[i])));
+            if (d > g) return;
+            set(x, y);
+            if (float(d) < dist[i]) {   // ties to the earlier triangle
+                dist[i] = float(d);
+                mk.owner[i] = std::int32_t(t);
             }
-    }
+        });
     mk.first.assign(std::size_t(height), width);
     mk.last.assign(std::size_t(height), -1);
     for (int r = 0; r < height; ++r) {
