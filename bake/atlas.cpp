@@ -83,12 +83,21 @@ double point_segment2(const V2& p, const V2& a, const V2& b)
     return (p - (a + s * ab)).squaredNorm();
 }
 
-// Whether two triangles that do not overlap are at least `d` apart: the root of the least squared
-// distance of a corner to an edge, one root for the eighteen pairs (the root of the least square is
-// the least root), and none once a pair is closer than d squared.
+// Whether two triangles that do not overlap are at least `d` apart: yes where their boxes are;
+// else the root of the least squared distance of a corner to an edge, one root for the eighteen
+// pairs (the root of the least square is the least root), and none once a pair is closer than d/2.
 bool separated(const V2* a, const V2* b, double d)
 {
     const double d2 = d * d;
+    // Boxes apart by more than d (with room for rounding): the triangles are, too.
+    double gap2 = 0;
+    for (int k = 0; k < 2; ++k) {
+        const double alo = std::min({a[0][k], a[1][k], a[2][k]}), ahi = std::max({a[0][k], a[1][k], a[2][k]});
+        const double blo = std::min({b[0][k], b[1][k], b[2][k]}), bhi = std::max({b[0][k], b[1][k], b[2][k]});
+        const double gap = std::max({0.0, blo - ahi, alo - bhi});
+        gap2 += gap * gap;
+    }
+    if (gap2 > d2 * (1 + 1e-9)) return true;
     double least = std::numeric_limits<double>::max();
     for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 3; ++k) {
