@@ -85,7 +85,7 @@ double point_segment2(const V2& p, const V2& a, const V2& b)
 
 // Whether two triangles that do not overlap are at least `d` apart: yes where their boxes are;
 // else the root of the least squared distance of a corner to an edge, one root for the eighteen
-// pairs (the root of the least square is the least root), and none once a pair is closer than d/2.
+// pairs (the root of the least square is the least root), and none once a pair is closer than d.
 bool separated(const V2* a, const V2* b, double d)
 {
     const double d2 = d * d;
@@ -102,7 +102,7 @@ bool separated(const V2* a, const V2* b, double d)
     for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 3; ++k) {
             least = std::min({least, point_segment2(a[i], b[k], b[(k + 1) % 3]), point_segment2(b[i], a[k], a[(k + 1) % 3])});
-            if (least < 0.25 * d2) return false;
+            if (least < d2 * (1 - 1e-9)) return false;   // (the margin: the root of a square just below d2 may round to d)
         }
     return std::sqrt(least) >= d;
 }
