@@ -17,6 +17,17 @@ namespace {
 using V4 = double __attribute__((vector_size(32)));
 using F4 = float __attribute__((vector_size(16)));
 
+// a * b + c, fused (one rounding) where the build has FMA: half the instructions of the weights and of the rows' weighting.
+inline V4 fma(const V4& a, const V4& b, const V4& c)
+{
+#ifdef __FMA__
+    return (V4)_mm256_fmadd_pd((__m256d)a, (__m256d)b, (__m256d)c);
+#else
+    return a * b + c;
+#endif
+}
+inline V4 splat(double x) { return V4{x, x, x, x}; }
+
 // The four weights of one axis, and their first and second derivatives with respect to tau, as
 // vectors: each weight is a cubic in tau (MATH.md §1's table), evaluated for all four at once by
 // Horner's rule with these coefficients (highest power first).
@@ -34,9 +45,10 @@ template <int Order>
 inline AxisWeights weights(double t)
 {
     AxisWeights a;
-    a.w = ((w3 * t + w2) * t + w1) * t + w0;
-    if constexpr (Order >= 1) a.d = (d2 * t + d1) * t + d0;
-    if constexpr (Order >= 2) a.dd = dd1 * t + dd0;
+    const V4 T = splat(t);
+    a.w = fma(fma(fma(w3, T, w2), T, w1), T, w0);
+    if constexpr (Order >= 1) a.d = fma(fma(d2, T, d1), T, d0);
+    if constexpr (Order >= 2) a.dd = fma(dd1, T, dd0);
     return a;
 }
 
@@ -51,17 +63,6 @@ inline V4 load_row(const float* p)
     return __builtin_convertvector(f, V4);
 #endif
 }
-
-// a * b + c, fused (one rounding) where the build has FMA: half the instructions of the rows' weighting.
-inline V4 fma(const V4& a, const V4& b, const V4& c)
-{
-#ifdef __FMA__
-    return (V4)_mm256_fmadd_pd((__m256d)a, (__m256d)b, (__m256d)c);
-#else
-    return a * b + c;
-#endif
-}
-inline V4 splat(double x) { return V4{x, x, x, x}; }
 
 inline double dot(const V4& a, const V4& w)
 {
