@@ -524,10 +524,10 @@ std::vector<std::uint32_t> check_disk(const Mesh& m, const AtlasOptions& opt, co
         const bool ok = grid.near(box, [&](std::uint32_t sl) {
             const std::uint32_t u = kept[sl];
             const V2* qu = &uv[3 * std::size_t(u)];
-            const bool over = overlap(q, qu, 1e-6);
-            if (!over && separated(q, qu, grid.reach)) return true;
             if (share_corner(m, t, u)) return true;   // the layout is continuous through their common corner
+            const bool over = overlap(q, qu, 1e-6);
             if (over) return false;
+            if (separated(q, qu, grid.reach)) return true;
             // Close in the plane, apart in the mesh: fine where they are as close on the surface
             // (the layout keeps distances to within max_stretch), not where the disk folds
             // far-apart surface together.
