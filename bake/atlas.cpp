@@ -83,9 +83,10 @@ double point_segment2(const V2& p, const V2& a, const V2& b)
     return (p - (a + s * ab)).squaredNorm();
 }
 
-// Whether two triangles that do not overlap are at least `d` apart: yes where their boxes are;
-// else the root of the least squared distance of a corner to an edge, one root for the eighteen
-// pairs (the root of the least square is the least root), and none once a pair is closer than d.
+// Whether two triangles that do not overlap are at least `d` apart: yes where their boxes are; no
+// as soon as a corner of one comes closer than d to an edge of the other; else the root of the least
+// squared corner-edge distance against d (one root for the eighteen pairs: the root of the least
+// square is the least root).
 bool separated(const V2* a, const V2* b, double d)
 {
     const double d2 = d * d;

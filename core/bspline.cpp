@@ -17,7 +17,8 @@ namespace {
 using V4 = double __attribute__((vector_size(32)));
 using F4 = float __attribute__((vector_size(16)));
 
-// a * b + c, fused (one rounding) where the build has FMA: half the instructions of the weights and of the rows' weighting.
+// a * b + c, fused (one rounding) where the build has FMA: half the instructions of the axis
+// weights' Horner steps and of the rows' weighting.
 inline V4 fma(const V4& a, const V4& b, const V4& c)
 {
 #ifdef __FMA__
