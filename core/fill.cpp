@@ -1,6 +1,7 @@
 #include "core/fill.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace homotex {
@@ -17,47 +18,50 @@ Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* rep
     const double span = greater ? double(*hi) - iso : iso - double(*lo);
     const float raised = float(greater ? iso + 0.01 * span : iso - 0.01 * span);
 
-    // 0: not reached, 1: air reached from the border, 2..: rim steps from it.
+    // 0: not reached, 1: air reached from the border, 2..: rim steps from it. The walks carry each
+    // sample's (i, j, k), packed, so finding its neighbours takes no division.
     std::vector<std::uint8_t> ext(v.size(), 0);
-    std::vector<std::size_t> front, next;
+    using Packed = std::uint64_t;
+    auto pack = [](int i, int j, int k) { return Packed(i) | Packed(j) << 21 | Packed(k) << 42; };
+    std::vector<Packed> front;
     for (int k = 0; k < v.nz; ++k)
         for (int j = 0; j < v.ny; ++j)
             for (int i = 0; i < v.nx; ++i)
                 if (i == 0 || j == 0 || k == 0 || i == v.nx - 1 || j == v.ny - 1 || k == v.nz - 1) {
                     const std::size_t n = v.index(i, j, k);
-                    if (is_air(v.data[n])) ext[n] = 1, front.push_back(n);
+                    if (is_air(v.data[n])) ext[n] = 1, front.push_back(pack(i, j, k));
                 }
+    // f(index, packed) for each of the sample's 6 neighbours in the grid.
     const std::size_t sy = std::size_t(v.nx), sz = std::size_t(v.nx) * std::size_t(v.ny);
-    auto neighbours = [&](std::size_t n, auto&& f) {
-        const int i = int(n % sy), j = int((n / sy) % std::size_t(v.ny)), k = int(n / sz);
-        if (i > 0) f(n - 1);
-        if (i < v.nx - 1) f(n + 1);
-        if (j > 0) f(n - sy);
-        if (j < v.ny - 1) f(n + sy);
-        if (k > 0) f(n - sz);
-        if (k < v.nz - 1) f(n + sz);
+    auto neighbours = [&](Packed c, auto&& f) {
+        constexpr Packed mask = (Packed(1) << 21) - 1;
+        const int i = int(c & mask), j = int(c >> 21 & mask), k = int(c >> 42);
+        const std::size_t n = v.index(i, j, k);
+        if (i > 0) f(n - 1, c - 1);
+        if (i < v.nx - 1) f(n + 1, c + 1);
+        if (j > 0) f(n - sy, c - (Packed(1) << 21));
+        if (j < v.ny - 1) f(n + sy, c + (Packed(1) << 21));
+        if (k > 0) f(n - sz, c - (Packed(1) << 42));
+        if (k < v.nz - 1) f(n + sz, c + (Packed(1) << 42));
     };
-    // The air, depth first.
-    std::vector<std::size_t> stack = front;
-    std::vector<std::size_t> all_air;
+    // The air, depth first, and the rim's first step on the way: the outside samples next to it
+    // that are not air (so not samples the walk would take; no list of the air is kept for this).
+    std::vector<Packed> stack = std::move(front);
+    front.clear();
     while (!stack.empty()) {
-        const std::size_t n = stack.back();
+        const Packed c = stack.back();
         stack.pop_back();
-        all_air.push_back(n);
-        neighbours(n, [&](std::size_t m) {
-            if (!ext[m] && is_air(v.data[m])) ext[m] = 1, stack.push_back(m);
+        neighbours(c, [&](std::size_t m, Packed cm) {
+            if (ext[m]) return;
+            if (is_air(v.data[m])) ext[m] = 1, stack.push_back(cm);
+            else if (outside(v.data[m])) ext[m] = 2, front.push_back(cm);
         });
     }
-    // The rim: two breadth-first steps into the remaining outside samples.
-    front = std::move(all_air);
-    for (std::uint8_t step = 2; step <= 3; ++step) {
-        next.clear();
-        for (const std::size_t n : front)
-            neighbours(n, [&](std::size_t m) {
-                if (!ext[m] && outside(v.data[m])) ext[m] = step, next.push_back(m);
-            });
-        std::swap(front, next);
-    }
+    // The rim's second step.
+    for (const Packed c : front)
+        neighbours(c, [&](std::size_t m, Packed) {
+            if (!ext[m] && outside(v.data[m])) ext[m] = 3;
+        });
     FillReport r;
     r.air_level = air;
     for (std::size_t n = 0; n < v.size(); ++n) {
