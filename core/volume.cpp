@@ -81,7 +81,8 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
     for (float x : v.data) sum += x, at_min += x == s.min;
     s.mean = sum / double(v.data.size());
 
-    std::vector<float> sorted = v.data;
+    std::vector<float> sorted;   // (a copy of the data only where percentiles are asked for)
+    if (!percents.empty()) sorted = v.data;
     for (double p : percents) {
         std::size_t k = std::size_t(std::llround(p / 100.0 * double(sorted.size() - 1)));
         std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(k), sorted.end());
