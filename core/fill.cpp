@@ -1,6 +1,7 @@
 #include "core/fill.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -19,10 +20,14 @@ Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* rep
     const float raised = float(greater ? iso + 0.01 * span : iso - 0.01 * span);
 
     // 0: not reached, 1: air reached from the border, 2..: rim steps from it. The walks carry each
-    // sample's (i, j, k), packed, so finding its neighbours takes no division.
+    // sample's (i, j, k), packed in as many bits as each axis needs (at most 64 in all for a grid
+    // that fits in memory), so finding its neighbours takes no division.
     std::vector<std::uint8_t> ext(v.size(), 0);
     using Packed = std::uint64_t;
-    auto pack = [](int i, int j, int k) { return Packed(i) | Packed(j) << 21 | Packed(k) << 42; };
+    const int jshift = std::bit_width(unsigned(v.nx)), kshift = jshift + std::bit_width(unsigned(v.ny));
+    const Packed imask = (Packed(1) << jshift) - 1, jmask = (Packed(1) << (kshift - jshift)) - 1;
+    const Packed jstep = Packed(1) << jshift, kstep = Packed(1) << kshift;
+    auto pack = [&](int i, int j, int k) { return Packed(i) | Packed(j) << jshift | Packed(k) << kshift; };
     std::vector<Packed> front;
     for (int k = 0; k < v.nz; ++k)
         for (int j = 0; j < v.ny; ++j)
@@ -34,15 +39,14 @@ Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* rep
     // f(index, packed) for each of the sample's 6 neighbours in the grid.
     const std::size_t sy = std::size_t(v.nx), sz = std::size_t(v.nx) * std::size_t(v.ny);
     auto neighbours = [&](Packed c, auto&& f) {
-        constexpr Packed mask = (Packed(1) << 21) - 1;
-        const int i = int(c & mask), j = int(c >> 21 & mask), k = int(c >> 42);
+        const int i = int(c & imask), j = int(c >> jshift & jmask), k = int(c >> kshift);
         const std::size_t n = v.index(i, j, k);
         if (i > 0) f(n - 1, c - 1);
         if (i < v.nx - 1) f(n + 1, c + 1);
-        if (j > 0) f(n - sy, c - (Packed(1) << 21));
-        if (j < v.ny - 1) f(n + sy, c + (Packed(1) << 21));
-        if (k > 0) f(n - sz, c - (Packed(1) << 42));
-        if (k < v.nz - 1) f(n + sz, c + (Packed(1) << 42));
+        if (j > 0) f(n - sy, c - jstep);
+        if (j < v.ny - 1) f(n + sy, c + jstep);
+        if (k > 0) f(n - sz, c - kstep);
+        if (k < v.nz - 1) f(n + sz, c + kstep);
     };
     // The air, depth first, and the rim's first step on the way: the outside samples next to it
     // that are not air (so not samples the walk would take; no list of the air is kept for this).

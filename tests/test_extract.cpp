@@ -1,5 +1,6 @@
 // extract/: Marching Cubes on the B-spline field, its tables, and the mesh analysis.
 #include "core/bspline.h"
+#include "core/fill.h"
 #include "core/volume_io.h"
 #include "extract/components.h"
 #include "extract/decimate.h"
@@ -273,4 +274,27 @@ TEST_CASE("PLY and OBJ round trip through OpenMesh", "[extract][io]")
     }
     CHECK(dir.count() == 2);
     CHECK_THROWS_WITH(write_mesh_file(dir.file("b.stl"), m), dir.file("b.stl") + ": mesh output must end in .ply or .obj");
+}
+
+TEST_CASE("fill_cavities: a grid longer than 2^21 samples along x is walked to its end")
+{
+    // Tissue (100) everywhere at iso 50, but the middle row (j = k = 1) is air from its border
+    // sample i = 0 on, with one cavity sample beyond the air's reach; the walk follows the row past
+    // i = 2^21, where too narrow a packing of (i, j, k) would step into other rows.
+    Volume v;
+    v.nx = (1 << 21) + 8;
+    v.ny = v.nz = 3;
+    v.data.assign(v.size(), 100.0f);
+    const int cavity = v.nx - 3;
+    for (int i = 0; i < v.nx; ++i) v.data[v.index(i, 1, 1)] = 0.0f;
+    v.data[v.index(cavity - 1, 1, 1)] = 100.0f;   // walls the cavity off from the air
+    v.data[v.index(cavity + 1, 1, 1)] = 100.0f;
+    FillReport r;
+    const Volume out = fill_cavities(v, 50, Inside::greater, &r);
+    // The air: row 1 up to the wall (cavity - 1 samples), and the border sample past the cavity's
+    // far wall (i = nx - 1).
+    CHECK(r.exterior == std::size_t(cavity - 1) + 1);
+    CHECK(r.filled == 1);
+    CHECK(out.data[v.index(cavity, 1, 1)] > 50.0f);
+    CHECK(out.data[v.index(cavity - 2, 1, 1)] == 0.0f);
 }
