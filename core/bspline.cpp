@@ -1,9 +1,12 @@
 // MATH.md §1; paper §4.1 (the C2 member of the Mitchell-Netravali BC family, B=1, C=0).
 #include "core/bspline.h"
 
+#include "core/error.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #ifdef __AVX__
 #include <immintrin.h>
@@ -86,49 +89,155 @@ inline V4 dots(const V4& a, const V4& wa, const V4& b, const V4& wb, const V4& c
 #endif
 }
 
-// The reduction of the 4 x 4 x 4 neighbourhood, row(c, b) giving the four samples along x of
-// row b (y) of slice c (z): along y, then z, four x positions at a time, the x weights last.
-template <int Order, class Row>
-inline FieldSample reduce(const Row& row, const AxisWeights& bx, const AxisWeights& by, const AxisWeights& bz, const Vec3& is)
+// What one evaluation yields before it is unpacked: v = {value, df/dx, df/dy, df/dz} (world
+// units); with Order 2 the Hessian's diagonal and xy term in e = {xx, yy, zz, xy} and its xz, yz
+// terms in o[0], o[1] (unscaled: hessian() scales them).
+struct Reduced {
+    V4 v, e, o;
+};
+
+// A point's place in the grid: its neighbourhood's first sample and the three axes' weights.
+template <int Order>
+struct Placed {
+    long x0, y0, z0;
+    AxisWeights bx, by, bz;
+};
+template <int Order>
+inline void place(const Volume& v, const Vec3& inv_spacing, const Vec3& x, Placed<Order>& p)
+{
+    const Vec3 u = (x - v.origin).cwiseProduct(inv_spacing);
+    const double fx = std::floor(u.x()), fy = std::floor(u.y()), fz = std::floor(u.z());
+    p.x0 = long(fx) - 1, p.y0 = long(fy) - 1, p.z0 = long(fz) - 1;
+    p.bx = weights<Order>(u.x() - fx), p.by = weights<Order>(u.y() - fy), p.bz = weights<Order>(u.z() - fz);
+}
+
+// The reduction of the 4 x 4 x 4 neighbourhoods of N points at once, row(n, c, b) giving the four
+// samples along x of row b (y) of slice c (z) of point n's: along y, then z, four x positions at a
+// time, the x weights last. Each point's operations are exactly those of N = 1, in the same order
+// (the same bits); the N points' are interleaved, so that one's chain of dependent multiply-adds
+// runs while another's waits. Two at a time: 12% faster a point than one at a time where the
+// samples are in the cache; four at a time run out of registers and are slower than two.
+template <int Order, int N, class Row>
+inline void reduce(const Row& row, const Placed<Order>* const* p, const V4& scale, Reduced* out)
 {
     const V4 zero = {0, 0, 0, 0};
-    V4 r = zero, ry = zero, rz = zero, ryy = zero, ryz = zero, rzz = zero;   // over x, still to be weighted along x
+    V4 r[N], ry[N], rz[N], ryy[N], ryz[N], rzz[N];   // over x, still to be weighted along x
+    for (int n = 0; n < N; ++n) r[n] = ry[n] = rz[n] = ryy[n] = ryz[n] = rzz[n] = zero;
 #pragma GCC unroll 4
     for (int c = 0; c < 4; ++c) {
-        const V4 q0 = row(c, 0), q1 = row(c, 1), q2 = row(c, 2), q3 = row(c, 3);
-        const V4 p = fma(splat(by.w[3]), q3, fma(splat(by.w[2]), q2, fma(splat(by.w[1]), q1, by.w[0] * q0)));
-        r = fma(splat(bz.w[c]), p, r);
-        if constexpr (Order >= 1) {
-            const V4 py = fma(splat(by.d[3]), q3, fma(splat(by.d[2]), q2, fma(splat(by.d[1]), q1, by.d[0] * q0)));
-            ry = fma(splat(bz.w[c]), py, ry);
-            rz = fma(splat(bz.d[c]), p, rz);
-            if constexpr (Order >= 2) {
-                const V4 pyy = fma(splat(by.dd[3]), q3, fma(splat(by.dd[2]), q2, fma(splat(by.dd[1]), q1, by.dd[0] * q0)));
-                ryy = fma(splat(bz.w[c]), pyy, ryy);
-                ryz = fma(splat(bz.d[c]), py, ryz);
-                rzz = fma(splat(bz.dd[c]), p, rzz);
+#pragma GCC unroll 4
+        for (int n = 0; n < N; ++n) {
+            const AxisWeights &wy = p[n]->by, &wz = p[n]->bz;
+            const V4 q0 = row(n, c, 0), q1 = row(n, c, 1), q2 = row(n, c, 2), q3 = row(n, c, 3);
+            const V4 p = fma(splat(wy.w[3]), q3, fma(splat(wy.w[2]), q2, fma(splat(wy.w[1]), q1, wy.w[0] * q0)));
+            r[n] = fma(splat(wz.w[c]), p, r[n]);
+            if constexpr (Order >= 1) {
+                const V4 py = fma(splat(wy.d[3]), q3, fma(splat(wy.d[2]), q2, fma(splat(wy.d[1]), q1, wy.d[0] * q0)));
+                ry[n] = fma(splat(wz.w[c]), py, ry[n]);
+                rz[n] = fma(splat(wz.d[c]), p, rz[n]);
+                if constexpr (Order >= 2) {
+                    const V4 pyy = fma(splat(wy.dd[3]), q3, fma(splat(wy.dd[2]), q2, fma(splat(wy.dd[1]), q1, wy.dd[0] * q0)));
+                    ryy[n] = fma(splat(wz.w[c]), pyy, ryy[n]);
+                    ryz[n] = fma(splat(wz.d[c]), py, ryz[n]);
+                    rzz[n] = fma(splat(wz.dd[c]), p, rzz[n]);
+                }
             }
         }
     }
-    FieldSample s;
-    if constexpr (Order == 0) {
-        s.value = dot(r, bx.w);
-    } else {
-        const V4 v = dots(r, bx.w, r, bx.d, ry, bx.w, rz, bx.w);
-        s.value = v[0];
-        s.grad = Vec3(v[1] * is.x(), v[2] * is.y(), v[3] * is.z());
-        if constexpr (Order >= 2) {
-            const V4 e = dots(r, bx.dd, ryy, bx.w, rzz, bx.w, ry, bx.d);
-            const V4 o = dots(rz, bx.d, ryz, bx.w, rz, bx.d, ryz, bx.w);   // (the last two repeat: four lanes for two)
-            s.hess(0, 0) = e[0] * is.x() * is.x();
-            s.hess(1, 1) = e[1] * is.y() * is.y();
-            s.hess(2, 2) = e[2] * is.z() * is.z();
-            s.hess(0, 1) = s.hess(1, 0) = e[3] * is.x() * is.y();
-            s.hess(0, 2) = s.hess(2, 0) = o[0] * is.x() * is.z();
-            s.hess(1, 2) = s.hess(2, 1) = o[1] * is.y() * is.z();
+#pragma GCC unroll 4
+    for (int n = 0; n < N; ++n) {
+        const AxisWeights& wx = p[n]->bx;
+        if constexpr (Order == 0) {
+            out[n].v = V4{dot(r[n], wx.w), 0, 0, 0};
+        } else {
+            out[n].v = dots(r[n], wx.w, r[n], wx.d, ry[n], wx.w, rz[n], wx.w) * scale;
+            if constexpr (Order >= 2) {
+                out[n].e = dots(r[n], wx.dd, ryy[n], wx.w, rzz[n], wx.w, ry[n], wx.d);
+                out[n].o = dots(rz[n], wx.d, ryz[n], wx.w, rz[n], wx.d, ryz[n], wx.w);   // (the last two repeat: four lanes for two)
+            }
         }
     }
-    return s;
+}
+
+template <int Order>
+inline bool unclamped(const Volume& v, const Placed<Order>& p)
+{
+    return p.x0 >= 0 && p.y0 >= 0 && p.z0 >= 0 && p.x0 + 3 < v.nx && p.y0 + 3 < v.ny && p.z0 + 3 < v.nz;
+}
+
+// N points wholly inside the grid (every one of their 4 x 4 x 4 samples unclamped), their rows
+// read straight from memory.
+template <int Order, int N>
+inline void reduce_inside(const Volume& v, const Placed<Order>* const* p, const V4& scale, Reduced* out)
+{
+    const std::size_t sy = std::size_t(v.nx), sz = std::size_t(v.nx) * std::size_t(v.ny);
+    const float* corner[N];
+    for (int n = 0; n < N; ++n) corner[n] = v.data.data() + std::size_t(p[n]->z0) * sz + std::size_t(p[n]->y0) * sy + std::size_t(p[n]->x0);
+    reduce<Order, N>([&](int n, int c, int b) { return load_row(corner[n] + std::size_t(c) * sz + std::size_t(b) * sy); }, p, scale, out);
+}
+
+// One point anywhere: inside the grid as above, at the border through clamped indices.
+template <int Order>
+inline Reduced reduce_one(const Volume& v, const Placed<Order>& p, const V4& scale)
+{
+    Reduced out;
+    if (unclamped(v, p)) {
+        const Placed<Order>* q = &p;
+        reduce_inside<Order, 1>(v, &q, scale, &out);
+        return out;
+    }
+    const std::size_t sy = std::size_t(v.nx), sz = std::size_t(v.nx) * std::size_t(v.ny);
+    std::size_t ix[4], iy[4], iz[4];
+    for (int k = 0; k < 4; ++k) {
+        ix[k] = std::size_t(std::clamp<long>(p.x0 + k, 0, v.nx - 1));
+        iy[k] = std::size_t(std::clamp<long>(p.y0 + k, 0, v.ny - 1)) * sy;
+        iz[k] = std::size_t(std::clamp<long>(p.z0 + k, 0, v.nz - 1)) * sz;
+    }
+    const float* d = v.data.data();
+    const Placed<Order>* q = &p;
+    reduce<Order, 1>(
+        [&](int, int c, int b) {
+            const float* row = d + iz[c] + iy[b];
+            return V4{row[ix[0]], row[ix[1]], row[ix[2]], row[ix[3]]};
+        },
+        &q, scale, &out);
+    return out;
+}
+
+// The evaluations of n <= 16 points, in pairs where both are inside the grid: out[i] is what
+// reduce_one(place(x[i])) gives, bit for bit.
+template <int Order>
+inline void reduce_many(const Volume& v, const Vec3& inv_spacing, const Vec3* x, std::size_t n, Reduced* out)
+{
+    const V4 scale = {1, inv_spacing.x(), inv_spacing.y(), inv_spacing.z()};
+    Placed<Order> p[16];
+    const Placed<Order>* inside[16];
+    std::size_t at[16], m = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        place<Order>(v, inv_spacing, x[i], p[i]);
+        if (unclamped(v, p[i])) inside[m] = &p[i], at[m++] = i;
+        else out[i] = reduce_one<Order>(v, p[i], scale);
+    }
+    std::size_t k = 0;
+    for (; k + 2 <= m; k += 2) {
+        Reduced r[2];
+        reduce_inside<Order, 2>(v, inside + k, scale, r);
+        out[at[k]] = r[0];
+        out[at[k + 1]] = r[1];
+    }
+    if (k < m) reduce_inside<Order, 1>(v, inside + k, scale, out + at[k]);
+}
+
+inline Mat3 hessian(const Reduced& r, const Vec3& is)
+{
+    Mat3 h;
+    h(0, 0) = r.e[0] * is.x() * is.x();
+    h(1, 1) = r.e[1] * is.y() * is.y();
+    h(2, 2) = r.e[2] * is.z() * is.z();
+    h(0, 1) = h(1, 0) = r.e[3] * is.x() * is.y();
+    h(0, 2) = h(2, 0) = r.o[0] * is.x() * is.z();
+    h(1, 2) = h(2, 1) = r.o[1] * is.y() * is.z();
+    return h;
 }
 }  // namespace
 
@@ -142,47 +251,66 @@ BSplineWeights bspline_weights(double t)
 
 Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
 
-// The separable evaluation shared by sample(), value_gradient() and value(), carrying the
-// derivatives up to Order (0: value, 1: and gradient, 2: and Hessian; fewer orders skip their
-// multiply-adds). The four samples of a row along x are one vector (GCC's vector extension: one
-// AVX register where the build allows, SSE2 pairs otherwise). The rows are weighted by fused
-// multiply-adds where the build has them (x86-64-v3), plain multiplies and adds otherwise, in a
-// fixed order either way (no reassociation): the same results on every machine of an instruction
-// set (the two instruction sets' results differ in the last bits). Inside the grid (every one of
-// the 4 x 4 x 4 samples unclamped, nearly every call) the rows are read straight from memory; at
-// the border through clamped indices.
+namespace {
 template <int Order>
-FieldSample Field::evaluate(const Vec3& x) const
+inline FieldSample unpack(const Reduced& r, const Vec3& is)
 {
-    const Vec3 u = (x - v_.origin).cwiseProduct(inv_spacing_);
-    const double fx = std::floor(u.x()), fy = std::floor(u.y()), fz = std::floor(u.z());
-    const AxisWeights bx = weights<Order>(u.x() - fx), by = weights<Order>(u.y() - fy), bz = weights<Order>(u.z() - fz);
-    const long x0 = long(fx) - 1, y0 = long(fy) - 1, z0 = long(fz) - 1;
-    const float* d = v_.data.data();
-    const std::size_t sy = std::size_t(v_.nx), sz = std::size_t(v_.nx) * std::size_t(v_.ny);
-    if (x0 >= 0 && y0 >= 0 && z0 >= 0 && x0 + 3 < v_.nx && y0 + 3 < v_.ny && z0 + 3 < v_.nz) {
-        const float* corner = d + std::size_t(z0) * sz + std::size_t(y0) * sy + std::size_t(x0);
-        return reduce<Order>(
-            [&](int c, int b) { return load_row(corner + std::size_t(c) * sz + std::size_t(b) * sy); },
-            bx, by, bz, inv_spacing_);
-    }
-    std::size_t ix[4], iy[4], iz[4];
-    for (int k = 0; k < 4; ++k) {
-        ix[k] = std::size_t(std::clamp<long>(x0 + k, 0, v_.nx - 1));
-        iy[k] = std::size_t(std::clamp<long>(y0 + k, 0, v_.ny - 1)) * sy;
-        iz[k] = std::size_t(std::clamp<long>(z0 + k, 0, v_.nz - 1)) * sz;
-    }
-    return reduce<Order>(
-        [&](int c, int b) {
-            const float* row = d + iz[c] + iy[b];
-            return V4{row[ix[0]], row[ix[1]], row[ix[2]], row[ix[3]]};
-        },
-        bx, by, bz, inv_spacing_);
+    FieldSample s;
+    s.value = r.v[0];
+    if constexpr (Order >= 1) s.grad = Vec3(r.v[1], r.v[2], r.v[3]);
+    if constexpr (Order >= 2) s.hess = hessian(r, is);
+    return s;
 }
 
-FieldSample Field::sample(const Vec3& x) const { return evaluate<2>(x); }
-FieldSample Field::value_gradient(const Vec3& x) const { return evaluate<1>(x); }
-double Field::value(const Vec3& x) const { return evaluate<0>(x).value; }
+// The separable evaluation shared by every query, carrying the derivatives up to Order (0: value,
+// 1: and gradient, 2: and Hessian; fewer orders skip their multiply-adds). The four samples of a
+// row along x are one vector (GCC's vector extension: one AVX register where the build allows,
+// SSE2 pairs otherwise). The rows are weighted by fused multiply-adds where the build has them
+// (x86-64-v3), plain multiplies and adds otherwise, in a fixed order either way (no
+// reassociation): the same results on every machine of an instruction set (the two instruction
+// sets' results differ in the last bits), and the same for a point alone or in a batch. Inside the
+// grid (every one of the 4 x 4 x 4 samples unclamped, nearly every call) the rows are read straight
+// from memory; at the border through clamped indices.
+template <int Order>
+inline FieldSample evaluate(const Volume& v, const Vec3& is, const Vec3& x)
+{
+    Placed<Order> p;
+    place<Order>(v, is, x, p);
+    return unpack<Order>(reduce_one<Order>(v, p, V4{1, is.x(), is.y(), is.z()}), is);
+}
+
+// A batch in chunks of up to 16 points (the reductions' results on the stack).
+template <int Order, class Emit>
+inline void evaluate_many(const Volume& v, const Vec3& is, std::span<const Vec3> x, const Emit& emit)
+{
+    constexpr std::size_t chunk = 16;
+    Reduced r[chunk];
+    for (std::size_t at = 0; at < x.size(); at += chunk) {
+        const std::size_t n = std::min(chunk, x.size() - at);
+        reduce_many<Order>(v, is, x.data() + at, n, r);
+        for (std::size_t i = 0; i < n; ++i) emit(at + i, r[i]);
+    }
+}
+}  // namespace
+
+FieldSample Field::sample(const Vec3& x) const { return evaluate<2>(v_, inv_spacing_, x); }
+FieldSample Field::value_gradient(const Vec3& x) const { return evaluate<1>(v_, inv_spacing_, x); }
+double Field::value(const Vec3& x) const { return evaluate<0>(v_, inv_spacing_, x).value; }
+
+void Field::sample(std::span<const Vec3> x, std::span<FieldSample> out) const
+{
+    HOMOTEX_CHECK(out.size() == x.size(), "Field::sample: " + std::to_string(x.size()) + " points, " + std::to_string(out.size()) + " results");
+    evaluate_many<2>(v_, inv_spacing_, x, [&](std::size_t i, const Reduced& r) { out[i] = unpack<2>(r, inv_spacing_); });
+}
+
+void Field::value_gradient(std::span<const Vec3> x, std::span<double> value, std::span<Vec3> grad) const
+{
+    HOMOTEX_CHECK(value.size() == x.size() && grad.size() == x.size(), "Field::value_gradient: " + std::to_string(x.size()) + " points");
+    evaluate_many<1>(v_, inv_spacing_, x, [&](std::size_t i, const Reduced& r) {
+        value[i] = r.v[0];
+        grad[i] = Vec3(r.v[1], r.v[2], r.v[3]);
+    });
+}
 
 Volume sample_field_at_voxels(const Volume& v)
 {

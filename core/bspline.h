@@ -5,6 +5,8 @@
 
 #include "core/volume.h"
 
+#include <span>
+
 namespace homotex {
 
 struct FieldSample {
@@ -31,14 +33,16 @@ public:
     double value(const Vec3& x) const;
     // Value and gradient without the Hessian (s.hess is left zero).
     FieldSample value_gradient(const Vec3& x) const;
+    // The same for many points: out[i] is sample(x[i]), value[i] and grad[i] are
+    // value_gradient(x[i])'s, bit for bit. Faster than one call a point: the evaluations of two
+    // points run interleaved, so each hides the other's latency.
+    void sample(std::span<const Vec3> x, std::span<FieldSample> out) const;
+    void value_gradient(std::span<const Vec3> x, std::span<double> value, std::span<Vec3> grad) const;
 
     const Volume& volume() const { return v_; }
     double min_spacing() const { return v_.spacing.minCoeff(); }
 
 private:
-    template <int Order>
-    FieldSample evaluate(const Vec3& x) const;
-
     const Volume& v_;
     Vec3 inv_spacing_;
 };

@@ -58,7 +58,7 @@ void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std:
     HOMOTEX_CHECK(n <= most && opt.size() == n && out.size() == n, "project_to_level: " + std::to_string(n) + " points");
     // (Plain arrays, not FieldSamples: those would be zeroed first, Hessian and all.)
     NewtonLimits lim[most];
-    Vec3 P[most], grad[most];
+    Vec3 P[most], at[most], grad[most];
     double value[most];
     std::size_t active[most], live = 0;
     for (std::size_t l = 0; l < n; ++l) {
@@ -68,19 +68,15 @@ void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std:
         active[live++] = l;
     }
     // Step by step for all points still moving: first every point's field sample (independent of
-    // each other, so one's evaluation overlaps the next's), then every point's Newton step.
+    // each other: one batch, its evaluations interleaved), then every point's Newton step.
     for (int step = 0; live > 0; ++step) {
-        for (std::size_t k = 0; k < live; ++k) {
-            const FieldSample s = f.value_gradient(P[active[k]]);
-            value[k] = s.value;
-            grad[k] = s.grad;
-        }
+        for (std::size_t k = 0; k < live; ++k) at[k] = P[active[k]];
+        f.value_gradient(std::span<const Vec3>(at, live), std::span(value, live), std::span(grad, live));
         std::size_t still = 0;
         for (std::size_t k = 0; k < live; ++k) {
             const std::size_t l = active[k];
-            const Vec3 at = P[l];
             const Newton r = newton_step(value[k], grad[k], iso, lim[l], P0[l], P[l]);
-            if (r == Newton::converged) out[l] = at;
+            if (r == Newton::converged) out[l] = at[k];
             else if (r == Newton::moved && step < opt[l]->max_steps) active[still++] = l;
         }
         live = still;

@@ -125,9 +125,16 @@ void mapping_samples(const LevelSet& surface, const Field* mapping_field, const 
     // shape operator from the mapping field, or the surface's own where its gradient vanishes.
     std::optional<Vec3> P[most];
     project_to_level(surface.field, surface.iso, X, opt, std::span(P, n));
-    for (std::size_t l = 0; l < n; ++l) {
+    // The mapping field's samples at the points found, in one batch.
+    Vec3 found[most];
+    std::size_t m = 0;
+    for (std::size_t l = 0; l < n; ++l)
+        if (P[l]) found[m++] = *P[l];
+    FieldSample s[most];
+    mapping_field->sample(std::span<const Vec3>(found, m), std::span(s, m));
+    for (std::size_t l = 0, k = 0; l < n; ++l) {
         out[l].reset();
-        if (P[l]) out[l] = SurfaceSample{P[l]->cwiseMax(box.lo).cwiseMin(box.hi), mapping_field->sample(*P[l])};
+        if (P[l]) out[l] = SurfaceSample{P[l]->cwiseMax(box.lo).cwiseMin(box.hi), s[k++]};
     }
     for (std::size_t l = 0; l < n; ++l) {
         if (!out[l] || out[l]->s.grad.squaredNorm() > 0) continue;

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <vector>
 
 using namespace homotex;
 
@@ -120,4 +121,35 @@ TEST_CASE("the field at the samples is (V[-1] + 4V[0] + V[1]) / 6 per axis, clam
     // Outside the grid the samples are clamped: the field is constant beyond the last sample
     // along a line through a corner region.
     CHECK(f.value(Vec3(-5, 4, 4)) == Approx(f.value(Vec3(-1, 4, 4))).margin(1e-9));
+}
+
+TEST_CASE("a batch of points gets what each point gets alone, bit for bit, inside the grid and at its border", "[bspline]")
+{
+    const Volume v = make_volume(11, 9, 8, Vec3(0.7, 1.3, 2.1), Vec3(-3, 5, 1), smooth);
+    const Field f(v);
+    // 21 points (more than one chunk of 16, odd counts of inside points in both), some wholly
+    // inside, some whose neighbourhood is clamped at a face or beyond the grid.
+    std::vector<Vec3> x;
+    for (int i = 0; i < 21; ++i) {
+        const double a = 0.37 * i - std::floor(0.37 * i);
+        const Vec3 u = i % 3 == 2 ? Vec3(-1.5 + 13 * a, 8.2 * (1 - a), 7.9 * a)   // up to beyond the grid
+                                  : Vec3(2 + 6 * a, 2 + 4 * (1 - a), 2 + 3 * a * a);   // the 4x4x4 samples all inside
+        x.push_back(v.origin + u.cwiseProduct(v.spacing));
+    }
+    for (const std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(2), std::size_t(7), x.size()}) {
+        std::vector<FieldSample> s(n);
+        std::vector<double> value(n);
+        std::vector<Vec3> grad(n);
+        f.sample(std::span(x.data(), n), std::span(s));
+        f.value_gradient(std::span(x.data(), n), std::span(value), std::span(grad));
+        for (std::size_t i = 0; i < n; ++i) {
+            const FieldSample one = f.sample(x[i]), vg = f.value_gradient(x[i]);
+            CHECK(s[i].value == one.value);
+            CHECK(s[i].grad == one.grad);
+            CHECK(s[i].hess == one.hess);
+            CHECK(value[i] == vg.value);
+            CHECK(grad[i] == vg.grad);
+            CHECK(vg.value == one.value);   // (the same sums, fewer of them)
+        }
+    }
 }
