@@ -195,6 +195,16 @@ inline Reduced reduce_one(const Volume& v, const Placed<Order>& p, const V4& sca
     }
     const float* d = v.data.data();
     const Placed<Order>* q = &p;
+#ifdef __AVX__
+    if (v.nx >= 4) {
+        // Each row still one load: the four samples from where the clamped ones start (at most
+        // nx - 4), put in place by one permutation.
+        const long x0 = std::clamp<long>(p.x0, 0, v.nx - 4);
+        const __m128i perm = _mm_setr_epi32(int(long(ix[0]) - x0), int(long(ix[1]) - x0), int(long(ix[2]) - x0), int(long(ix[3]) - x0));
+        reduce<Order, 1>([&](int, int c, int b) { return (V4)_mm256_cvtps_pd(_mm_permutevar_ps(_mm_loadu_ps(d + iz[c] + iy[b] + x0), perm)); }, &q, scale, &out);
+        return out;
+    }
+#endif
     reduce<Order, 1>(
         [&](int, int c, int b) {
             const float* row = d + iz[c] + iy[b];
