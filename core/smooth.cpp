@@ -55,6 +55,21 @@ Volume blur_axis(const Volume& src, int axis, double sigma_samples, int step)
     });
     return out;
 }
+// The volume with its edge samples repeated n times beyond every face: the same field (MATH.md §1
+// clamps outside the grid), whose evaluations within n - 2 samples of the old grid read whole rows.
+Volume pad_edges(const Volume& v, int n)
+{
+    Volume out = v;
+    out.nx = v.nx + 2 * n, out.ny = v.ny + 2 * n, out.nz = v.nz + 2 * n;
+    out.origin = v.origin - double(n) * v.spacing;
+    out.data.resize(out.size());
+    for (int k = 0; k < out.nz; ++k)
+        for (int j = 0; j < out.ny; ++j) {
+            const int sk = std::clamp(k - n, 0, v.nz - 1), sj = std::clamp(j - n, 0, v.ny - 1);
+            for (int i = 0; i < out.nx; ++i) out.data[out.index(i, j, k)] = v.at(std::clamp(i - n, 0, v.nx - 1), sj, sk);
+        }
+    return out;
+}
 }  // namespace
 
 Volume gaussian_smooth(const Volume& v, double sigma)
@@ -67,7 +82,7 @@ Volume gaussian_smooth(const Volume& v, double sigma)
         const int step = std::max(1, int(std::floor(s / 2)));
         out = blur_axis(out, axis, s, step);
     }
-    return out;
+    return pad_edges(out, 3);
 }
 
 }  // namespace homotex

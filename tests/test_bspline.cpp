@@ -1,5 +1,6 @@
 // MATH.md §1: the C2 cubic B-spline field.
 #include "core/bspline.h"
+#include "core/smooth.h"
 #include "models/volumes.h"
 
 #include <catch2/catch.hpp>
@@ -151,5 +152,34 @@ TEST_CASE("a batch of points gets what each point gets alone, bit for bit, insid
             CHECK(grad[i] == vg.grad);
             CHECK(vg.value == one.value);   // (the same sums, fewer of them)
         }
+    }
+}
+
+TEST_CASE("gaussian_smooth keeps a linear field, at every k-th sample, with the edge samples repeated beyond every face", "[bspline]")
+{
+    const Volume v = make_volume(40, 30, 20, Vec3(1, 1.5, 2), Vec3(-3, 5, 1), linear);
+    const Volume s = gaussian_smooth(v, 4);
+    // sigma / spacing = 4, 2.67, 2 samples: every 2nd sample kept along x, every one along y and z;
+    // then 3 more beyond every face.
+    CHECK(s.nx == 20 + 6);
+    CHECK(s.ny == 30 + 6);
+    CHECK(s.nz == 20 + 6);
+    CHECK(s.spacing == Vec3(2, 1.5, 2));
+    CHECK((s.origin - (v.origin - 3 * s.spacing)).norm() < 1e-12);
+    for (int k = 0; k < s.nz; ++k)
+        for (int j = 0; j < s.ny; ++j)
+            for (int t = 0; t < 3; ++t) {
+                CHECK(s.at(t, j, k) == s.at(3, j, k));
+                CHECK(s.at(s.nx - 1 - t, j, k) == s.at(s.nx - 4, j, k));
+                CHECK(s.at(j % s.nx, t, k) == s.at(j % s.nx, 3, k));
+                CHECK(s.at(j % s.nx, j, t) == s.at(j % s.nx, j, 3));
+            }
+    // A symmetric kernel keeps a linear field where it is not cut off by the edges (3 sigma = 12,
+    // 8 and 6 samples), and the B-spline over the kept samples reproduces it.
+    const Field f(s);
+    for (double a = 0; a <= 1; a += 0.125) {
+        const Vec3 x = v.origin + Vec3(15 + 9 * a, 10 + 9 * (1 - a), 8 + 3 * a).cwiseProduct(v.spacing);
+        CHECK(f.value(x) == Approx(linear(x)).margin(1e-4));
+        CHECK((f.value_gradient(x).grad - Vec3(0.5, -0.25, 0.125)).norm() < 1e-4);
     }
 }
