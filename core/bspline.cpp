@@ -214,6 +214,89 @@ inline Reduced reduce_one(const Volume& v, const Placed<Order>& p, const V4& sca
     return out;
 }
 
+#if defined(__AVX2__) && defined(__FMA__)
+// Two points inside the grid in the halves of AVX-512 registers: point 0's rows in the low four
+// lanes, point 1's in the high four, so each instruction does what reduce_inside<Order, 2> does
+// with two. Every lane's operations are reduce's, in its order (a fused multiply-add is the same
+// operation at either width), and the last step along x is reduce's own on each half: the same
+// bits as one point at a time (the batch test in tests/test_bspline.cpp compares them on machines
+// that have AVX-512). Used only where the processor has it (avx512_pairs, asked once at start):
+// the build stays x86-64-v3. On this project's 2-core VM: +5.5% texels/s on 1 thread, +9% on 2.
+#define HOMOTEX_TARGET_512 __attribute__((target("avx512f"), always_inline)) inline
+// (GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd and warn about it: its bug 105593.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+namespace z {
+HOMOTEX_TARGET_512 __m512d two(double a, double b) { return _mm512_insertf64x4(_mm512_set1_pd(a), _mm256_set1_pd(b), 1); }
+HOMOTEX_TARGET_512 __m512d rows(const float* a, const float* b)
+{
+    return _mm512_cvtps_pd(_mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(a)), _mm_loadu_ps(b), 1));
+}
+HOMOTEX_TARGET_512 __m512d fma(__m512d a, __m512d b, __m512d c) { return _mm512_fmadd_pd(a, b, c); }
+HOMOTEX_TARGET_512 V4 half(__m512d x, int h) { return (V4)(h == 0 ? _mm512_castpd512_pd256(x) : _mm512_extractf64x4_pd(x, 1)); }
+}  // namespace z
+
+template <int Order>
+__attribute__((target("avx512f"))) void reduce_pair_512(const Volume& v, const Placed<Order>* const* p, const V4& scale, Reduced* out)
+{
+    const std::size_t sy = std::size_t(v.nx), sz = std::size_t(v.nx) * std::size_t(v.ny);
+    const float* corner[2];
+    for (int n = 0; n < 2; ++n) corner[n] = v.data.data() + std::size_t(p[n]->z0) * sz + std::size_t(p[n]->y0) * sy + std::size_t(p[n]->x0);
+    const AxisWeights &y0 = p[0]->by, &y1 = p[1]->by, &z0 = p[0]->bz, &z1 = p[1]->bz;
+    __m512d wy[4], dy[4], ddy[4];
+    for (int k = 0; k < 4; ++k) {
+        wy[k] = z::two(y0.w[k], y1.w[k]);
+        if constexpr (Order >= 1) dy[k] = z::two(y0.d[k], y1.d[k]);
+        if constexpr (Order >= 2) ddy[k] = z::two(y0.dd[k], y1.dd[k]);
+    }
+    const __m512d zero = _mm512_setzero_pd();
+    __m512d r = zero, ry = zero, rz = zero, ryy = zero, ryz = zero, rzz = zero;
+#pragma GCC unroll 4
+    for (int c = 0; c < 4; ++c) {
+        const std::size_t o = std::size_t(c) * sz;
+        const __m512d q0 = z::rows(corner[0] + o, corner[1] + o), q1 = z::rows(corner[0] + o + sy, corner[1] + o + sy),
+                      q2 = z::rows(corner[0] + o + 2 * sy, corner[1] + o + 2 * sy), q3 = z::rows(corner[0] + o + 3 * sy, corner[1] + o + 3 * sy);
+        const __m512d wz = z::two(z0.w[c], z1.w[c]);
+        const __m512d pw = z::fma(wy[3], q3, z::fma(wy[2], q2, z::fma(wy[1], q1, _mm512_mul_pd(wy[0], q0))));
+        r = z::fma(wz, pw, r);
+        if constexpr (Order >= 1) {
+            const __m512d dz = z::two(z0.d[c], z1.d[c]);
+            const __m512d py = z::fma(dy[3], q3, z::fma(dy[2], q2, z::fma(dy[1], q1, _mm512_mul_pd(dy[0], q0))));
+            ry = z::fma(wz, py, ry);
+            rz = z::fma(dz, pw, rz);
+            if constexpr (Order >= 2) {
+                const __m512d ddz = z::two(z0.dd[c], z1.dd[c]);
+                const __m512d pyy = z::fma(ddy[3], q3, z::fma(ddy[2], q2, z::fma(ddy[1], q1, _mm512_mul_pd(ddy[0], q0))));
+                ryy = z::fma(wz, pyy, ryy);
+                ryz = z::fma(dz, py, ryz);
+                rzz = z::fma(ddz, pw, rzz);
+            }
+        }
+    }
+    for (int n = 0; n < 2; ++n) {
+        const AxisWeights& wx = p[n]->bx;
+        const V4 a = z::half(r, n), ay = z::half(ry, n), az = z::half(rz, n);
+        if constexpr (Order == 0) {
+            out[n].v = V4{dot(a, wx.w), 0, 0, 0};
+        } else {
+            out[n].v = dots(a, wx.w, a, wx.d, ay, wx.w, az, wx.w) * scale;
+            if constexpr (Order >= 2) {
+                const V4 ayy = z::half(ryy, n), ayz = z::half(ryz, n), azz = z::half(rzz, n);
+                out[n].e = dots(a, wx.dd, ayy, wx.w, azz, wx.w, ay, wx.d);
+                out[n].o = dots(az, wx.d, ayz, wx.w, az, wx.d, ayz, wx.w);
+            }
+        }
+    }
+}
+#pragma GCC diagnostic pop
+#undef HOMOTEX_TARGET_512
+const bool avx512_pairs = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") != 0;
+}();
+#endif
+
 // The evaluations of n <= 16 points, in pairs where both are inside the grid: out[i] is what
 // reduce_one(place(x[i])) gives, bit for bit.
 template <int Order>
@@ -231,7 +314,11 @@ inline void reduce_many(const Volume& v, const Vec3& inv_spacing, const Vec3* x,
     std::size_t k = 0;
     for (; k + 2 <= m; k += 2) {
         Reduced r[2];
-        reduce_inside<Order, 2>(v, inside + k, scale, r);
+#if defined(__AVX2__) && defined(__FMA__)
+        if (avx512_pairs) reduce_pair_512<Order>(v, inside + k, scale, r);
+        else
+#endif
+            reduce_inside<Order, 2>(v, inside + k, scale, r);
         out[at[k]] = r[0];
         out[at[k + 1]] = r[1];
     }

@@ -35,7 +35,8 @@ public:
     FieldSample value_gradient(const Vec3& x) const;
     // The same for many points: out[i] is sample(x[i]), value[i] and grad[i] are
     // value_gradient(x[i])'s, bit for bit. Faster than one call a point: the evaluations of two
-    // points run interleaved, so each hides the other's latency.
+    // points run interleaved, so each hides the other's latency (in the two halves of AVX-512
+    // registers where the processor has them).
     void sample(std::span<const Vec3> x, std::span<FieldSample> out) const;
     void value_gradient(std::span<const Vec3> x, std::span<double> value, std::span<Vec3> grad) const;
 
