@@ -11,44 +11,10 @@
 namespace homotex {
 
 namespace {
-Color expand(const float* p, int channels)
-{
-    switch (channels) {
-    case 1: return {p[0], p[0], p[0], 1.f};
-    case 2: return {p[0], p[0], p[0], p[1]};
-    case 3: return {p[0], p[1], p[2], 1.f};
-    default: return {p[0], p[1], p[2], p[3]};
-    }
-}
-
-// Bilinear sample of channel data at continuous pixel coordinates (x from the left, y from the top,
-// pixel centres at integers), into `out` (img.channels values).
-void sample_raw(const Image& img, double x, double y, float* out)
-{
-    x = std::clamp(x, 0.0, double(img.width - 1));
-    y = std::clamp(y, 0.0, double(img.height - 1));
-    const int x0 = std::min(int(x), img.width - 1), y0 = std::min(int(y), img.height - 1);
-    const int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
-    const float fx = float(x - x0), fy = float(y - y0);
-    const float *a = img.at(x0, y0), *b = img.at(x1, y0), *c = img.at(x0, y1), *d = img.at(x1, y1);
-    for (int k = 0; k < img.channels; ++k)
-        out[k] = (a[k] * (1 - fx) + b[k] * fx) * (1 - fy) + (c[k] * (1 - fx) + d[k] * fx) * fy;
-}
-
 // The image at pattern coordinates (h, 0) (bottom row) and (0, h) (left column).
-void bottom_at(const Image& img, double h, float* out) { sample_raw(img, h * (img.width - 1), img.height - 1, out); }
-void left_at(const Image& img, double h, float* out) { sample_raw(img, 0, (1 - h) * (img.height - 1), out); }
+void bottom_at(const Image& img, double h, float* out) { detail::bilinear(img, h * (img.width - 1), img.height - 1, out); }
+void left_at(const Image& img, double h, float* out) { detail::bilinear(img, 0, (1 - h) * (img.height - 1), out); }
 }  // namespace
-
-Color sample_pattern(const Image& img, double px, double py)
-{
-    HOMOTEX_CHECK(img.width > 0 && img.height > 0, "empty pattern");
-    HOMOTEX_CHECK(img.channels >= 1 && img.channels <= 4, "pattern channels " + std::to_string(img.channels));
-    float v[4];
-    const int ch = img.channels;
-    sample_raw(img, std::clamp(px, 0.0, 1.0) * (img.width - 1), (1.0 - std::clamp(py, 0.0, 1.0)) * (img.height - 1), v);
-    return expand(v, ch);
-}
 
 EdgeMismatch edge_mismatch(const Image& img)
 {
@@ -133,7 +99,7 @@ Image prefilter_pattern(const Image& img, double pixels_per_texel, double footpr
                 for (int a = 0; a < nx; ++a) {
                     const double x = mirror(cx - hx + (a + 0.5) * 2 * hx / nx, img.width - 1);
                     const double y = mirror(cy - hy + (b + 0.5) * 2 * hy / ny, img.height - 1);
-                    sample_raw(img, x, y, v.data());
+                    detail::bilinear(img, x, y, v.data());
                     for (int k = 0; k < img.channels; ++k) acc[std::size_t(k)] += v[std::size_t(k)];
                 }
             float* p = out.at(i, j);

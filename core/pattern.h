@@ -2,19 +2,51 @@
 // I(h, 0) = I(0, h) that makes the box's edges seamless.
 #pragma once
 
+#include "core/error.h"
 #include "core/image.h"
 
+#include <algorithm>
 #include <array>
+#include <string>
 
 namespace homotex {
 
 using Color = std::array<float, 4>;   // RGBA; images with fewer channels are expanded on sampling
 
+namespace detail {
+// Bilinear sample of channel data at continuous pixel coordinates (x from the left, y from the top,
+// pixel centres at integers), into out (img.channels values).
+inline void bilinear(const Image& img, double x, double y, float* out)
+{
+    x = std::clamp(x, 0.0, double(img.width - 1));
+    y = std::clamp(y, 0.0, double(img.height - 1));
+    const int x0 = std::min(int(x), img.width - 1), y0 = std::min(int(y), img.height - 1);
+    const int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
+    const float fx = float(x - x0), fy = float(y - y0);
+    const float *a = img.at(x0, y0), *b = img.at(x1, y0), *c = img.at(x0, y1), *d = img.at(x1, y1);
+    for (int k = 0; k < img.channels; ++k) out[k] = (a[k] * (1 - fx) + b[k] * fx) * (1 - fy) + (c[k] * (1 - fx) + d[k] * fx) * fy;
+}
+}  // namespace detail
+
 // Bilinear sample at pattern coordinates (px, py) in [0,1]^2 (clamped). px = 0 is the centre of the
 // left pixel column and 1 the right one; py = 0 the centre of the bottom row and 1 the top row, so
 // image pixel (x, y_from_top) sits at px = x / (W-1), py = 1 - y / (H-1). Grey images give r=g=b,
 // missing alpha is 1.
-Color sample_pattern(const Image& img, double px, double py);
+// (Inline: the baker looks up every texel, and a call and its return cost about as much as the
+// lookup.)
+inline Color sample_pattern(const Image& img, double px, double py)
+{
+    HOMOTEX_CHECK(img.width > 0 && img.height > 0, "empty pattern");
+    HOMOTEX_CHECK(img.channels >= 1 && img.channels <= 4, "pattern channels " + std::to_string(img.channels));
+    float v[4];
+    detail::bilinear(img, std::clamp(px, 0.0, 1.0) * (img.width - 1), (1.0 - std::clamp(py, 0.0, 1.0)) * (img.height - 1), v);
+    switch (img.channels) {
+    case 1: return {v[0], v[0], v[0], 1.f};
+    case 2: return {v[0], v[0], v[0], v[1]};
+    case 3: return {v[0], v[1], v[2], 1.f};
+    default: return {v[0], v[1], v[2], v[3]};
+    }
+}
 
 // How far an image is from I(h,0) = I(0,h), compared at max(W, H) points h along both edges.
 struct EdgeMismatch {
