@@ -10,6 +10,13 @@
 
 namespace homotex {
 
+void detail::bad_pattern(const Image& img)
+{
+    HOMOTEX_CHECK(img.width > 0 && img.height > 0, "empty pattern");
+    HOMOTEX_CHECK(img.channels >= 1 && img.channels <= 4, "pattern channels " + std::to_string(img.channels));
+    std::abort();   // (not reached: one of the two holds false)
+}
+
 namespace {
 // The image at pattern coordinates (h, 0) (bottom row) and (0, h) (left column).
 void bottom_at(const Image& img, double h, float* out) { detail::bilinear(img, h * (img.width - 1), img.height - 1, out); }

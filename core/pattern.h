@@ -2,18 +2,19 @@
 // I(h, 0) = I(0, h) that makes the box's edges seamless.
 #pragma once
 
-#include "core/error.h"
 #include "core/image.h"
 
 #include <algorithm>
 #include <array>
-#include <string>
 
 namespace homotex {
 
 using Color = std::array<float, 4>;   // RGBA; images with fewer channels are expanded on sampling
 
 namespace detail {
+// The end of a program that samples an empty image or one of more than 4 channels (a bug).
+[[noreturn]] void bad_pattern(const Image& img);
+
 // Bilinear sample of channel data at continuous pixel coordinates (x from the left, y from the top,
 // pixel centres at integers), into out (img.channels values).
 inline void bilinear(const Image& img, double x, double y, float* out)
@@ -36,8 +37,7 @@ inline void bilinear(const Image& img, double x, double y, float* out)
 // lookup.)
 inline Color sample_pattern(const Image& img, double px, double py)
 {
-    HOMOTEX_CHECK(img.width > 0 && img.height > 0, "empty pattern");
-    HOMOTEX_CHECK(img.channels >= 1 && img.channels <= 4, "pattern channels " + std::to_string(img.channels));
+    if (!(img.width > 0 && img.height > 0 && img.channels >= 1 && img.channels <= 4)) detail::bad_pattern(img);
     float v[4];
     detail::bilinear(img, std::clamp(px, 0.0, 1.0) * (img.width - 1), (1.0 - std::clamp(py, 0.0, 1.0)) * (img.height - 1), v);
     switch (img.channels) {
