@@ -75,14 +75,6 @@ bool overlap(const V2* a, const V2* b, double tol)
     return true;
 }
 
-double point_segment2(const V2& p, const V2& a, const V2& b)
-{
-    const V2 ab = b - a;
-    const double l2 = ab.squaredNorm();
-    const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    return (p - (a + s * ab)).squaredNorm();
-}
-
 // Whether two triangles that do not overlap are at least `d` apart: yes where their boxes are; no
 // as soon as a corner of one comes closer than d to an edge of the other; else the root of the least
 // squared corner-edge distance against d (one root for the eighteen pairs: the root of the least
@@ -102,7 +94,7 @@ bool separated(const V2* a, const V2* b, double d)
     double least = std::numeric_limits<double>::max();
     for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 3; ++k) {
-            least = std::min({least, point_segment2(a[i], b[k], b[(k + 1) % 3]), point_segment2(b[i], a[k], a[(k + 1) % 3])});
+            least = std::min({least, segment_distance2(a[i], b[k], b[(k + 1) % 3]), segment_distance2(b[i], a[k], a[(k + 1) % 3])});
             if (least < d2 * (1 - 1e-9)) return false;   // (the margin: the root of a square just below d2 may round to d)
         }
     return std::sqrt(least) >= d;

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -80,13 +81,15 @@ private:
     double c_[3], h_[3];            // edge lines n.p + c (distance, positive inside); altitudes
 };
 
-inline double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b)
+// The squared distance from p to the segment ab, and the distance.
+inline double segment_distance2(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b)
 {
     const Eigen::Vector2d ab = b - a;
     const double l2 = ab.squaredNorm();
     const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    return (p - (a + s * ab)).norm();
+    return (p - (a + s * ab)).squaredNorm();
 }
+inline double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return std::sqrt(segment_distance2(p, a, b)); }
 
 inline double PlaneTriangle::distance(double px, double py, double* bary, double limit) const
 {
