@@ -6,7 +6,7 @@
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
-#include <OpenMesh/Tools/Decimater/MixedDecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
@@ -14,7 +14,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
+#include <cstdint>
+#include <limits>
+#include <span>
 #include <vector>
 
 namespace homotex {
@@ -172,6 +174,306 @@ Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, De
     return decimate(in, LevelSetDistance(ls), opt, report);
 }
 
+namespace {
+Vec3 vertex(const Mesh& m, std::size_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
+
+// OpenMesh's decimater (its modules, legality checks and collapses) with OpenMesh's multiple-choice
+// step (McDecimaterT: the best of 10 random candidate halfedges a step) driven by random numbers of
+// its own: McDecimaterT draws from the process's rand(), which parts decimated side by side on
+// threads would share, each part then decimating differently at every thread count. The heap of
+// all candidates (DecimaterT, deterministic) is there to finish what random picks cannot.
+class Decimater : public OpenMesh::Decimater::DecimaterT<OMesh> {
+public:
+    Decimater(OMesh& m, std::uint64_t seed)
+        : OpenMesh::Decimater::BaseDecimaterT<OMesh>(m), DecimaterT(m), faces_(m.n_faces()), state_(seed)
+    {
+    }
+
+    // Multiple choice until the mesh has at most nf faces or no step in 21 found a legal collapse;
+    // the candidates drawn from `from` where given, those of them that still leave a selected
+    // vertex (a collapse hands the removed vertex's halfedges to the kept one), else from all
+    // halfedges, garbage collected as they go so that draws keep finding live ones.
+    void multiple_choice_to_faces(std::size_t nf_target, std::span<const OMesh::HalfedgeHandle> from = {})
+    {
+        OMesh& m = mesh();
+        std::size_t& nf = faces_;   // m.n_faces() counts the deleted ones until garbage collection
+        int idle = 0;
+        while (nf > nf_target && idle <= 20) {
+            if (from.empty() && 2 * nf < m.n_faces()) m.garbage_collection();
+            const std::uint64_t n = from.empty() ? m.n_halfedges() : from.size();
+            OMesh::HalfedgeHandle best;
+            float best_energy = std::numeric_limits<float>::max();
+            for (int i = 0; i < 10; ++i) {
+                const std::size_t k = std::size_t((std::uint64_t(next()) * n) >> 32);
+                const OMesh::HalfedgeHandle h = from.empty() ? OMesh::HalfedgeHandle(int(k)) : from[k];
+                if (m.status(h).deleted() || (!from.empty() && !m.status(m.from_vertex_handle(h)).selected())) continue;
+                const CollapseInfo ci(m, h);
+                if (!is_collapse_legal(ci) || !keeps_seams(ci)) continue;
+                const float e = collapse_priority(ci);
+                if (e != float(Module::ILLEGAL_COLLAPSE) && e < best_energy) best_energy = e, best = h;
+            }
+            if (!best.is_valid()) {
+                ++idle;
+                continue;
+            }
+            idle = 0;
+            CollapseInfo ci(m, best);
+            nf -= m.is_boundary(ci.v0v1) || m.is_boundary(ci.v1v0) ? 1 : 2;
+            preprocess_collapse(ci);
+            m.collapse(best);
+            for (auto f : m.vf_range(ci.v1))
+                if (!m.status(f).deleted()) m.set_normal(f, m.calc_face_normal(f));
+            postprocess_collapse(ci);
+        }
+    }
+
+private:
+    // A collapse onto a locked vertex (one a part shares with others) must not join it to another
+    // locked one it had no edge to: another part may make the same edge, and the two put together
+    // would give it four faces.
+    bool keeps_seams(const CollapseInfo& ci)
+    {
+        OMesh& m = mesh();
+        if (!m.status(ci.v1).locked()) return true;
+        for (auto w : m.vv_range(ci.v0))
+            if (w != ci.v1 && w != ci.vl && w != ci.vr && m.status(w).locked() && !m.find_halfedge(ci.v1, w).is_valid()) return false;
+        return true;
+    }
+
+    std::uint32_t next()   // splitmix64's upper half
+    {
+        std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        return std::uint32_t((z ^ (z >> 31)) >> 32);
+    }
+    std::size_t faces_;
+    std::uint64_t state_;
+};
+
+// What every part is decimated against.
+struct Bounds {
+    const SurfaceDistance& dist;
+    double max_error;              // world units
+    double max_normal_deviation;   // degrees
+};
+
+// A part of a mesh to decimate: its triangles, the vertices it must keep (shared with other parts)
+// and those whose collapses go first (the seams earlier parts left), as flags over the mesh's
+// vertices (empty: none).
+struct Part {
+    std::vector<std::uint32_t> triangles;
+    double area = 0;
+    std::size_t locked_count = 0;   // its vertices flagged in `locked`
+    const std::vector<char>* locked = nullptr;
+    const std::vector<char>* first = nullptr;
+};
+
+// The part decimated to at most nf_target faces: multiple choice among the halfedges leaving its
+// `first` vertices, then among all, then (when `finish`) the heap. Returns its triangles as indices
+// into m's vertices (vertices do not move). A triangle OpenMesh cannot add to a part with locked
+// vertices (it would make the part non-manifold at a vertex) stays as it is, its corners locked;
+// in a whole mesh (none locked) it is an error.
+std::vector<std::uint32_t> decimate_part(const Mesh& in, const Part& part, std::size_t first_target, std::size_t nf_target, const Bounds& b,
+                                         std::uint64_t seed, bool finish)
+{
+    OMesh om;
+    om.request_vertex_status();
+    om.request_halfedge_status();   // the multiple-choice step skips deleted halfedges
+    om.request_face_normals();
+    std::vector<std::uint32_t> global;   // om's vertex -> in's (until garbage collection)
+    std::vector<std::int32_t> local(in.vertex_count(), -1);
+    std::vector<std::uint32_t> rejected;
+    for (std::uint32_t t : part.triangles) {
+        OMesh::VertexHandle c[3];
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t g = in.indices[3 * std::size_t(t) + std::size_t(k)];
+            if (local[g] < 0) {
+                const float* p = &in.positions[3 * std::size_t(g)];
+                local[g] = om.add_vertex(OMesh::Point(p[0], p[1], p[2])).idx();
+                global.push_back(g);
+            }
+            c[k] = OMesh::VertexHandle(local[g]);
+        }
+        if (!om.add_face(c[0], c[1], c[2]).is_valid()) {
+            HOMOTEX_CHECK(part.locked, "decimate needs a manifold mesh (triangle " + std::to_string(t) + " rejected)");
+            rejected.push_back(t);
+        }
+    }
+    OpenMesh::VPropHandleT<std::uint32_t> id;   // in's vertex, carried through garbage collection
+    om.add_property(id);
+    std::vector<OMesh::HalfedgeHandle> first;
+    for (std::size_t v = 0; v < global.size(); ++v) {
+        const OMesh::VertexHandle h{int(v)};
+        om.property(id, h) = global[v];
+        if (part.locked && (*part.locked)[global[v]]) om.status(h).set_locked(true);
+        if (part.first && (*part.first)[global[v]]) {
+            om.status(h).set_selected(true);
+            for (auto o : om.voh_range(h)) first.push_back(o);
+        }
+    }
+    for (std::uint32_t t : rejected)
+        for (int k = 0; k < 3; ++k) om.status(OMesh::VertexHandle(local[in.indices[3 * std::size_t(t) + std::size_t(k)]])).set_locked(true);
+    om.update_face_normals();
+
+    Decimater dec(om, seed);
+    OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
+    OpenMesh::Decimater::ModNormalFlippingT<OMesh>::Handle flipping;
+    typename ModLevelSetT<OMesh>::Handle level;
+    dec.add(quadric);
+    dec.add(flipping);
+    dec.add(level);
+    dec.module(quadric).unset_max_err();
+    dec.module(flipping).set_max_normal_deviation(b.max_normal_deviation);
+    dec.module(level).configure(&b.dist, b.max_error);
+    HOMOTEX_CHECK(dec.initialize(), "OpenMesh decimater did not initialise");
+    if (!first.empty()) dec.multiple_choice_to_faces(std::max(first_target, nf_target), first);
+    dec.multiple_choice_to_faces(nf_target);
+    om.garbage_collection();   // the heap counts faces with the deleted ones
+    if (finish && om.n_faces() > nf_target) {
+        dec.decimate_to_faces(0, nf_target);
+        om.garbage_collection();
+    }
+
+    std::vector<std::uint32_t> out;
+    out.reserve(3 * (om.n_faces() + rejected.size()));
+    for (auto f : om.faces())
+        for (auto v : om.fv_range(f)) out.push_back(om.property(id, v));
+    for (std::uint32_t t : rejected)
+        for (int k = 0; k < 3; ++k) out.push_back(in.indices[3 * std::size_t(t) + std::size_t(k)]);
+    return out;
+}
+
+// The vertices of m that `indices` (into m's vertices) use, in order of first use; `renumber`
+// (m's vertex count long) gets each one's new index.
+Mesh compact(const Mesh& m, const std::vector<std::uint32_t>& indices, std::vector<std::int64_t>& renumber)
+{
+    Mesh out;
+    renumber.assign(m.vertex_count(), -1);
+    out.indices.reserve(indices.size());
+    for (std::uint32_t g : indices) {
+        if (renumber[g] < 0) {
+            renumber[g] = std::int64_t(out.vertex_count());
+            out.positions.insert(out.positions.end(), &m.positions[3 * std::size_t(g)], &m.positions[3 * std::size_t(g)] + 3);
+        }
+        out.indices.push_back(std::uint32_t(renumber[g]));
+    }
+    return out;
+}
+
+// m's triangles cut into slabs across its longest axis, by their centroids, at the given
+// fractions of the triangle count (increasing, in (0, 1)); the vertices slabs share flagged.
+struct Slabs {
+    std::vector<Part> parts;
+    std::vector<char> shared;
+};
+Slabs cut_into_slabs(const Mesh& m, const std::vector<double>& cuts)
+{
+    const std::size_t nt = m.triangle_count();
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        const Eigen::Vector3f p(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+        lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    }
+    int axis = 0;
+    (hi - lo).maxCoeff(&axis);
+    // The cuts at the quantiles of a fine histogram of the centroids.
+    constexpr int bins = 4096;
+    const float scale = hi[axis] > lo[axis] ? float(bins) / (hi[axis] - lo[axis]) : 0.0f;
+    std::vector<std::uint16_t> bin(nt);
+    std::vector<std::size_t> per_bin(bins, 0);
+    for (std::size_t t = 0; t < nt; ++t) {
+        float c = 0;
+        for (int k = 0; k < 3; ++k) c += m.positions[3 * std::size_t(m.indices[3 * t + std::size_t(k)]) + std::size_t(axis)];
+        bin[t] = std::uint16_t(std::clamp(int((c / 3 - lo[axis]) * scale), 0, bins - 1));
+        ++per_bin[bin[t]];
+    }
+    std::vector<std::uint16_t> slab_of_bin(bins);
+    for (std::size_t b = 0, below = 0, s = 0; b < bins; below += per_bin[b++]) {
+        while (s < cuts.size() && double(below) >= cuts[s] * double(nt)) ++s;
+        slab_of_bin[b] = std::uint16_t(s);
+    }
+    const std::size_t count = cuts.size() + 1;
+    Slabs out;
+    out.parts.resize(count);
+    out.shared.assign(m.vertex_count(), 0);
+    constexpr std::uint16_t none = std::numeric_limits<std::uint16_t>::max();
+    std::vector<std::uint16_t> owner(m.vertex_count(), none);
+    for (std::size_t t = 0; t < nt; ++t) {
+        const std::uint16_t s = slab_of_bin[bin[t]];
+        out.parts[s].triangles.push_back(std::uint32_t(t));
+        const std::uint32_t* c = &m.indices[3 * t];
+        out.parts[s].area += 0.5 * (vertex(m, c[1]) - vertex(m, c[0])).cross(vertex(m, c[2]) - vertex(m, c[0])).norm();
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = m.indices[3 * t + std::size_t(k)];
+            if (owner[v] == none) owner[v] = s;
+            else if (owner[v] != s) out.shared[v] = 1;
+        }
+    }
+    std::vector<std::uint16_t> seen(m.vertex_count(), none);
+    for (std::size_t s = 0; s < count; ++s) {
+        Part& p = out.parts[s];
+        p.locked = &out.shared;
+        for (std::uint32_t t : p.triangles)
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = m.indices[3 * std::size_t(t) + std::size_t(k)];
+                if (out.shared[v] && seen[v] != s) seen[v] = std::uint16_t(s), ++p.locked_count;
+            }
+    }
+    return out;
+}
+
+// One round of decimation in slabs side by side: m cut at the fractions (s - offset) / 8 of its
+// triangle count, s = 1..8 while under 1 (offset 0 or 0.5), each slab decimated to its share of
+// `total` by area plus the faces its seams hold: the (1 - ratio) of its locked vertices the next
+// pass will collapse, 2 faces each, one on each side. The previous round's seams (prev) go first
+// in each slab, for the faces they hold there. The result in slab order, and its seams.
+struct Round {
+    Mesh mesh;
+    std::vector<char> seams;   // over mesh's vertices
+    std::size_t seam_count = 0;
+    std::size_t seam_faces = 0;   // what the seams' collapses will take
+};
+Round slab_round(const Mesh& m, double offset, std::size_t total, const Round* prev, const Bounds& b, std::uint64_t seed)
+{
+    std::vector<double> cuts;
+    for (double c = 1 - offset; c < 8; ++c) cuts.push_back(c / 8);
+    Slabs slabs = cut_into_slabs(m, cuts);
+    const double keep = double(total) / double(m.triangle_count());
+    double area = 0;
+    for (const Part& p : slabs.parts) area += p.area;
+    std::vector<std::vector<std::uint32_t>> kept(slabs.parts.size());
+    tbb::parallel_for(std::size_t(0), slabs.parts.size(), [&](std::size_t s) {
+        Part& p = slabs.parts[s];
+        const std::size_t share = std::size_t(double(total) * p.area / area + (1 - keep) * double(p.locked_count));
+        std::size_t first = 0;
+        if (prev && prev->seam_count) {
+            p.first = &prev->seams;
+            std::vector<char> seen(m.vertex_count(), 0);
+            std::size_t in_part = 0;
+            for (std::uint32_t t : p.triangles)
+                for (int k = 0; k < 3; ++k) {
+                    const std::uint32_t v = m.indices[3 * std::size_t(t) + std::size_t(k)];
+                    if (prev->seams[v] && !seen[v]) seen[v] = 1, ++in_part;
+                }
+            const std::size_t held = std::size_t(double(prev->seam_faces) * double(in_part) / double(prev->seam_count));
+            first = p.triangles.size() > held ? p.triangles.size() - held : 0;
+        }
+        kept[s] = decimate_part(m, p, first, share, b, seed * 0x9e3779b97f4a7c15ull + 0x632be59bd9b4e019ull * (s + 1), false);
+    });
+    std::vector<std::uint32_t> all;
+    for (const auto& k : kept) all.insert(all.end(), k.begin(), k.end());
+    Round r;
+    std::vector<std::int64_t> renumber;
+    r.mesh = compact(m, all, renumber);
+    r.seams.assign(r.mesh.vertex_count(), 0);
+    for (std::size_t v = 0; v < m.vertex_count(); ++v)
+        if (slabs.shared[v] && renumber[v] >= 0) r.seams[std::size_t(renumber[v])] = 1, ++r.seam_count;
+    r.seam_faces = std::size_t(2 * (1 - keep) * double(r.seam_count));
+    return r;
+}
+}  // namespace
+
 Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions& opt, DecimateReport* report)
 {
     const std::size_t before = in.triangle_count();
@@ -185,66 +487,51 @@ Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions
         }
         return in;
     }
-
-    OMesh om;
-    std::vector<OMesh::VertexHandle> vh(in.vertex_count());
-    for (std::size_t i = 0; i < in.vertex_count(); ++i)
-        vh[i] = om.add_vertex(OMesh::Point(in.positions[3 * i], in.positions[3 * i + 1], in.positions[3 * i + 2]));
-    for (std::size_t t = 0; t < before; ++t) {
-        const auto f = om.add_face(vh[in.indices[3 * t]], vh[in.indices[3 * t + 1]], vh[in.indices[3 * t + 2]]);
-        HOMOTEX_CHECK(f.is_valid(), "decimate needs a manifold mesh (triangle " + std::to_string(t) + " rejected)");
-    }
-
     omlog().disable();   // OpenMesh reports progress and stalls on its own streams
     omout().disable();
     omerr().disable();
-    om.request_face_normals();
-    om.update_face_normals();
-    std::srand(1);
-    OpenMesh::Decimater::MixedDecimaterT<OMesh> dec(om);
-    OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
-    OpenMesh::Decimater::ModNormalFlippingT<OMesh>::Handle flipping;
-    typename ModLevelSetT<OMesh>::Handle level;
-    dec.add(quadric);
-    dec.add(flipping);
-    dec.add(level);
-    dec.module(quadric).unset_max_err();
-    dec.module(flipping).set_max_normal_deviation(opt.max_normal_deviation);
-    const double max_error = opt.max_error > 0 ? opt.max_error : 0.5 * dist.spacing();
-    dec.module(level).configure(&dist, max_error);
-    HOMOTEX_CHECK(dec.initialize(), "OpenMesh decimater did not initialise");
-    // Multiple choice first (the best of 10 random candidates a step, OpenMesh's McDecimater): it
-    // never ranks every candidate, and on the head at 200,000 triangles it is 40% faster than
-    // OpenMesh's default mix (80% of the collapses so, the rest from a heap of all candidates) for
-    // the same quality. Where random picks stop finding legal collapses (20 steps in a row) the
-    // heap finishes the job.
-    dec.decimate_to_faces(0, target, 1.0f);
-    if (om.n_faces() > target) dec.decimate_to_faces(0, target, 0.0f);
-    om.garbage_collection();
+    const Bounds bounds{dist, opt.max_error > 0 ? opt.max_error : 0.5 * dist.spacing(), opt.max_normal_deviation};
 
-    Mesh out;
-    out.positions.reserve(om.n_vertices() * 3);
-    out.normals.reserve(om.n_vertices() * 3);
-    om.update_face_normals();
-    for (auto v : om.vertices()) {
-        const auto& p = om.point(v);
-        out.positions.insert(out.positions.end(), {float(p[0]), float(p[1]), float(p[2])});
-        std::optional<Vec3> n = dist.normal(to_vec(p));
-        if (!n) {
-            // The faces' area-weighted normal.
-            Vec3 sum = Vec3::Zero();
-            for (auto f : om.vf_range(v)) {
-                Vec3 q[3];
-                int k = 0;
-                for (auto w : om.fv_range(f)) q[k++] = to_vec(om.point(w));
-                sum += (q[1] - q[0]).cross(q[2] - q[0]);
-            }
-            n = sum.norm() > 0 ? Vec3(sum.normalized()) : Vec3::UnitZ();
+    // A large mesh (200,000 triangles or more) is decimated in slabs side by side: cut into 8
+    // across its longest axis, each slab decimated on its own, the vertices it shares with its
+    // neighbours locked, to its share of the target by area plus what its seams hold. Seams stay
+    // at the density they had, so the next pass takes their collapses first: for a large
+    // reduction (to under 35%), a second round of slabs cut halfway between the first round's,
+    // to the target; then the whole mesh, to the exact target (multiple choice, then the heap if
+    // random picks stall). The slabs depend on the mesh alone, never on the thread count.
+    Round round;
+    const Mesh* m = &in;
+    if (before >= 200000) {
+        if (double(target) < 0.35 * double(before)) {
+            const Round first = slab_round(in, 0.0, 2 * target, nullptr, bounds, 1);
+            round = slab_round(first.mesh, 0.5, target, &first, bounds, 2);
+        } else {
+            round = slab_round(in, 0.0, target, nullptr, bounds, 1);
         }
-        out.normals.insert(out.normals.end(), {float(n->x()), float(n->y()), float(n->z())});
+        m = &round.mesh;
     }
-    for (auto f : om.faces())
-        for (auto v : om.fv_range(f)) out.indices.push_back(std::uint32_t(v.idx()));
+
+    Part whole;
+    whole.triangles.resize(m->triangle_count());
+    for (std::size_t t = 0; t < whole.triangles.size(); ++t) whole.triangles[t] = std::uint32_t(t);
+    if (!round.seams.empty()) whole.first = &round.seams;
+    std::vector<std::int64_t> renumber;
+    Mesh out = compact(*m, decimate_part(*m, whole, target, target, bounds, 1, true), renumber);
+
+    // Normals from the field, or where it gives none, the faces' area-weighted normal.
+    const std::size_t nv = out.vertex_count();
+    std::vector<Vec3> area(nv, Vec3::Zero());
+    for (std::size_t t = 0; t < out.triangle_count(); ++t) {
+        const std::uint32_t* c = &out.indices[3 * t];
+        const Vec3 n = (vertex(out, c[1]) - vertex(out, c[0])).cross(vertex(out, c[2]) - vertex(out, c[0]));
+        for (int k = 0; k < 3; ++k) area[c[k]] += n;
+    }
+    out.normals.resize(3 * nv);
+    tbb::parallel_for(std::size_t(0), nv, [&](std::size_t v) {
+        std::optional<Vec3> n = dist.normal(vertex(out, v));
+        if (!n) n = area[v].norm() > 0 ? Vec3(area[v].normalized()) : Vec3::UnitZ();
+        for (int k = 0; k < 3; ++k) out.normals[3 * v + std::size_t(k)] = float((*n)[k]);
+    });
     if (report) {
         report->triangles_after = out.triangle_count();
         report->reached_target = out.triangle_count() <= target;

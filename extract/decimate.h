@@ -79,7 +79,8 @@ struct DecimateReport {
 // faces it changes keep every sample point within max_error of the level set and no face normal
 // turns by more than max_normal_deviation. OpenMesh's link condition keeps a closed 2-manifold
 // closed and manifold. Kept vertices do not move, so they stay on the level set. Normals are taken
-// again from the field's gradient. Deterministic (single-threaded).
+// again from the field's gradient. Meshes of 200,000 triangles or more are decimated in slabs side
+// by side (oneTBB), their seams collapsed afterwards; the same result at any thread count.
 Mesh decimate(const Mesh& m, const LevelSet& ls, const DecimateOptions& opt, DecimateReport* report = nullptr);
 // The same against any surface (a carved one: extract/carve.h).
 Mesh decimate(const Mesh& m, const SurfaceDistance& d, const DecimateOptions& opt, DecimateReport* report = nullptr);

@@ -15,6 +15,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -228,6 +229,65 @@ TEST_CASE("decimation keeps the genus 2 solid closed, manifold and on the level 
     // Asking for nothing changes nothing.
     const Mesh same = decimate(full, ls, DecimateOptions{});
     CHECK(same.indices == full.indices);
+}
+
+TEST_CASE("a large mesh decimates in slabs: closed, manifold, exact count, no seams left, the same at 1 and 2 threads", "[extract][decimate]")
+{
+    // Radius 99 voxels: over 200,000 triangles, so the decimater cuts the mesh into slabs, decimates
+    // them side by side with the vertices they share kept, then collapses those seams first.
+    const models::VolumeModel m = models::ball(331);
+    const Mesh full = marching_cubes(m.volume, at_iso(m.iso));
+    REQUIRE(full.triangle_count() >= 200000);
+    const Field f(m.volume);
+    const LevelSet ls{f, m.iso};
+    DecimateOptions d;
+    d.max_triangles = 20000;
+    DecimateReport r;
+    Mesh small[2];
+    for (int threads : {1, 2}) {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+        small[threads - 1] = decimate(full, ls, d, threads == 1 ? &r : nullptr);
+    }
+    CHECK(small[0].indices == small[1].indices);
+    CHECK(small[0].positions == small[1].positions);
+    CHECK(small[0].normals == small[1].normals);
+    const MeshAnalysis a = analyze_mesh(small[0], true);
+    INFO(describe(a));
+    CHECK(small[0].triangle_count() == 20000);
+    CHECK(r.reached_target);
+    CHECK(a.closed_manifold());
+    CHECK(a.euler == 2);
+    CHECK(a.self_intersections == 0);
+    CHECK(r.error.max <= 0.5 * f.min_spacing() * 1.05);   // a distance field: the estimate is the distance
+    CHECK(worst_level_distance(m.volume, m.iso, small[0]) < 1e-4);
+    // Triangles of about one size everywhere: in thin bands across each axis (the slabs' seams
+    // among them, had they stayed at Marching Cubes' density) the mean triangle area stays within
+    // 25% of the whole mesh's.
+    const Mesh& s = small[0];
+    auto corner = [&](std::size_t t, int k) {
+        const float* p = &s.positions[3 * std::size_t(s.indices[3 * t + std::size_t(k)])];
+        return Vec3(p[0], p[1], p[2]);
+    };
+    double total = 0;
+    for (std::size_t t = 0; t < s.triangle_count(); ++t) total += 0.5 * (corner(t, 1) - corner(t, 0)).cross(corner(t, 2) - corner(t, 0)).norm();
+    const double mean = total / double(s.triangle_count());
+    for (int axis = 0; axis < 3; ++axis) {
+        constexpr int bands = 64;
+        std::vector<double> area(bands, 0);
+        std::vector<int> count(bands, 0);
+        double lo = 1e30, hi = -1e30;
+        for (std::size_t v = 0; v < s.vertex_count(); ++v) lo = std::min(lo, double(s.positions[3 * v + std::size_t(axis)])), hi = std::max(hi, double(s.positions[3 * v + std::size_t(axis)]));
+        for (std::size_t t = 0; t < s.triangle_count(); ++t) {
+            const double c = (corner(t, 0) + corner(t, 1) + corner(t, 2))[axis] / 3;
+            const int b = std::clamp(int((c - lo) / (hi - lo) * bands), 0, bands - 1);
+            area[std::size_t(b)] += 0.5 * (corner(t, 1) - corner(t, 0)).cross(corner(t, 2) - corner(t, 0)).norm();
+            ++count[std::size_t(b)];
+        }
+        for (int b = 0; b < bands; ++b) {
+            INFO("axis " << axis << ", band " << b << " of " << bands << ": " << count[std::size_t(b)] << " triangles");
+            CHECK(area[std::size_t(b)] / count[std::size_t(b)] == Approx(mean).epsilon(0.25));
+        }
+    }
 }
 
 TEST_CASE("the MRI head: the largest component is closed and manifold, and so is its 100k decimation", "[extract][mri]")
