@@ -187,6 +187,20 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
     CHECK(run_homotex("pattern check '" + dir.file("fixed.png") + "'").exit_code == 0);
 }
 
+TEST_CASE("extract --outer gives the head's skin as bake sees it: genus 0, the same triangles", "[cli][extract][mri]")
+{
+    TempDir dir("extract-outer");
+    const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz";
+    const auto r = run_homotex("extract '" + head + "' --iso 35 --outer --keep largest -o '" + dir.file("skin.ply") + "'");
+    INFO(r.out << r.err);
+    REQUIRE(r.exit_code == 0);
+    // bake --outer's extraction of the same volume (the demo's report): 370,928 triangles in the
+    // largest of 2 components, genus 0; without --outer the largest has genus 332.
+    CHECK(r.out.find("2 components, kept 1") != std::string::npos);
+    CHECK(r.out.find("triangles 370928, components 1") != std::string::npos);
+    CHECK(r.out.find("Euler characteristic 2, genus 0") != std::string::npos);
+}
+
 TEST_CASE("extract writes a closed mesh and reports it, bad input gets one line", "[cli][extract]")
 {
     TempDir dir("extract");
