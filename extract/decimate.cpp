@@ -361,6 +361,19 @@ Mesh compact(const Mesh& m, const std::vector<std::uint32_t>& indices, std::vect
     return out;
 }
 
+// How many of the part's vertices (corners of its triangles, each counted once) are flagged.
+std::size_t flagged_corners(const Mesh& m, const Part& p, const std::vector<char>& flags)
+{
+    std::vector<char> seen(m.vertex_count(), 0);
+    std::size_t count = 0;
+    for (std::uint32_t t : p.triangles)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = m.indices[3 * std::size_t(t) + std::size_t(k)];
+            if (flags[v] && !seen[v]) seen[v] = 1, ++count;
+        }
+    return count;
+}
+
 // m's triangles cut into slabs across its longest axis, by their centroids, at the given
 // fractions of the triangle count (increasing, in (0, 1)); the vertices slabs share flagged.
 struct Slabs {
@@ -410,15 +423,9 @@ Slabs cut_into_slabs(const Mesh& m, const std::vector<double>& cuts)
             else if (owner[v] != s) out.shared[v] = 1;
         }
     }
-    std::vector<std::uint16_t> seen(m.vertex_count(), none);
-    for (std::size_t s = 0; s < count; ++s) {
-        Part& p = out.parts[s];
+    for (Part& p : out.parts) {
         p.locked = &out.shared;
-        for (std::uint32_t t : p.triangles)
-            for (int k = 0; k < 3; ++k) {
-                const std::uint32_t v = m.indices[3 * std::size_t(t) + std::size_t(k)];
-                if (out.shared[v] && seen[v] != s) seen[v] = std::uint16_t(s), ++p.locked_count;
-            }
+        p.locked_count = flagged_corners(m, p, out.shared);
     }
     return out;
 }
@@ -449,13 +456,7 @@ Round slab_round(const Mesh& m, double offset, std::size_t total, const Round* p
         std::size_t first = 0;
         if (prev && prev->seam_count) {
             p.first = &prev->seams;
-            std::vector<char> seen(m.vertex_count(), 0);
-            std::size_t in_part = 0;
-            for (std::uint32_t t : p.triangles)
-                for (int k = 0; k < 3; ++k) {
-                    const std::uint32_t v = m.indices[3 * std::size_t(t) + std::size_t(k)];
-                    if (prev->seams[v] && !seen[v]) seen[v] = 1, ++in_part;
-                }
+            const std::size_t in_part = flagged_corners(m, p, prev->seams);
             const std::size_t held = std::size_t(double(prev->seam_faces) * double(in_part) / double(prev->seam_count));
             first = p.triangles.size() > held ? p.triangles.size() - held : 0;
         }
