@@ -109,9 +109,6 @@ inline double PlaneTriangle::distance(double px, double py, double* bary, double
     return best;
 }
 
-// Vertex v's position.
-inline Eigen::Vector3d mesh_vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
-
 // The triangle across edge k (corners k, k+1) of every triangle, 3 per triangle, or -1 on a
 // boundary (the lowest-numbered one where an edge is used twice the same way).
 std::vector<std::int64_t> edge_neighbours(const Mesh& m);

@@ -1,6 +1,8 @@
 // The triangle mesh that crosses stages (extract -> bake -> export). Plain arrays.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -18,6 +20,9 @@ struct Mesh {
     std::size_t vertex_count() const { return positions.size() / 3; }
     std::size_t triangle_count() const { return indices.size() / 3; }
 };
+
+// Vertex v's position.
+inline Eigen::Vector3d mesh_vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
 
 // A mesh tessellated from Bezier patches (extract/tessellate.h), and for every triangle the patch
 // it lies on and its corners' (u, v) there, so that a point of the triangle can be carried to its

@@ -175,8 +175,6 @@ Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, De
 }
 
 namespace {
-Vec3 vertex(const Mesh& m, std::size_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
-
 // OpenMesh's decimater (its modules, legality checks and collapses) with OpenMesh's multiple-choice
 // step (McDecimaterT: the best of 10 random candidate halfedges a step) driven by random numbers of
 // its own: McDecimaterT draws from the process's rand(), which parts decimated side by side on
@@ -416,7 +414,7 @@ Slabs cut_into_slabs(const Mesh& m, const std::vector<double>& cuts)
         const std::uint16_t s = slab_of_bin[bin[t]];
         out.parts[s].triangles.push_back(std::uint32_t(t));
         const std::uint32_t* c = &m.indices[3 * t];
-        out.parts[s].area += 0.5 * (vertex(m, c[1]) - vertex(m, c[0])).cross(vertex(m, c[2]) - vertex(m, c[0])).norm();
+        out.parts[s].area += 0.5 * (mesh_vertex(m, c[1]) - mesh_vertex(m, c[0])).cross(mesh_vertex(m, c[2]) - mesh_vertex(m, c[0])).norm();
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t v = m.indices[3 * t + std::size_t(k)];
             if (owner[v] == none) owner[v] = s;
@@ -524,12 +522,12 @@ Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions
     std::vector<Vec3> area(nv, Vec3::Zero());
     for (std::size_t t = 0; t < out.triangle_count(); ++t) {
         const std::uint32_t* c = &out.indices[3 * t];
-        const Vec3 n = (vertex(out, c[1]) - vertex(out, c[0])).cross(vertex(out, c[2]) - vertex(out, c[0]));
+        const Vec3 n = (mesh_vertex(out, c[1]) - mesh_vertex(out, c[0])).cross(mesh_vertex(out, c[2]) - mesh_vertex(out, c[0]));
         for (int k = 0; k < 3; ++k) area[c[k]] += n;
     }
     out.normals.resize(3 * nv);
     tbb::parallel_for(std::size_t(0), nv, [&](std::size_t v) {
-        std::optional<Vec3> n = dist.normal(vertex(out, v));
+        std::optional<Vec3> n = dist.normal(mesh_vertex(out, std::uint32_t(v)));
         if (!n) n = area[v].norm() > 0 ? Vec3(area[v].normalized()) : Vec3::UnitZ();
         for (int k = 0; k < 3; ++k) out.normals[3 * v + std::size_t(k)] = float((*n)[k]);
     });
