@@ -27,7 +27,6 @@ double diff8(const Color& a, const float* b)
     return 255 * m;
 }
 double diff8(const Color& a, const Color& b) { return diff8(a, b.data()); }
-Vec3 vertex(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
 }  // namespace
 
 Consistency check_consistency(const GltfScene& asset, const LevelSet& ls, const Field* mf, const MappingParams& map, const Image& pattern, const Camera& cam,
@@ -64,7 +63,7 @@ Consistency check_consistency(const GltfScene& asset, const LevelSet& ls, const 
         if (den == 0) continue;
         const double b1 = (d.x() * e1.y() - d.y() * e1.x()) / den, b2 = (e0.x() * d.y() - e0.y() * d.x()) / den, b0 = 1 - b1 - b2;
         if (b0 < 0 || b1 < 0 || b2 < 0) continue;
-        const Vec3 V[3] = {vertex(m, tri[0]), vertex(m, tri[1]), vertex(m, tri[2])};
+        const Vec3 V[3] = {mesh_vertex(m, tri[0]), mesh_vertex(m, tri[1]), mesh_vertex(m, tri[2])};
         const Vec3 X = b0 * V[0] + b1 * V[1] + b2 * V[2];
         std::optional<RayHit> hit;
         auto off_grid = [&](const Vec3& p) { return (p.array() < v.lo().array()).any() || (p.array() > v.hi().array()).any(); };
