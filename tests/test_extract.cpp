@@ -264,23 +264,26 @@ TEST_CASE("a large mesh decimates in slabs: closed, manifold, exact count, no se
     // among them, had they stayed at Marching Cubes' density) the mean triangle area stays within
     // 25% of the whole mesh's.
     const Mesh& s = small[0];
-    auto corner = [&](std::size_t t, int k) {
-        const float* p = &s.positions[3 * std::size_t(s.indices[3 * t + std::size_t(k)])];
-        return Vec3(p[0], p[1], p[2]);
-    };
+    const std::size_t nt = s.triangle_count();
+    std::vector<double> tri_area(nt);
+    std::vector<Vec3> centroid(nt);
     double total = 0;
-    for (std::size_t t = 0; t < s.triangle_count(); ++t) total += 0.5 * (corner(t, 1) - corner(t, 0)).cross(corner(t, 2) - corner(t, 0)).norm();
-    const double mean = total / double(s.triangle_count());
+    for (std::size_t t = 0; t < nt; ++t) {
+        const Vec3 p0 = mesh_vertex(s, s.indices[3 * t]), p1 = mesh_vertex(s, s.indices[3 * t + 1]), p2 = mesh_vertex(s, s.indices[3 * t + 2]);
+        tri_area[t] = 0.5 * (p1 - p0).cross(p2 - p0).norm();
+        centroid[t] = (p0 + p1 + p2) / 3;
+        total += tri_area[t];
+    }
+    const double mean = total / double(nt);
     for (int axis = 0; axis < 3; ++axis) {
         constexpr int bands = 64;
         std::vector<double> area(bands, 0);
         std::vector<int> count(bands, 0);
         double lo = 1e30, hi = -1e30;
         for (std::size_t v = 0; v < s.vertex_count(); ++v) lo = std::min(lo, double(s.positions[3 * v + std::size_t(axis)])), hi = std::max(hi, double(s.positions[3 * v + std::size_t(axis)]));
-        for (std::size_t t = 0; t < s.triangle_count(); ++t) {
-            const double c = (corner(t, 0) + corner(t, 1) + corner(t, 2))[axis] / 3;
-            const int b = std::clamp(int((c - lo) / (hi - lo) * bands), 0, bands - 1);
-            area[std::size_t(b)] += 0.5 * (corner(t, 1) - corner(t, 0)).cross(corner(t, 2) - corner(t, 0)).norm();
+        for (std::size_t t = 0; t < nt; ++t) {
+            const int b = std::clamp(int((centroid[t][axis] - lo) / (hi - lo) * bands), 0, bands - 1);
+            area[std::size_t(b)] += tri_area[t];
             ++count[std::size_t(b)];
         }
         for (int b = 0; b < bands; ++b) {
