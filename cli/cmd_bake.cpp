@@ -423,6 +423,7 @@ void add_bake(CLI::App& app)
             DecimateOptions d;
             d.max_triangles = a->max_triangles;
             d.max_error = a->max_error;
+            d.progress = [&bar](double fr) { bar.update(fr); };
             // A carved surface is kept near the carved field's zero set, not the level set.
             mesh = carved ? decimate(mesh, CarvedDistance(*carved, a->cavity.supersample), d, &dr) : decimate(mesh, ls, d, &dr);
         }

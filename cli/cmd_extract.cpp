@@ -90,8 +90,10 @@ void add_extract(CLI::App& app)
             d.ratio = a->ratio;
             d.max_error = a->max_error;
             Progress dbar("decimate");
+            d.progress = [&dbar](double fr) { dbar.update(fr); };
             DecimateReport dr;
             mesh = decimate(mesh, ls, d, &dr);
+            dbar.finish();
             std::printf("decimated %zu -> %zu triangles in %.2f s%s; distance to the level set: max %.4g, mean %.4g %s (%zu samples)\n",
                         dr.triangles_before, dr.triangles_after, dbar.seconds(), dr.reached_target ? "" : " (the error bound stopped it before the target)",
                         dr.error.max, dr.error.mean, v.units == "unknown" ? "world units" : v.units.c_str(), dr.error.samples);

@@ -1,5 +1,6 @@
 // A progress bar on stderr for work that takes more than a second: drawn only on a terminal, so
-// logs and pipes see nothing but the tool's own lines.
+// logs and pipes see nothing but the tool's own lines, and at most ten times a second however
+// often it is told.
 #pragma once
 
 #include <chrono>
@@ -17,7 +18,8 @@ public:
     void update(double fraction)
     {
         const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-        if (!tty_ || t < 1.0) return;
+        if (!tty_ || t < 1.0 || (drawn_ && t - last_ < 0.1 && fraction < 1)) return;
+        last_ = t;
         const int width = 30, filled = int(fraction * width + 0.5);
         const double eta = fraction > 0.01 ? t * (1 - fraction) / fraction : 0;
         std::fprintf(stderr, "\r%-10s [%.*s%*s] %3d%% ETA %.0fs ", stage_.c_str(), filled, "##############################", width - filled, "",
@@ -37,6 +39,7 @@ private:
     std::chrono::steady_clock::time_point start_;
     bool tty_;
     bool drawn_ = false;
+    double last_ = 0;   // seconds in when it was last drawn
 };
 
 }  // namespace homotex::cli

@@ -10,12 +10,15 @@
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include <OpenMesh/Tools/Decimater/Observer.hh>
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <span>
 #include <vector>
 
@@ -175,6 +178,41 @@ Mesh decimate(const Mesh& in, const LevelSet& ls, const DecimateOptions& opt, De
 }
 
 namespace {
+// The faces removed so far, over all parts and rounds, for DecimateOptions::progress.
+class Tally {
+public:
+    Tally(const std::function<void(double)>& progress, std::size_t to_remove) : progress_(progress), total_(double(std::max<std::size_t>(1, to_remove))) {}
+    void removed(std::size_t faces)
+    {
+        if (!progress_) return;
+        done_ += faces;
+        // (Read under the lock: what one report says is never less than the report before.)
+        std::unique_lock lock(mutex_, std::try_to_lock);
+        if (lock) progress_(std::min(1.0, double(done_.load()) / total_));
+    }
+
+private:
+    const std::function<void(double)>& progress_;
+    double total_;
+    std::atomic<std::size_t> done_{0};
+    std::mutex mutex_;
+};
+
+// OpenMesh's way of reporting the heap's collapses (every 256th), into a Tally: two faces each.
+class HeapReport : public OpenMesh::Decimater::Observer {
+public:
+    explicit HeapReport(Tally& t) : Observer(256), tally_(t) {}
+    void notify(std::size_t step) override
+    {
+        tally_.removed(2 * (step - last_));
+        last_ = step;
+    }
+
+private:
+    Tally& tally_;
+    std::size_t last_ = 0;
+};
+
 // OpenMesh's decimater (its modules, legality checks and collapses) with OpenMesh's multiple-choice
 // step (McDecimaterT: the best of 10 random candidate halfedges a step) driven by random numbers of
 // its own: McDecimaterT draws from the process's rand(), which parts decimated side by side on
@@ -182,8 +220,8 @@ namespace {
 // all candidates (DecimaterT, deterministic) is there to finish what random picks cannot.
 class Decimater : public OpenMesh::Decimater::DecimaterT<OMesh> {
 public:
-    Decimater(OMesh& m, std::uint64_t seed)
-        : OpenMesh::Decimater::BaseDecimaterT<OMesh>(m), DecimaterT(m), faces_(m.n_faces()), state_(seed)
+    Decimater(OMesh& m, std::uint64_t seed, Tally& tally)
+        : OpenMesh::Decimater::BaseDecimaterT<OMesh>(m), DecimaterT(m), faces_(m.n_faces()), state_(seed), tally_(tally)
     {
     }
 
@@ -216,7 +254,9 @@ public:
             }
             idle = 0;
             CollapseInfo ci(m, best);
-            nf -= m.is_boundary(ci.v0v1) || m.is_boundary(ci.v1v0) ? 1 : 2;
+            const std::size_t removed = m.is_boundary(ci.v0v1) || m.is_boundary(ci.v1v0) ? 1 : 2;
+            nf -= removed;
+            if ((unreported_ += removed) >= 512) tally_.removed(unreported_), unreported_ = 0;
             preprocess_collapse(ci);
             m.collapse(best);
             for (auto f : m.vf_range(ci.v1))
@@ -247,6 +287,8 @@ private:
     }
     std::size_t faces_;
     std::uint64_t state_;
+    Tally& tally_;
+    std::size_t unreported_ = 0;   // faces removed since the last report
 };
 
 // What every part is decimated against.
@@ -273,7 +315,7 @@ struct Part {
 // vertices (it would make the part non-manifold at a vertex) stays as it is, its corners locked;
 // in a whole mesh (none locked) it is an error.
 std::vector<std::uint32_t> decimate_part(const Mesh& in, const Part& part, std::size_t first_target, std::size_t nf_target, const Bounds& b,
-                                         std::uint64_t seed, bool finish)
+                                         std::uint64_t seed, bool finish, Tally& tally)
 {
     OMesh om;
     om.request_vertex_status();
@@ -314,7 +356,9 @@ std::vector<std::uint32_t> decimate_part(const Mesh& in, const Part& part, std::
         for (int k = 0; k < 3; ++k) om.status(OMesh::VertexHandle(local[in.indices[3 * std::size_t(t) + std::size_t(k)]])).set_locked(true);
     om.update_face_normals();
 
-    Decimater dec(om, seed);
+    Decimater dec(om, seed, tally);
+    HeapReport heap_report(tally);
+    dec.set_observer(&heap_report);
     OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
     OpenMesh::Decimater::ModNormalFlippingT<OMesh>::Handle flipping;
     typename ModLevelSetT<OMesh>::Handle level;
@@ -439,7 +483,7 @@ struct Round {
     std::size_t seam_count = 0;
     std::size_t seam_faces = 0;   // what the seams' collapses will take
 };
-Round slab_round(const Mesh& m, double offset, std::size_t total, const Round* prev, const Bounds& b, std::uint64_t seed)
+Round slab_round(const Mesh& m, double offset, std::size_t total, const Round* prev, const Bounds& b, std::uint64_t seed, Tally& tally)
 {
     std::vector<double> cuts;
     for (double c = 1 - offset; c < 8; ++c) cuts.push_back(c / 8);
@@ -458,7 +502,7 @@ Round slab_round(const Mesh& m, double offset, std::size_t total, const Round* p
             const std::size_t held = std::size_t(double(prev->seam_faces) * double(in_part) / double(prev->seam_count));
             first = p.triangles.size() > held ? p.triangles.size() - held : 0;
         }
-        kept[s] = decimate_part(m, p, first, share, b, seed * 0x9e3779b97f4a7c15ull + 0x632be59bd9b4e019ull * (s + 1), false);
+        kept[s] = decimate_part(m, p, first, share, b, seed * 0x9e3779b97f4a7c15ull + 0x632be59bd9b4e019ull * (s + 1), false, tally);
     });
     std::vector<std::uint32_t> all;
     for (const auto& k : kept) all.insert(all.end(), k.begin(), k.end());
@@ -490,6 +534,7 @@ Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions
     omout().disable();
     omerr().disable();
     const Bounds bounds{dist, opt.max_error > 0 ? opt.max_error : 0.5 * dist.spacing(), opt.max_normal_deviation};
+    Tally tally(opt.progress, before - target);
 
     // A large mesh (200,000 triangles or more) is decimated in slabs side by side: cut into 8
     // across its longest axis, each slab decimated on its own, the vertices it shares with its
@@ -502,10 +547,10 @@ Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions
     const Mesh* m = &in;
     if (before >= 200000) {
         if (double(target) < 0.35 * double(before)) {
-            const Round first = slab_round(in, 0.0, 2 * target, nullptr, bounds, 1);
-            round = slab_round(first.mesh, 0.5, target, &first, bounds, 2);
+            const Round first = slab_round(in, 0.0, 2 * target, nullptr, bounds, 1, tally);
+            round = slab_round(first.mesh, 0.5, target, &first, bounds, 2, tally);
         } else {
-            round = slab_round(in, 0.0, target, nullptr, bounds, 1);
+            round = slab_round(in, 0.0, target, nullptr, bounds, 1, tally);
         }
         m = &round.mesh;
     }
@@ -515,7 +560,7 @@ Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions
     for (std::size_t t = 0; t < whole.triangles.size(); ++t) whole.triangles[t] = std::uint32_t(t);
     if (!round.seams.empty()) whole.first = &round.seams;
     std::vector<std::int64_t> renumber;
-    Mesh out = compact(*m, decimate_part(*m, whole, target, target, bounds, 1, true), renumber);
+    Mesh out = compact(*m, decimate_part(*m, whole, target, target, bounds, 1, true, tally), renumber);
 
     // Normals from the field, or where it gives none, the faces' area-weighted normal.
     const std::size_t nv = out.vertex_count();
@@ -536,6 +581,7 @@ Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions
         report->reached_target = out.triangle_count() <= target;
         report->error = surface_error(out, dist);
     }
+    if (opt.progress) opt.progress(1.0);
     return out;
 }
 

@@ -6,6 +6,7 @@
 #include "core/mesh.h"
 
 #include <cstddef>
+#include <functional>
 #include <optional>
 
 namespace homotex {
@@ -16,6 +17,9 @@ struct DecimateOptions {
     double max_error = 0;            // world units: no collapse may put the surface farther from the
                                      // level set than this (0: half the smallest voxel spacing)
     double max_normal_deviation = 60;   // degrees: a collapse may not turn a face's normal more
+    // The fraction of the collapses done, now and then, and 1 at the end; called from worker
+    // threads, one at a time. The result does not depend on it.
+    std::function<void(double)> progress;
 };
 
 // What the decimater keeps the surface close to. estimate(x): a cheap distance from x to the

@@ -231,7 +231,7 @@ TEST_CASE("decimation keeps the genus 2 solid closed, manifold and on the level 
     CHECK(same.indices == full.indices);
 }
 
-TEST_CASE("a large mesh decimates in slabs: closed, manifold, exact count, no seams left, the same at 1 and 2 threads", "[extract][decimate]")
+TEST_CASE("a large mesh decimates in slabs: closed, manifold, exact count, no seams left, the same at 1 and 2 threads, progress told", "[extract][decimate]")
 {
     // Radius 99 voxels: over 200,000 triangles, so the decimater cuts the mesh into slabs, decimates
     // them side by side with the vertices they share kept, then collapses those seams first.
@@ -244,10 +244,21 @@ TEST_CASE("a large mesh decimates in slabs: closed, manifold, exact count, no se
     d.max_triangles = 20000;
     DecimateReport r;
     Mesh small[2];
+    std::vector<double> told;   // the progress reports of the run at 2 threads (the result does not depend on them)
     for (int threads : {1, 2}) {
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-        small[threads - 1] = decimate(full, ls, d, threads == 1 ? &r : nullptr);
+        DecimateOptions o = d;
+        if (threads == 2) o.progress = [&told](double fr) { told.push_back(fr); };
+        small[threads - 1] = decimate(full, ls, o, threads == 1 ? &r : nullptr);
     }
+    // Reported as it goes (every 512 faces a slab removes, where no other report is under way),
+    // never backwards, ending at 1.
+    INFO(told.size() << " reports");
+    CHECK(told.size() > 50);
+    CHECK(std::is_sorted(told.begin(), told.end()));
+    CHECK(told.front() > 0);
+    CHECK(told.back() == 1.0);
+    CHECK(std::count(told.begin(), told.end(), 1.0) <= 2);
     CHECK(small[0].indices == small[1].indices);
     CHECK(small[0].positions == small[1].positions);
     CHECK(small[0].normals == small[1].normals);
