@@ -288,10 +288,12 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
 }
 
 // Level sets: the triangle's point, projected onto the level set (or mapped where it is, for a
-// carved surface), 8 texels at a time. Triangles wholly outside the grid are the caps that close
-// a surface at its border: the field has no surface there, but near the rim.
+// carved surface), 64 texels at a time (8 at a time was 6-9% slower on the head: each batch's
+// loops and calls cost the same however many texels they carry). Triangles wholly outside the
+// grid are the caps that close a surface at its border: the field has no surface there, but near
+// the rim.
 struct LevelSetEvaluator {
-    static constexpr std::size_t batch = 8;
+    static constexpr std::size_t batch = 64;
     struct Triangle {
         Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
         bool cap = false;

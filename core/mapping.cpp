@@ -110,7 +110,7 @@ std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* 
 void mapping_samples(const LevelSet& surface, const Field* mapping_field, const Box& box, std::span<const Vec3> X, std::span<const ProjectOptions* const> opt,
                      std::span<std::optional<SurfaceSample>> out)
 {
-    constexpr std::size_t most = 16;
+    constexpr std::size_t most = 64;
     const std::size_t n = X.size();
     HOMOTEX_CHECK(n <= most && opt.size() == n && out.size() == n, "mapping_samples: " + std::to_string(n) + " points");
     if (!mapping_field) {
@@ -125,16 +125,23 @@ void mapping_samples(const LevelSet& surface, const Field* mapping_field, const 
     // shape operator from the mapping field, or the surface's own where its gradient vanishes.
     std::optional<Vec3> P[most];
     project_to_level(surface.field, surface.iso, X, opt, std::span(P, n));
-    // The mapping field's samples at the points found, in one batch.
+    // The mapping field's samples at the points found, 16 at a time (a FieldSample is zeroed when
+    // made: an array for every point would cost a single point's call more than its evaluation).
     Vec3 found[most];
-    std::size_t m = 0;
-    for (std::size_t l = 0; l < n; ++l)
-        if (P[l]) found[m++] = *P[l];
-    FieldSample s[most];
-    mapping_field->sample(std::span<const Vec3>(found, m), std::span(s, m));
-    for (std::size_t l = 0, k = 0; l < n; ++l) {
+    std::size_t at[most], m = 0;
+    for (std::size_t l = 0; l < n; ++l) {
         out[l].reset();
-        if (P[l]) out[l] = SurfaceSample{P[l]->cwiseMax(box.lo).cwiseMin(box.hi), s[k++]};
+        if (P[l]) at[m] = l, found[m++] = *P[l];
+    }
+    constexpr std::size_t chunk = 16;
+    FieldSample s[chunk];
+    for (std::size_t k0 = 0; k0 < m; k0 += chunk) {
+        const std::size_t c = std::min(chunk, m - k0);
+        mapping_field->sample(std::span<const Vec3>(found + k0, c), std::span(s, c));
+        for (std::size_t k = 0; k < c; ++k) {
+            const std::size_t l = at[k0 + k];
+            out[l] = SurfaceSample{P[l]->cwiseMax(box.lo).cwiseMin(box.hi), s[k]};
+        }
     }
     for (std::size_t l = 0; l < n; ++l) {
         if (!out[l] || out[l]->s.grad.squaredNorm() > 0) continue;

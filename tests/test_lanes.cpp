@@ -103,9 +103,9 @@ TEST_CASE("mapping_samples and the batched projection give the one-point results
     near.max_distance = 0.5;   // some points too far: they fail, the batch must fail them too
     long found = 0, missed = 0;
     for (int round = 0; round < 300; ++round) {
-        const std::size_t n = 1 + std::size_t(round % 16);
-        Vec3 X[16];
-        const ProjectOptions* po[16];
+        const std::size_t n = 1 + std::size_t(round % 64);   // up to the most they take (the mapping field sampled 16 at a time)
+        Vec3 X[64];
+        const ProjectOptions* po[64];
         for (std::size_t l = 0; l < n; ++l) {
             const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized();
             X[l] = Vec3(50, 50, 50) + (30 + 2 * u(rng)) * d;
@@ -113,10 +113,10 @@ TEST_CASE("mapping_samples and the batched projection give the one-point results
         }
         const std::span<const Vec3> xs(X, n);
         const std::span<const ProjectOptions* const> ps(po, n);
-        std::optional<Vec3> P[16];
+        std::optional<Vec3> P[64];
         project_to_level(f, m.iso, xs, ps, std::span(P, n));
         for (const Field* mf : {static_cast<const Field*>(nullptr), &sf}) {
-            std::optional<SurfaceSample> q[16];
+            std::optional<SurfaceSample> q[64];
             mapping_samples(ls, mf, box, xs, ps, std::span(q, n));
             for (std::size_t l = 0; l < n; ++l) {
                 const std::optional<Vec3> one = project_to_level(f, m.iso, X[l], *po[l]);
@@ -139,6 +139,6 @@ TEST_CASE("mapping_samples and the batched projection give the one-point results
             }
         }
     }
-    CHECK(found > 2000);
-    CHECK(missed > 100);
+    CHECK(found > 10000);
+    CHECK(missed > 1000);
 }
