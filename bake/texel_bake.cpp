@@ -177,26 +177,29 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
         for (std::size_t i = 0; i < c.triangles.size(); ++i) local[c.triangles[i]] = std::uint32_t(i);
 
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, atlas.charts.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+        // The evaluator and the batch, made once for the range's charts (tens of kilobytes each,
+        // zeroed when made): nothing in them carries from one chart to the next.
+        auto ev = make_evaluator();
+        using Ev = decltype(ev);
+        // Batches go through map_lanes (the same bits as shade_frame, fewer instructions).
+        const bool lanes = Ev::batch > 1 && opt.map.kind == MappingKind::homotopy;
+        const FrameAt frame_at = [&ev](const Vec3& X) { return ev.near(X); };
+        // The texels waiting for evaluation, and their results.
+        struct Pending {
+            int x, y;
+            double dist;
+        };
+        std::array<Pending, Ev::batch> pending;
+        std::array<Evaluated, Ev::batch> evaluated;
+        std::array<LanePoint, Ev::batch> points;
+        std::array<Vec2, Ev::batch> uv;
+        std::vector<PlaneTriangle> tris;
         for (std::size_t ci = r.begin(); ci != r.end(); ++ci) {
             const Chart& c = atlas.charts[ci];
             ChartOut& o = out[ci];
             const std::vector<std::int32_t>& owner = atlas.owner[std::size_t(c.page)];
             const int pw = atlas.pages[std::size_t(c.page)][0], ph = atlas.pages[std::size_t(c.page)][1];
             Image& page = res.pages[std::size_t(c.page)];
-            auto ev = make_evaluator();
-            using Ev = decltype(ev);
-            // Batches go through map_lanes (the same bits as shade_frame, fewer instructions).
-            const bool lanes = Ev::batch > 1 && opt.map.kind == MappingKind::homotopy;
-            const FrameAt frame_at = [&ev](const Vec3& X) { return ev.near(X); };
-            // The texels waiting for evaluation, and their results.
-            struct Pending {
-                int x, y;
-                double dist;
-            };
-            std::array<Pending, Ev::batch> pending;
-            std::array<Evaluated, Ev::batch> evaluated;
-            std::array<LanePoint, Ev::batch> points;
-            std::array<Vec2, Ev::batch> uv;
             std::size_t n = 0;
             auto flush = [&] {
                 ev.frames(std::span(evaluated.data(), n));
@@ -232,7 +235,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
             // The chart's triangles laid out for distance queries, and the evaluator's view of
             // them, made once for the chart (a loop of independent steps, so the memory they read
             // arrives in parallel; the texels revisit each triangle on every row it spans).
-            std::vector<PlaneTriangle> tris;
+            tris.clear();
             tris.reserve(c.triangles.size());
             for (const std::uint32_t t : c.triangles) {
                 __builtin_prefetch(&local[t]);   // read by every texel of the triangle
@@ -332,7 +335,8 @@ struct LevelSetEvaluator {
     }
     void chart(std::span<const std::uint32_t> ts)
     {
-        triangles = std::vector<Triangle>(ts.size());   // (the planes point into it: no reallocation after this)
+        triangles.clear();   // (the planes point into it: no reallocation after this)
+        triangles.resize(ts.size());
         auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
         for (std::size_t i = 0; i < ts.size(); ++i) {
             Triangle& tr = triangles[i];
