@@ -126,7 +126,7 @@ void mapping_samples(const LevelSet& surface, const Field* mapping_field, const 
     std::optional<Vec3> P[most];
     project_to_level(surface.field, surface.iso, X, opt, std::span(P, n));
     // The mapping field's samples at the points found, 16 at a time (a FieldSample is zeroed when
-    // made: an array for every point would cost a single point's call more than its evaluation).
+    // made: an array of 64 would zero 6.7 KB on every call, a single point's included).
     Vec3 found[most];
     std::size_t at[most], m = 0;
     for (std::size_t l = 0; l < n; ++l) {
