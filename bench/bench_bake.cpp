@@ -28,7 +28,7 @@ int main(int argc, char** argv)
     const std::string path = argc > 1 ? argv[1] : std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz";
     const double iso = argc > 2 ? std::stod(argv[2]) : 35.0;
     const Volume v = fill_cavities(read_volume(path), iso, Inside::greater);
-    const Field f(v);
+    const Field f(v, 3);   // (as homotex bake makes it)
     const LevelSet ls{f, iso};
     MarchingCubesOptions mo;
     mo.iso = iso;

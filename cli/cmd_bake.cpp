@@ -368,7 +368,9 @@ void add_bake(CLI::App& app)
         const Volume v = a->outer ? fill_outer(a->in.path, input, iso, inside, &fill) : input;
         seconds["read"] = now_since(t0);
 
-        const Field f(v);
+        // (Padded: the caps that close the surface half a voxel outside the grid, and the Newton
+        // steps near them, are evaluated from whole rows, not through clamped indices.)
+        const Field f(v, 3);
         const LevelSet ls{f, iso, inside};
         // The mapping's variables from a smoothed copy (--pattern-smooth): needed before carving.
         t0 = std::chrono::steady_clock::now();

@@ -90,7 +90,9 @@ void add_raycast(CLI::App& app)
         const double iso = a->iso ? *a->iso : double(st.suggested_iso);
         check_iso_in_range(a->in.path, iso, st);
         const Volume v = a->outer ? fill_outer(a->in.path, input, iso, inside) : input;
-        const Field f(v);
+        // (Padded, as bake makes it: the ray steps and hits at the grid's faces and just beyond
+        // them are evaluated from whole rows, not through clamped indices.)
+        const Field f(v, 3);
         const LevelSet ls{f, iso, inside};
         const SurfaceBoxInfo sb = surface_box(ls, a->in.path);
         std::optional<Volume> smoothed;

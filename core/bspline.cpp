@@ -16,6 +16,17 @@
 
 namespace homotex {
 
+// Where the rows are read from: the volume's samples, or the field's padded copy of them (the
+// edge samples repeated `pad` times beyond every face). `origin` is where sample (0, 0, 0) of the
+// volume is in it, so sample (i, j, k) is at origin + k sz + j sy + i for -pad <= i < nx + pad
+// (and the same for j, k).
+struct FieldRows {
+    const float* origin;
+    std::ptrdiff_t sy, sz;
+    long pad, nx, ny, nz;
+    const float* at(long x, long y, long z) const { return origin + std::ptrdiff_t(z) * sz + std::ptrdiff_t(y) * sy + std::ptrdiff_t(x); }
+};
+
 namespace {
 using V4 = double __attribute__((vector_size(32)));
 using F4 = float __attribute__((vector_size(16)));
@@ -159,31 +170,30 @@ inline void reduce(const Row& row, const Placed<Order>* const* p, const V4& scal
     }
 }
 
+// Every one of the point's 4 x 4 x 4 samples is in the rows (no index needs clamping).
 template <int Order>
-inline bool unclamped(const Volume& v, const Placed<Order>& p)
+inline bool unclamped(const FieldRows& g, const Placed<Order>& p)
 {
-    return p.x0 >= 0 && p.y0 >= 0 && p.z0 >= 0 && p.x0 + 3 < v.nx && p.y0 + 3 < v.ny && p.z0 + 3 < v.nz;
+    return p.x0 >= -g.pad && p.y0 >= -g.pad && p.z0 >= -g.pad && p.x0 + 3 < g.nx + g.pad && p.y0 + 3 < g.ny + g.pad && p.z0 + 3 < g.nz + g.pad;
 }
 
-// N points wholly inside the grid (every one of their 4 x 4 x 4 samples unclamped), their rows
-// read straight from memory.
+// N points wholly inside the rows, their rows read straight from memory.
 template <int Order, int N>
-inline void reduce_inside(const Volume& v, const Placed<Order>* const* p, const V4& scale, Reduced* out)
+inline void reduce_inside(const FieldRows& g, const Placed<Order>* const* p, const V4& scale, Reduced* out)
 {
-    const std::size_t sy = std::size_t(v.nx), sz = std::size_t(v.nx) * std::size_t(v.ny);
     const float* corner[N];
-    for (int n = 0; n < N; ++n) corner[n] = v.data.data() + std::size_t(p[n]->z0) * sz + std::size_t(p[n]->y0) * sy + std::size_t(p[n]->x0);
-    reduce<Order, N>([&](int n, int c, int b) { return load_row(corner[n] + std::size_t(c) * sz + std::size_t(b) * sy); }, p, scale, out);
+    for (int n = 0; n < N; ++n) corner[n] = g.at(p[n]->x0, p[n]->y0, p[n]->z0);
+    reduce<Order, N>([&](int n, int c, int b) { return load_row(corner[n] + std::ptrdiff_t(c) * g.sz + std::ptrdiff_t(b) * g.sy); }, p, scale, out);
 }
 
-// One point anywhere: inside the grid as above, at the border through clamped indices.
+// One point anywhere: inside the rows as above, beyond them through clamped indices into the volume.
 template <int Order>
-inline Reduced reduce_one(const Volume& v, const Placed<Order>& p, const V4& scale)
+inline Reduced reduce_one(const Volume& v, const FieldRows& g, const Placed<Order>& p, const V4& scale)
 {
     Reduced out;
-    if (unclamped(v, p)) {
+    if (unclamped(g, p)) {
         const Placed<Order>* q = &p;
-        reduce_inside<Order, 1>(v, &q, scale, &out);
+        reduce_inside<Order, 1>(g, &q, scale, &out);
         return out;
     }
     const std::size_t sy = std::size_t(v.nx), sz = std::size_t(v.nx) * std::size_t(v.ny);
@@ -238,11 +248,11 @@ HOMOTEX_TARGET_512 V4 half(__m512d x, int h) { return (V4)(h == 0 ? _mm512_castp
 }  // namespace z
 
 template <int Order>
-__attribute__((target("avx512f"))) void reduce_pair_512(const Volume& v, const Placed<Order>* const* p, const V4& scale, Reduced* out)
+__attribute__((target("avx512f"))) void reduce_pair_512(const FieldRows& g, const Placed<Order>* const* p, const V4& scale, Reduced* out)
 {
-    const std::size_t sy = std::size_t(v.nx), sz = std::size_t(v.nx) * std::size_t(v.ny);
+    const std::ptrdiff_t sy = g.sy, sz = g.sz;
     const float* corner[2];
-    for (int n = 0; n < 2; ++n) corner[n] = v.data.data() + std::size_t(p[n]->z0) * sz + std::size_t(p[n]->y0) * sy + std::size_t(p[n]->x0);
+    for (int n = 0; n < 2; ++n) corner[n] = g.at(p[n]->x0, p[n]->y0, p[n]->z0);
     const AxisWeights &y0 = p[0]->by, &y1 = p[1]->by, &z0 = p[0]->bz, &z1 = p[1]->bz;
     __m512d wy[4], dy[4], ddy[4];
     for (int k = 0; k < 4; ++k) {
@@ -254,7 +264,7 @@ __attribute__((target("avx512f"))) void reduce_pair_512(const Volume& v, const P
     __m512d r = zero, ry = zero, rz = zero, ryy = zero, ryz = zero, rzz = zero;
 #pragma GCC unroll 4
     for (int c = 0; c < 4; ++c) {
-        const std::size_t o = std::size_t(c) * sz;
+        const std::ptrdiff_t o = std::ptrdiff_t(c) * sz;
         const __m512d q0 = z::rows(corner[0] + o, corner[1] + o), q1 = z::rows(corner[0] + o + sy, corner[1] + o + sy),
                       q2 = z::rows(corner[0] + o + 2 * sy, corner[1] + o + 2 * sy), q3 = z::rows(corner[0] + o + 3 * sy, corner[1] + o + 3 * sy);
         const __m512d wz = z::two(z0.w[c], z1.w[c]);
@@ -300,7 +310,7 @@ const bool avx512_pairs = [] {
 // The evaluations of n <= 16 points, in pairs where both are inside the grid: out[i] is what
 // reduce_one(place(x[i])) gives, bit for bit.
 template <int Order>
-inline void reduce_many(const Volume& v, const Vec3& inv_spacing, const Vec3* x, std::size_t n, Reduced* out)
+inline void reduce_many(const Volume& v, const FieldRows& g, const Vec3& inv_spacing, const Vec3* x, std::size_t n, Reduced* out)
 {
     const V4 scale = {1, inv_spacing.x(), inv_spacing.y(), inv_spacing.z()};
     Placed<Order> p[16];
@@ -308,21 +318,21 @@ inline void reduce_many(const Volume& v, const Vec3& inv_spacing, const Vec3* x,
     std::size_t at[16], m = 0;
     for (std::size_t i = 0; i < n; ++i) {
         place<Order>(v, inv_spacing, x[i], p[i]);
-        if (unclamped(v, p[i])) inside[m] = &p[i], at[m++] = i;
-        else out[i] = reduce_one<Order>(v, p[i], scale);
+        if (unclamped(g, p[i])) inside[m] = &p[i], at[m++] = i;
+        else out[i] = reduce_one<Order>(v, g, p[i], scale);
     }
     std::size_t k = 0;
     for (; k + 2 <= m; k += 2) {
         Reduced r[2];
 #if defined(__AVX2__) && defined(__FMA__)
-        if (avx512_pairs) reduce_pair_512<Order>(v, inside + k, scale, r);
+        if (avx512_pairs) reduce_pair_512<Order>(g, inside + k, scale, r);
         else
 #endif
-            reduce_inside<Order, 2>(v, inside + k, scale, r);
+            reduce_inside<Order, 2>(g, inside + k, scale, r);
         out[at[k]] = r[0];
         out[at[k + 1]] = r[1];
     }
-    if (k < m) reduce_inside<Order, 1>(v, inside + k, scale, out + at[k]);
+    if (k < m) reduce_inside<Order, 1>(g, inside + k, scale, out + at[k]);
 }
 
 inline Mat3 hessian(const Reduced& r, const Vec3& is)
@@ -348,6 +358,25 @@ BSplineWeights bspline_weights(double t)
 
 Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
 
+Field::Field(const Volume& v, int pad) : v_(v), inv_spacing_(v.spacing.cwiseInverse()), pad_(pad)
+{
+    HOMOTEX_CHECK(pad >= 0, "Field: pad " + std::to_string(pad));
+    if (pad == 0) return;
+    const long nx = v.nx + 2L * pad, ny = v.ny + 2L * pad, nz = v.nz + 2L * pad;
+    padded_.resize(std::size_t(nx) * std::size_t(ny) * std::size_t(nz));
+    // Row by row, each a run of the volume's row between its repeated end samples.
+    tbb::parallel_for(0L, nz, [&](long k) {
+        const int sk = int(std::clamp<long>(k - pad, 0, v.nz - 1));
+        for (long j = 0; j < ny; ++j) {
+            const float* src = &v.data[v.index(0, int(std::clamp<long>(j - pad, 0, v.ny - 1)), sk)];
+            float* dst = &padded_[std::size_t((k * ny + j) * nx)];
+            std::fill(dst, dst + pad, src[0]);
+            std::copy(src, src + v.nx, dst + pad);
+            std::fill(dst + pad + v.nx, dst + nx, src[v.nx - 1]);
+        }
+    });
+}
+
 namespace {
 template <int Order>
 inline FieldSample unpack(const Reduced& r, const Vec3& is)
@@ -369,41 +398,48 @@ inline FieldSample unpack(const Reduced& r, const Vec3& is)
 // grid (every one of the 4 x 4 x 4 samples unclamped, nearly every call) the rows are read straight
 // from memory; at the border through clamped indices.
 template <int Order>
-inline FieldSample evaluate(const Volume& v, const Vec3& is, const Vec3& x)
+inline FieldSample evaluate(const Volume& v, const FieldRows& g, const Vec3& is, const Vec3& x)
 {
     Placed<Order> p;
     place<Order>(v, is, x, p);
-    return unpack<Order>(reduce_one<Order>(v, p, V4{1, is.x(), is.y(), is.z()}), is);
+    return unpack<Order>(reduce_one<Order>(v, g, p, V4{1, is.x(), is.y(), is.z()}), is);
 }
 
 // A batch in chunks of up to 16 points (the reductions' results on the stack).
 template <int Order, class Emit>
-inline void evaluate_many(const Volume& v, const Vec3& is, std::span<const Vec3> x, const Emit& emit)
+inline void evaluate_many(const Volume& v, const FieldRows& g, const Vec3& is, std::span<const Vec3> x, const Emit& emit)
 {
     constexpr std::size_t chunk = 16;
     Reduced r[chunk];
     for (std::size_t at = 0; at < x.size(); at += chunk) {
         const std::size_t n = std::min(chunk, x.size() - at);
-        reduce_many<Order>(v, is, x.data() + at, n, r);
+        reduce_many<Order>(v, g, is, x.data() + at, n, r);
         for (std::size_t i = 0; i < n; ++i) emit(at + i, r[i]);
     }
 }
 }  // namespace
 
-FieldSample Field::sample(const Vec3& x) const { return evaluate<2>(v_, inv_spacing_, x); }
-FieldSample Field::value_gradient(const Vec3& x) const { return evaluate<1>(v_, inv_spacing_, x); }
-double Field::value(const Vec3& x) const { return evaluate<0>(v_, inv_spacing_, x).value; }
+FieldRows Field::rows() const
+{
+    const std::ptrdiff_t p = pad_, sy = std::ptrdiff_t(v_.nx) + 2 * p, sz = sy * (std::ptrdiff_t(v_.ny) + 2 * p);
+    const float* origin = pad_ > 0 ? padded_.data() + p * sz + p * sy + p : v_.data.data();
+    return FieldRows{origin, pad_ > 0 ? sy : v_.nx, pad_ > 0 ? sz : std::ptrdiff_t(v_.nx) * v_.ny, pad_, v_.nx, v_.ny, v_.nz};
+}
+
+FieldSample Field::sample(const Vec3& x) const { return evaluate<2>(v_, rows(), inv_spacing_, x); }
+FieldSample Field::value_gradient(const Vec3& x) const { return evaluate<1>(v_, rows(), inv_spacing_, x); }
+double Field::value(const Vec3& x) const { return evaluate<0>(v_, rows(), inv_spacing_, x).value; }
 
 void Field::sample(std::span<const Vec3> x, std::span<FieldSample> out) const
 {
     HOMOTEX_CHECK(out.size() == x.size(), "Field::sample: " + std::to_string(x.size()) + " points, " + std::to_string(out.size()) + " results");
-    evaluate_many<2>(v_, inv_spacing_, x, [&](std::size_t i, const Reduced& r) { out[i] = unpack<2>(r, inv_spacing_); });
+    evaluate_many<2>(v_, rows(), inv_spacing_, x, [&](std::size_t i, const Reduced& r) { out[i] = unpack<2>(r, inv_spacing_); });
 }
 
 void Field::value_gradient(std::span<const Vec3> x, std::span<double> value, std::span<Vec3> grad) const
 {
     HOMOTEX_CHECK(value.size() == x.size() && grad.size() == x.size(), "Field::value_gradient: " + std::to_string(x.size()) + " points");
-    evaluate_many<1>(v_, inv_spacing_, x, [&](std::size_t i, const Reduced& r) {
+    evaluate_many<1>(v_, rows(), inv_spacing_, x, [&](std::size_t i, const Reduced& r) {
         value[i] = r.v[0];
         grad[i] = Vec3(r.v[1], r.v[2], r.v[3]);
     });

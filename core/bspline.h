@@ -6,6 +6,7 @@
 #include "core/volume.h"
 
 #include <span>
+#include <vector>
 
 namespace homotex {
 
@@ -22,10 +23,17 @@ struct BSplineWeights {
 };
 BSplineWeights bspline_weights(double tau);
 
+struct FieldRows;   // (internal: where an evaluation reads its samples)
+
 // A view of a Volume as a continuous field. Holds a reference: the Volume must outlive it.
 class Field {
 public:
     explicit Field(const Volume& v);
+    // The same field, evaluated from a copy of v's samples with the edge samples repeated `pad`
+    // times beyond every face (what the clamp reads there): points up to pad - 2 samples outside
+    // the grid are evaluated from whole rows in memory, not through clamped indices, with the
+    // same bits as Field(v). Costs the copy (v's size and a few per cent); pad >= 0.
+    Field(const Volume& v, int pad);
 
     // Value, gradient and Hessian at world position x. Thread-safe (const, no state).
     FieldSample sample(const Vec3& x) const;
@@ -44,8 +52,11 @@ public:
     double min_spacing() const { return v_.spacing.minCoeff(); }
 
 private:
+    FieldRows rows() const;
     const Volume& v_;
     Vec3 inv_spacing_;
+    int pad_ = 0;
+    std::vector<float> padded_;   // with pad_ > 0: v_'s samples, padded as above
 };
 
 // The field's value at every sample position, (V[-1] + 4 V[0] + V[1]) / 6 along each axis with

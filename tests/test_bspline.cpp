@@ -155,6 +155,35 @@ TEST_CASE("a batch of points gets what each point gets alone, bit for bit, insid
     }
 }
 
+TEST_CASE("a field over padded rows gets the bits of the plain field, inside the grid, within the padding and beyond it", "[bspline]")
+{
+    const Volume v = make_volume(11, 9, 8, Vec3(0.7, 1.3, 2.1), Vec3(-3, 5, 1), smooth);
+    const Field plain(v);
+    for (const int pad : {0, 1, 3}) {
+        const Field padded(v, pad);
+        // Points on a lattice from 6 samples before the grid to 6 beyond it on every axis: wholly
+        // inside, within the padding (read from whole rows) and beyond it (clamped indices).
+        std::vector<Vec3> x;
+        for (double a = -6.3; a < 17; a += 1.37)
+            for (double b = -6.1; b < 15; b += 2.11)
+                for (double c = -5.7; c < 14; c += 1.93) x.push_back(v.origin + Vec3(a, b, c).cwiseProduct(v.spacing));
+        REQUIRE(x.size() > 1000);
+        std::vector<FieldSample> s(x.size());
+        std::vector<double> value(x.size());
+        std::vector<Vec3> grad(x.size());
+        padded.sample(std::span(x), std::span(s));
+        padded.value_gradient(std::span(x), std::span(value), std::span(grad));
+        long differ = 0;
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            const FieldSample one = plain.sample(x[i]), vg = plain.value_gradient(x[i]);
+            const bool same = s[i].value == one.value && s[i].grad == one.grad && s[i].hess == one.hess && value[i] == vg.value && grad[i] == vg.grad &&
+                              padded.sample(x[i]).hess == one.hess && padded.value(x[i]) == plain.value(x[i]);
+            differ += same ? 0 : 1;
+        }
+        CHECK(differ == 0);
+    }
+}
+
 TEST_CASE("gaussian_smooth keeps a linear field, at every k-th sample, with the edge samples repeated beyond every face", "[bspline]")
 {
     const Volume v = make_volume(40, 30, 20, Vec3(1, 1.5, 2), Vec3(-3, 5, 1), linear);
