@@ -54,7 +54,7 @@ Color mean_colour(const Image& img)
 // A texel's evaluation: the point it is mapped at and what the frame there is made of.
 struct Evaluated {
     Vec3 P = Vec3::Zero();
-    std::optional<FieldSample> sample;     // the frame is frame_from_sample(P, *sample, inside) ...
+    const FieldSample* sample = nullptr;   // the frame is frame_from_sample(P, *sample, inside) (the evaluator's, until its next batch) ...
     std::optional<SurfaceFrame> frame;     // ... or this one ...
     const SurfaceFrame* plane = nullptr;   // ... or this one (the triangle's plane) moved to P
     bool planar = false;   // mapped with the triangle's own plane
@@ -103,7 +103,7 @@ private:
 // would be zeroed and copied for every texel.)
 void set_planar(Evaluated& e, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
-    e.sample.reset();
+    e.sample = nullptr;
     e.frame.reset();
     e.plane = &plane.frame();
     e.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
@@ -113,7 +113,7 @@ void set_planar(Evaluated& e, TrianglePlane& plane, const Vec3& X, const Box& bo
 void set_evaluated(Evaluated& e, std::optional<SurfaceFrame>&& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
     if (!frame) return set_planar(e, plane, X, box);
-    e.sample.reset();
+    e.sample = nullptr;
     e.plane = nullptr;
     e.P = frame->P;
     e.moved2 = (frame->P - X).squaredNorm();
@@ -126,7 +126,7 @@ void set_evaluated(Evaluated& e, const SurfaceSample& q, const Vec3& X)
     e.plane = nullptr;
     e.P = q.P;
     e.moved2 = (q.P - X).squaredNorm();
-    e.sample = q.s;
+    e.sample = &q.s;   // (not a copy: 2.5% of a texel's time on 1 thread)
     e.planar = false;
 }
 
@@ -135,6 +135,7 @@ void set_evaluated(Evaluated& e, const SurfaceSample& q, const Vec3& X)
 //   void chart(std::span<const std::uint32_t> t)    the chart's triangles (texels name them by position in t)
 //   void add(std::size_t i, const double b[3], double dist)  a texel of triangle t[i] at barycentric b (dist > 0: gutter)
 //   void frames(std::span<Evaluated> out)           the frames of the texels added, in order; then none
+//                                                   (their samples the evaluator's, until its next call)
 //   std::optional<SurfaceFrame> near(const Vec3& X) the frame nearest X (measure_scale's steps)
 template <class MakeEvaluator>
 TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt, Inside inside, const MakeEvaluator& make_evaluator)
@@ -207,7 +208,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                     // The homotopy mapping, four texels at a time in the lanes of one computation.
                     for (std::size_t l = 0; l < n; ++l) {
                         const Evaluated& e = evaluated[l];
-                        points[l] = {e.P, e.sample ? &*e.sample : nullptr, e.sample ? nullptr : e.given()};
+                        points[l] = {e.P, e.sample, e.sample ? nullptr : e.given()};
                     }
                     for (std::size_t k = 0; k < n; k += map_lanes_width) {
                         const std::size_t m = std::min(map_lanes_width, n - k);
