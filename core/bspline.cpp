@@ -2,6 +2,7 @@
 #include "core/bspline.h"
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 #include <algorithm>
 #include <cmath>
@@ -363,6 +364,7 @@ Field::Field(const Volume& v, int pad) : v_(v), inv_spacing_(v.spacing.cwiseInve
     HOMOTEX_CHECK(pad >= 0, "Field: pad " + std::to_string(pad));
     if (pad == 0) return;
     const long nx = v.nx + 2L * pad, ny = v.ny + 2L * pad, nz = v.nz + 2L * pad;
+    reserve_huge(padded_, std::size_t(nx) * std::size_t(ny) * std::size_t(nz));
     padded_.resize(std::size_t(nx) * std::size_t(ny) * std::size_t(nz));
     // Row by row, each a run of the volume's row between its repeated end samples.
     tbb::parallel_for(0L, nz, [&](long k) {
