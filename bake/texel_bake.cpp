@@ -55,11 +55,11 @@ Color mean_colour(const Image& img)
 struct Evaluated {
     Vec3 P = Vec3::Zero();
     const FieldSample* sample = nullptr;   // the frame is frame_from_sample(P, *sample, inside) (the evaluator's, until its next batch) ...
-    std::optional<SurfaceFrame> frame;     // ... or this one ...
+    const SurfaceFrame* frame = nullptr;   // ... or this one (the evaluator's, as the sample) ...
     const SurfaceFrame* plane = nullptr;   // ... or this one (the triangle's plane) moved to P
     bool planar = false;   // mapped with the triangle's own plane
     double moved2 = 0;     // squared world units from the triangle's point to the frame's
-    const SurfaceFrame* given() const { return frame ? &*frame : plane; }
+    const SurfaceFrame* given() const { return frame ? frame : plane; }
     SurfaceFrame made(Inside inside) const
     {
         if (sample) return frame_from_sample(P, *sample, inside);
@@ -104,25 +104,25 @@ private:
 void set_planar(Evaluated& e, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
     e.sample = nullptr;
-    e.frame.reset();
+    e.frame = nullptr;
     e.plane = &plane.frame();
     e.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
     e.planar = true;
     e.moved2 = 0;
 }
-void set_evaluated(Evaluated& e, std::optional<SurfaceFrame>&& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
+void set_evaluated(Evaluated& e, const std::optional<SurfaceFrame>& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
     if (!frame) return set_planar(e, plane, X, box);
     e.sample = nullptr;
     e.plane = nullptr;
     e.P = frame->P;
     e.moved2 = (frame->P - X).squaredNorm();
-    e.frame = std::move(frame);
+    e.frame = &*frame;
     e.planar = false;
 }
 void set_evaluated(Evaluated& e, const SurfaceSample& q, const Vec3& X)
 {
-    e.frame.reset();
+    e.frame = nullptr;
     e.plane = nullptr;
     e.P = q.P;
     e.moved2 = (q.P - X).squaredNorm();
@@ -319,6 +319,7 @@ struct LevelSetEvaluator {
     std::array<Vec3, batch> X;                     // the texels' points on their triangles
     std::array<const ProjectOptions*, batch> po;   // and how far they may move
     std::array<std::optional<SurfaceSample>, batch> q;   // the batch's samples (kept: not made anew for every batch)
+    std::array<std::optional<SurfaceFrame>, batch> made;   // and frames, where a texel has no sample
     std::size_t n = 0;
 
     LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
@@ -366,7 +367,8 @@ struct LevelSetEvaluator {
                 set_evaluated(out[l], *q[l], X[l]);
                 continue;
             }
-            std::optional<SurfaceFrame> f;
+            std::optional<SurfaceFrame>& f = made[l];
+            f.reset();
             if (!opt.project) f = mapping_frame_at(surface, opt.mapping_field, opt.map.box, X[l]);
             if (!f && !tr.cap && ln.dist > 0) {
                 // Beyond a sharp feature the extrapolated point can miss: try the nearest point of the triangle.
@@ -376,7 +378,7 @@ struct LevelSetEvaluator {
                 f = near((c[0] * tr.P[0] + c[1] * tr.P[1] + c[2] * tr.P[2]) / s);
             }
             // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
-            set_evaluated(out[l], std::move(f), tr.plane, X[l], opt.map.box);
+            set_evaluated(out[l], f, tr.plane, X[l], opt.map.box);
         }
         n = 0;
     }
@@ -398,6 +400,7 @@ struct PatchEvaluator {
     TrianglePlane plane{};
     Vec2 last = Vec2::Zero();   // the last texel's (u, v): where near() starts
     Vec3 X = Vec3::Zero();      // the last texel's point on the triangle
+    std::optional<SurfaceFrame> made{};           // the last texel's frame
     std::span<const std::uint32_t> triangles{};   // the chart's
     std::uint32_t current = std::uint32_t(-1);  // the triangle P, q and plane are of
 
@@ -423,7 +426,9 @@ struct PatchEvaluator {
     }
     void frames(std::span<Evaluated> out)
     {
-        if (!out.empty()) set_evaluated(out[0], at(last.x(), last.y()), plane, X, opt.map.box);
+        if (out.empty()) return;
+        made = at(last.x(), last.y());
+        set_evaluated(out[0], made, plane, X, opt.map.box);
     }
     // Gauss-Newton on |S(u, v) - X|^2 from the last texel's (u, v).
     std::optional<SurfaceFrame> near(const Vec3& X) const
