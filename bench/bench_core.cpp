@@ -1,6 +1,8 @@
 // Core throughput: B-spline samples (value + gradient + Hessian) and full mapping evaluations
 // (projection onto the level set, frame, wall, J, S, homotopy, bilinear pattern lookup) per second,
-// at 1 and at all threads, on the MRI head. Not a test: numbers for README.md.
+// at 1 and at all threads, on the MRI head; and the field's batched evaluations as the baker asks
+// for them (64 points 0.19 mm apart, a run of texels) in nanoseconds a point on 1 thread. Not a
+// test: numbers for README.md.
 //
 //   build/bench/bench_core [VOLUME] [ISO]     (default: ch2.nii.gz at iso 35)
 #include "core/mapping.h"
@@ -48,6 +50,38 @@ int main(int argc, char** argv)
                 if ((g.at(i, j, k) >= iso) != (g.at(i + 1, j, k) >= iso)) pts.push_back(v.position(i, j, k) + Vec3(0.5 * v.spacing.x(), 0, 0));
     const std::size_t n = pts.size();
     std::printf("%s at iso %g: %zu surface points\n", path.c_str(), iso, n);
+
+    {
+        // Batches of 64 points along a line through every 64th surface point, 0.19 mm apart (the
+        // head's texel size at 12 mm a pattern instance): the field's rows stay in the cache, as
+        // they do for a chart's texels.
+        const Field padded(v, 3);   // (as homotex bake makes it)
+        constexpr std::size_t batch = 64;
+        std::vector<Vec3> x(batch);
+        std::vector<double> value(batch);
+        std::vector<Vec3> grad(batch);
+        std::vector<FieldSample> s(batch);
+        double acc = 0, tv = 0, th = 0;
+        long points = 0;
+        for (std::size_t c = 0; c < n; c += batch) {
+            for (std::size_t i = 0; i < batch; ++i) x[i] = pts[c] + double(i) * Vec3(0.19, 0.05, 0.03);
+            auto t0 = std::chrono::steady_clock::now();
+            for (int r = 0; r < 20; ++r) {
+                padded.value_gradient(x, value, grad);
+                acc += value[std::size_t(r)];
+            }
+            tv += seconds_since(t0);
+            t0 = std::chrono::steady_clock::now();
+            for (int r = 0; r < 20; ++r) {
+                padded.sample(x, s);
+                acc += s[std::size_t(r)].value;
+            }
+            th += seconds_since(t0);
+            points += 20 * long(batch);
+        }
+        std::printf("1 thread, batches of %zu points 0.19 mm apart: value and gradient %.1f ns a point, with the Hessian %.1f ns (%g)\n", batch, tv / double(points) * 1e9,
+                    th / double(points) * 1e9, acc);
+    }
 
     const int max_threads = tbb::info::default_concurrency();
     for (int threads : {1, max_threads}) {
