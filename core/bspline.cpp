@@ -2,7 +2,6 @@
 #include "core/bspline.h"
 
 #include "core/error.h"
-#include "core/huge_pages.h"
 
 #include <algorithm>
 #include <cmath>
@@ -362,21 +361,7 @@ Field::Field(const Volume& v) : v_(v), inv_spacing_(v.spacing.cwiseInverse()) {}
 Field::Field(const Volume& v, int pad) : v_(v), inv_spacing_(v.spacing.cwiseInverse()), pad_(pad)
 {
     HOMOTEX_CHECK(pad >= 0, "Field: pad " + std::to_string(pad));
-    if (pad == 0) return;
-    const long nx = v.nx + 2L * pad, ny = v.ny + 2L * pad, nz = v.nz + 2L * pad;
-    reserve_huge(padded_, std::size_t(nx) * std::size_t(ny) * std::size_t(nz));
-    padded_.resize(std::size_t(nx) * std::size_t(ny) * std::size_t(nz));
-    // Row by row, each a run of the volume's row between its repeated end samples.
-    tbb::parallel_for(0L, nz, [&](long k) {
-        const int sk = int(std::clamp<long>(k - pad, 0, v.nz - 1));
-        for (long j = 0; j < ny; ++j) {
-            const float* src = &v.data[v.index(0, int(std::clamp<long>(j - pad, 0, v.ny - 1)), sk)];
-            float* dst = &padded_[std::size_t((k * ny + j) * nx)];
-            std::fill(dst, dst + pad, src[0]);
-            std::copy(src, src + v.nx, dst + pad);
-            std::fill(dst + pad + v.nx, dst + nx, src[v.nx - 1]);
-        }
-    });
+    if (pad > 0) padded_ = pad_edges(v, pad).data;   // (read with v's coordinates: rows())
 }
 
 namespace {

@@ -30,7 +30,7 @@ class Field {
 public:
     explicit Field(const Volume& v);
     // The same field, evaluated from a copy of v's samples with the edge samples repeated `pad`
-    // times beyond every face (what the clamp reads there): points up to pad - 2 samples outside
+    // times beyond every face (what the clamp reads there): points up to pad - 1 samples outside
     // the grid are evaluated from whole rows in memory, not through clamped indices, with the
     // same bits as Field(v). Costs the copy (v's size and a few per cent); pad >= 0.
     Field(const Volume& v, int pad);

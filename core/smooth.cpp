@@ -55,25 +55,6 @@ Volume blur_axis(const Volume& src, int axis, double sigma_samples, int step)
     });
     return out;
 }
-// The volume with its edge samples repeated n times beyond every face: the same field (MATH.md §1
-// clamps outside the grid), whose evaluations within n - 2 samples of the old grid read whole rows.
-Volume pad_edges(const Volume& v, int n)
-{
-    Volume out;   // (v's description, not a copy of its samples)
-    out.nx = v.nx + 2 * n, out.ny = v.ny + 2 * n, out.nz = v.nz + 2 * n;
-    out.origin = v.origin - double(n) * v.spacing;
-    out.spacing = v.spacing;
-    out.units = v.units;
-    out.axes = v.axes;
-    out.data.resize(out.size());
-    tbb::parallel_for(0, out.nz, [&](int k) {
-        for (int j = 0; j < out.ny; ++j) {
-            const int sk = std::clamp(k - n, 0, v.nz - 1), sj = std::clamp(j - n, 0, v.ny - 1);
-            for (int i = 0; i < out.nx; ++i) out.data[out.index(i, j, k)] = v.at(std::clamp(i - n, 0, v.nx - 1), sj, sk);
-        }
-    });
-    return out;
-}
 }  // namespace
 
 Volume gaussian_smooth(const Volume& v, double sigma)

@@ -1,9 +1,40 @@
 #include "core/volume.h"
 
+#include "core/error.h"
+#include "core/huge_pages.h"
+
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace homotex {
+
+Volume pad_edges(const Volume& v, int n)
+{
+    HOMOTEX_CHECK(n >= 0, "pad_edges: " + std::to_string(n));
+    Volume out;   // (v's description, not a copy of its samples)
+    out.nx = v.nx + 2 * n, out.ny = v.ny + 2 * n, out.nz = v.nz + 2 * n;
+    out.origin = v.origin - double(n) * v.spacing;
+    out.spacing = v.spacing;
+    out.units = v.units;
+    out.axes = v.axes;
+    reserve_huge(out.data, out.size());
+    out.data.resize(out.size());
+    // Row by row: each the volume's row between its repeated end samples.
+    tbb::parallel_for(0, out.nz, [&](int k) {
+        const int sk = std::clamp(k - n, 0, v.nz - 1);
+        for (int j = 0; j < out.ny; ++j) {
+            const float* src = &v.data[v.index(0, std::clamp(j - n, 0, v.ny - 1), sk)];
+            float* dst = &out.data[out.index(0, j, k)];
+            std::fill(dst, dst + n, src[0]);
+            std::copy(src, src + v.nx, dst + n);
+            std::fill(dst + n + v.nx, dst + out.nx, src[v.nx - 1]);
+        }
+    });
+    return out;
+}
 
 namespace {
 // Otsu's threshold over a 1024-bin histogram of the values above `exclude_at_or_below`: the split

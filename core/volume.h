@@ -40,6 +40,12 @@ struct Volume {
     Vec3 hi() const { return position(nx - 1, ny - 1, nz - 1); }
 };
 
+// The volume with its edge samples repeated n times beyond every face (n >= 0): origin moved n
+// samples back, the same spacing, units and axes. The B-spline field over it is the field over v
+// (MATH.md §1 clamps outside the grid), and its evaluations up to n - 1 samples beyond v's faces
+// read whole rows. oneTBB-parallel, the samples in huge pages (core/huge_pages.h).
+Volume pad_edges(const Volume& v, int n);
+
 // Value range and percentiles of a volume's samples (for `info` and for iso suggestions).
 struct VolumeStats {
     float min = 0, max = 0;
