@@ -297,7 +297,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
 // grid are the caps that close a surface at its border: the field has no surface there, but near
 // the rim.
 struct LevelSetEvaluator {
-    static constexpr std::size_t batch = 64;
+    static constexpr std::size_t batch = project_batch_most;
     struct Triangle {
         Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
         bool cap = false;

@@ -53,7 +53,7 @@ std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0,
 
 void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std::span<const ProjectOptions* const> opt, std::span<std::optional<Vec3>> out)
 {
-    constexpr std::size_t most = 64;
+    constexpr std::size_t most = project_batch_most;
     const std::size_t n = P0.size();
     HOMOTEX_CHECK(n <= most && opt.size() == n && out.size() == n, "project_to_level: " + std::to_string(n) + " points");
     // (Plain arrays, not FieldSamples: those would be zeroed first, Hessian and all.)

@@ -31,7 +31,9 @@ struct ProjectOptions {
 // (MATH.md §2). Returns nothing when the gradient vanishes, the steps do not converge, or the
 // point would travel farther than max_distance.
 std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P, const ProjectOptions& opt = {});
-// The same for up to 64 points at once, each with its own options: out[i] is what
+// The most points the batched projection (and mapping_samples, core/mapping.h) takes at once.
+constexpr std::size_t project_batch_most = 64;
+// The same for up to project_batch_most points at once, each with its own options: out[i] is what
 // project_to_level(f, iso, P[i], *opt[i]) returns, bit for bit. The points' steps are interleaved
 // (every point's field sample, then every point's step), so one's evaluation overlaps another's.
 void project_to_level(const Field& f, double iso, std::span<const Vec3> P, std::span<const ProjectOptions* const> opt, std::span<std::optional<Vec3>> out);

@@ -110,7 +110,7 @@ std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* 
 void mapping_samples(const LevelSet& surface, const Field* mapping_field, const Box& box, std::span<const Vec3> X, std::span<const ProjectOptions* const> opt,
                      std::span<std::optional<SurfaceSample>> out)
 {
-    constexpr std::size_t most = 64;
+    constexpr std::size_t most = project_batch_most;
     const std::size_t n = X.size();
     HOMOTEX_CHECK(n <= most && opt.size() == n && out.size() == n, "mapping_samples: " + std::to_string(n) + " points");
     if (!mapping_field) {

@@ -48,7 +48,7 @@ std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* 
 // gradient vanishes, the surface's field) through X, position clamped into `box`. For surfaces
 // that are not a level set of the field (carved ones, MATH.md §8), whose points are mapped where
 // they are. Nothing where both gradients vanish.
-// What mapping_frame's frames are made from, for up to 64 points at once, each with its own
+// What mapping_frame's frames are made from, for up to project_batch_most points at once, each with its own
 // options: out[i]->P is the frame's position (in the box) and out[i]->s the sample its normal and
 // shape operator come from, so mapping_frame(surface, mapping_field, box, X[i], *opt[i]) is
 // frame_from_sample(out[i]->P, out[i]->s, surface.inside). Each step is taken for all points
