@@ -44,10 +44,6 @@ struct MapResult {
 std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X,
                                           const ProjectOptions& opt = {});
 
-// The frame at X itself, without moving it: the level set of the mapping field (or, where its
-// gradient vanishes, the surface's field) through X, position clamped into `box`. For surfaces
-// that are not a level set of the field (carved ones, MATH.md §8), whose points are mapped where
-// they are. Nothing where both gradients vanish.
 // What mapping_frame's frames are made from, for up to project_batch_most points at once, each with its own
 // options: out[i]->P is the frame's position (in the box) and out[i]->s the sample its normal and
 // shape operator come from, so mapping_frame(surface, mapping_field, box, X[i], *opt[i]) is
@@ -55,6 +51,11 @@ std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* 
 // before the next, so one point's field evaluations overlap another's.
 void mapping_samples(const LevelSet& surface, const Field* mapping_field, const Box& box, std::span<const Vec3> X, std::span<const ProjectOptions* const> opt,
                      std::span<std::optional<SurfaceSample>> out);
+
+// The frame at X itself, without moving it: the level set of the mapping field (or, where its
+// gradient vanishes, the surface's field) through X, position clamped into `box`. For surfaces
+// that are not a level set of the field (carved ones, MATH.md §8), whose points are mapped where
+// they are. Nothing where both gradients vanish.
 std::optional<SurfaceFrame> mapping_frame_at(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X);
 
 // Pattern coordinates at a surface frame. For triplanar, uv is the dominant projection's.
