@@ -506,7 +506,7 @@ void add_bake(CLI::App& app)
             report_bake(r, br);
             write_report(a->report, r, seconds);
         }
-        std::printf("%s: iso %g, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso, extracted, cr.kept,
+        std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(), extracted, cr.kept,
                     cr.components, mesh.triangle_count());
         print_bake(*a, br, units, seconds, threads, {"extract", "decimate"});
     });

@@ -80,7 +80,7 @@ void add_extract(CLI::App& app)
         }
         ComponentReport cr;
         mesh = filter_components(mesh, keep, &cr);
-        std::printf("%s: iso %g, %zu components, kept %zu (%zu triangles dropped); Marching Cubes %.2f s on %d thread%s\n", a->in.path.c_str(), iso,
+        std::printf("%s: %s, %zu components, kept %zu (%zu triangles dropped); Marching Cubes %.2f s on %d thread%s\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(),
                     cr.components, cr.kept, cr.triangles_dropped, t_mc, threads, threads > 1 ? "s" : "");
         const Field f(v);
         const LevelSet ls{f, iso, mo.inside};

@@ -25,7 +25,7 @@ void add_info(CLI::App& app)
         for (auto& [p, val] : s.percentiles) std::printf(" p%g=%g", p, double(val));
         std::printf("\n");
         std::printf("otsu          %g (threshold between the two main classes of values)\n", double(s.otsu));
-        std::printf("suggested iso %g (sharpest edge between background and object: the outer surface)\n", double(s.suggested_iso));
+        std::printf("suggested iso %g (%s)\n", double(s.suggested_iso), describe(s.suggested_by));
     });
 }
 

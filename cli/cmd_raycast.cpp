@@ -133,8 +133,8 @@ void add_raycast(CLI::App& app)
             img = raycast(ls, filtered, ro, &rs);
             bar.finish();
             const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            std::printf("%s: iso %g, %dx%d, %ld rays, %ld hit (%.1f%%), %ld pattern evaluations; %.2f s (%.0f rays/s) on %d thread%s\n", a->in.path.c_str(),
-                        iso, w, h, rs.rays, rs.hits, 100.0 * double(rs.hits) / double(std::max(1L, rs.rays)), rs.pattern_evaluations, s,
+            std::printf("%s: %s, %dx%d, %ld rays, %ld hit (%.1f%%), %ld pattern evaluations; %.2f s (%.0f rays/s) on %d thread%s\n", a->in.path.c_str(),
+                        iso_label(iso, bool(a->iso), st).c_str(), w, h, rs.rays, rs.hits, 100.0 * double(rs.hits) / double(std::max(1L, rs.rays)), rs.pattern_evaluations, s,
                         double(rs.rays) / s, threads, threads > 1 ? "s" : "");
         }
         write_image(a->out, img);

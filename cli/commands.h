@@ -39,6 +39,8 @@ Inside parse_inside(const std::string& s);
 
 // Throws InputError naming `path` when iso lies outside the volume's value range [st.min, st.max].
 void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st);
+// "iso V" for the commands' summaries, with the rule that suggested V when --iso was not given.
+std::string iso_label(double iso, bool given, const VolumeStats& st);
 
 // --outer: fill_cavities, with a warning naming `path` when it fills more than half of the samples
 // outside the object (its air level suits scans; on a distance field it fills nearly all).

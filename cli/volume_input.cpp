@@ -36,6 +36,14 @@ void check_iso_in_range(const std::string& path, double iso, const VolumeStats& 
     throw InputError(path, s.str());
 }
 
+std::string iso_label(double iso, bool given, const VolumeStats& st)
+{
+    std::ostringstream s;
+    s << "iso " << iso;
+    if (!given) s << " (suggested: " << describe(st.suggested_by) << ")";
+    return s.str();
+}
+
 Volume fill_outer(const std::string& path, const Volume& v, double iso, Inside inside, FillReport* report)
 {
     FillReport r;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 namespace homotex {
@@ -65,10 +66,17 @@ float otsu_threshold(const std::vector<float>& data, float lo, float hi, float e
 
 // Rays from every second sample of the six faces walk inwards until the value first reaches the
 // tissue level; on each, the steepest step before that point is the edge between background and
-// object, and its mid value is that ray's estimate. The median over rays is the outer surface's iso.
-float outer_surface_iso(const Volume& v, float tissue, float fallback)
+// object, and its mid value is that ray's estimate; the median estimate is the outer surface's
+// iso. Only if the volume has such an edge at all: at least half of the rays that reach tissue
+// have a steepest step edge_contrast times their median step or more (in a scan, the skin against
+// air's noise). In a smooth field (a signed distance, a potential) each step is about as large as
+// the next, and there is no edge.
+constexpr double edge_contrast = 3;
+
+std::optional<float> outer_surface_iso(const Volume& v, float tissue)
 {
-    std::vector<double> edges;
+    std::vector<double> edges, steps;
+    std::size_t reaching = 0, contrasted = 0;
     const int n[3] = {v.nx, v.ny, v.nz};
     for (int axis = 0; axis < 3; ++axis) {
         const int u = (axis + 1) % 3, w = (axis + 2) % 3;
@@ -79,26 +87,45 @@ float outer_surface_iso(const Volume& v, float tissue, float fallback)
                     p[u] = a, p[w] = b;
                     double prev = 0, best_step = 0, edge = 0;
                     bool reached = false;
+                    steps.clear();
                     for (int t = 0; t < n[axis]; ++t) {
                         p[axis] = dir == 0 ? t : n[axis] - 1 - t;
                         const double x = v.at(p[0], p[1], p[2]);
                         if (t == 0 && x >= tissue) break;   // the object touches the border here
-                        if (t > 0 && x - prev > best_step) best_step = x - prev, edge = 0.5 * (x + prev);
+                        if (t > 0) {
+                            steps.push_back(std::abs(x - prev));
+                            if (x - prev > best_step) best_step = x - prev, edge = 0.5 * (x + prev);
+                        }
                         if (x >= tissue) {
                             reached = true;
                             break;
                         }
                         prev = x;
                     }
-                    if (reached && best_step > 0) edges.push_back(edge);
+                    if (!reached) continue;
+                    ++reaching;
+                    const auto mid = steps.begin() + std::ptrdiff_t(steps.size() / 2);
+                    std::nth_element(steps.begin(), mid, steps.end());
+                    if (best_step > 0) edges.push_back(edge);
+                    contrasted += best_step > 0 && best_step >= edge_contrast * *mid;
                 }
     }
-    if (edges.empty()) return fallback;
+    if (edges.empty() || 2 * contrasted < reaching) return std::nullopt;
     auto mid = edges.begin() + std::ptrdiff_t(edges.size() / 2);
     std::nth_element(edges.begin(), mid, edges.end());
     return float(*mid);
 }
 }  // namespace
+
+const char* describe(IsoRule r)
+{
+    switch (r) {
+    case IsoRule::outer_edge: return "the sharpest edge between background and object: the outer surface";
+    case IsoRule::zero_level: return "no edge between background and object: a smooth field's zero level";
+    case IsoRule::otsu: break;
+    }
+    return "no edge between background and object, no zero crossing: Otsu's threshold";
+}
 
 VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
 {
@@ -125,7 +152,16 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
     // Otsu's split to it: the tissue level is then Otsu's split of the other values.
     const bool flat_background = double(at_min) > 0.2 * double(v.data.size());
     const float tissue = flat_background ? otsu_threshold(v.data, s.min, s.max, s.min) : s.otsu;
-    s.suggested_iso = outer_surface_iso(v, tissue, s.otsu);
+    if (const std::optional<float> edge = outer_surface_iso(v, tissue)) {
+        s.suggested_iso = *edge;
+        s.suggested_by = IsoRule::outer_edge;
+    } else if (s.min < 0 && s.max > 0) {
+        s.suggested_iso = 0;
+        s.suggested_by = IsoRule::zero_level;
+    } else {
+        s.suggested_iso = s.otsu;
+        s.suggested_by = IsoRule::otsu;
+    }
     return s;
 }
 

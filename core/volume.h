@@ -46,16 +46,26 @@ struct Volume {
 // read whole rows. oneTBB-parallel, the samples in huge pages (core/huge_pages.h).
 Volume pad_edges(const Volume& v, int n);
 
+enum class IsoRule { outer_edge, zero_level, otsu };
+// The rule in words, for `info` and the commands that default to its suggestion.
+const char* describe(IsoRule r);
+
 // Value range and percentiles of a volume's samples (for `info` and for iso suggestions).
 struct VolumeStats {
     float min = 0, max = 0;
     double mean = 0;
     std::vector<std::pair<double, float>> percentiles;  // (percent, value), percent in [0,100]
     float otsu = 0;           // Otsu's threshold over a 1024-bin histogram
-    // Suggested iso for the outer surface: the median, over rays walking in from the six faces,
-    // of the mid value of the steepest step before the ray first reaches tissue (Otsu's level of
-    // the values other than a flat background). Otsu's value when no ray reaches tissue.
+    // Suggested iso for the outer surface (suggested_by says which rule gave it):
+    // - outer_edge: the median, over rays walking in from the six faces, of the mid value of the
+    //   steepest step before the ray first reaches tissue (Otsu's level of the values other than a
+    //   flat background), when at least half of the rays that reach tissue have that step at
+    //   least 3 times their median step (an edge: a scan);
+    // - zero_level: else 0, when the values straddle it (a smooth field: a signed distance, a
+    //   potential);
+    // - otsu: else Otsu's threshold.
     float suggested_iso = 0;
+    IsoRule suggested_by = IsoRule::otsu;
 };
 
 // Exact percentiles (nth_element) at the listed percents, min, max, mean, Otsu's threshold and a

@@ -144,7 +144,7 @@ TEST_CASE("info on the MRI head", "[cli][mri]")
     CHECK(r.out.find("dims         181 x 217 x 181 (7109137 voxels)") != std::string::npos);
     CHECK(r.out.find("spacing      1 x 1 x 1") != std::string::npos);
     CHECK(r.out.find("range        0 .. 254") != std::string::npos);
-    CHECK(r.out.find("suggested iso 35 ") != std::string::npos);   // the skin (models/README.md)
+    CHECK(r.out.find("suggested iso 35 (the sharpest edge between background and object: the outer surface)\n") != std::string::npos);   // the skin (models/README.md)
 }
 
 TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file", "[cli]")
@@ -213,9 +213,12 @@ TEST_CASE("extract writes a closed mesh and reports it, bad input gets one line"
     CHECK(r.out.find("boundary edges 0, non-manifold edges 0, non-manifold vertices 0, misoriented edges 0") != std::string::npos);
     CHECK(r.out.find("Euler characteristic 0, genus 1, self-intersections 0") != std::string::npos);
     CHECK(r.out.find("distance to the level set: max ") != std::string::npos);
-    // The same bytes at 1 and 2 threads.
+    // The same bytes at 1 and 2 threads, and with the iso left to the suggestion (a signed
+    // distance: its zero level).
     const std::string out2 = dir.file("torus2.ply");
-    REQUIRE(run_homotex("extract '" + torus + "' --iso 0 -o '" + out2 + "' --decimate 0.5 --threads 2").exit_code == 0);
+    const auto r2 = run_homotex("extract '" + torus + "' -o '" + out2 + "' --decimate 0.5 --threads 2");
+    REQUIRE(r2.exit_code == 0);
+    CHECK(r2.out.find(": iso 0 (suggested: no edge between background and object: a smooth field's zero level), ") != std::string::npos);
     std::ifstream a(out, std::ios::binary), b(out2, std::ios::binary);
     const std::string ba((std::istreambuf_iterator<char>(a)), {}), bb((std::istreambuf_iterator<char>(b)), {});
     CHECK(ba == bb);

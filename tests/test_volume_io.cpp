@@ -8,6 +8,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -266,4 +267,34 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
     CHECK_THROWS_WITH(read_volume(dir.file("nodata.nhdr")), Catch::StartsWith(dir.file("nodata.nhdr") + ": NRRD header: couldn't open"));
     write_bytes(dir.file("twod.nrrd"), "NRRD0004\ntype: float\ndimension: 2\nsizes: 4 3\nendian: little\nencoding: raw\n\n" + std::string(48, '\0'));
     CHECK_THROWS_WITH(read_volume(dir.file("twod.nrrd")), dir.file("twod.nrrd") + ": has 2 axes; homotex reads single 3-D scalar volumes");
+}
+
+TEST_CASE("the suggested iso: a scan's outer edge, a smooth field's zero level, else Otsu's threshold", "[io]")
+{
+    // Signed distances have no edge between background and object: their zero level.
+    for (const char* name : {"ball", "torus", "genus2"}) {
+        INFO(name);
+        models::VolumeModel m;
+        REQUIRE(models::make_volume_model(name, 41, 1, m));
+        const VolumeStats s = volume_stats(m.volume, {});
+        CHECK(s.suggested_by == IsoRule::zero_level);
+        CHECK(s.suggested_iso == 0.0f);
+    }
+    // A scan: air's noise (0..10) around tissue (100..110) with one voxel of partial volume
+    // between: the edge's mid value, about 55.
+    models::VolumeModel ball = models::ball(41);
+    models::SplitMix64 rng(7);
+    Volume scan = ball.volume;
+    for (float& x : scan.data) x = float(100 * std::clamp(0.5 + double(x), 0.0, 1.0) + 10 * rng.uniform());
+    const VolumeStats s = volume_stats(scan, {});
+    CHECK(s.suggested_by == IsoRule::outer_edge);
+    CHECK(s.suggested_iso > 40.0f);
+    CHECK(s.suggested_iso < 70.0f);
+    // A smooth field that never crosses zero: Otsu's split.
+    Volume shifted = ball.volume;
+    for (float& x : shifted.data) x += 100;
+    const VolumeStats t = volume_stats(shifted, {});
+    CHECK(t.suggested_by == IsoRule::otsu);
+    CHECK(t.suggested_iso == t.otsu);
+    CHECK(std::string(describe(t.suggested_by)) == "no edge between background and object, no zero crossing: Otsu's threshold");
 }
