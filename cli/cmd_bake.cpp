@@ -430,7 +430,11 @@ void add_bake(CLI::App& app)
             mesh = carved ? decimate(mesh, CarvedDistance(*carved, a->cavity.supersample), d, &dr) : decimate(mesh, ls, d, &dr);
         }
         seconds["decimate"] = now_since(t0);
-        if (!sb) sb = surface_box(ls, a->in.path);
+        if (!sb) {
+            t0 = std::chrono::steady_clock::now();
+            sb = surface_box(ls, a->in.path);
+            seconds["box"] = now_since(t0);
+        }
 
         std::map<std::string, std::unique_ptr<Progress>> bars;
         BakeParams bp = bake_params(*a, kind, bars);

@@ -12,6 +12,7 @@
 #include <immintrin.h>
 #endif
 
+#include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 
 namespace homotex {
@@ -432,22 +433,24 @@ void Field::value_gradient(std::span<const Vec3> x, std::span<double> value, std
     });
 }
 
-Volume sample_field_at_voxels(const Volume& v)
+void for_field_slices_at_voxels(const Volume& v, int k0, int k1, const std::function<void(int, const float*)>& f)
 {
-    // Three separable passes of the [1 4 1] / 6 filter, clamped at the edges, each parallel over
-    // z slices and written row by row so the inner loops vectorise. Same arithmetic at any thread
-    // count.
-    Volume out = v;
-    std::vector<float> tmp(v.data.size());
-    const std::size_t nx = std::size_t(v.nx), ny = std::size_t(v.ny), nz = std::size_t(v.nz), slice = nx * ny;
+    const std::size_t nx = std::size_t(v.nx), ny = std::size_t(v.ny), slice = nx * ny;
+    if (k0 >= k1 || slice == 0) return;
     auto filter3 = [](const float* a, const float* b, const float* c, float* dst, std::size_t n) {
         for (std::size_t i = 0; i < n; ++i) dst[i] = float((double(a[i]) + 4.0 * double(b[i]) + double(c[i])) / 6.0);
     };
-    // x: within rows.
-    tbb::parallel_for(std::size_t(0), nz, [&](std::size_t k) {
+    std::vector<float> xrows(slice), xy[3], g(slice);
+    int key[3] = {-1, -1, -1};
+    // Slice s filtered along x (within rows), then y (rows j-1, j, j+1), in slot s % 3.
+    auto filtered = [&](int s) -> const float* {
+        std::vector<float>& out = xy[s % 3];
+        if (key[s % 3] == s) return out.data();
+        key[s % 3] = s;
+        out.resize(slice);
         for (std::size_t j = 0; j < ny; ++j) {
-            const float* r = &out.data[k * slice + j * nx];
-            float* d = &tmp[k * slice + j * nx];
+            const float* r = &v.data[std::size_t(s) * slice + j * nx];
+            float* d = &xrows[j * nx];
             if (nx == 1) {
                 d[0] = r[0];
                 continue;
@@ -456,20 +459,35 @@ Volume sample_field_at_voxels(const Volume& v)
             filter3(r, r + 1, r + 2, d + 1, nx - 2);
             d[nx - 1] = float((double(r[nx - 2]) + 5.0 * double(r[nx - 1])) / 6.0);
         }
-    });
-    // y: rows j-1, j, j+1 of a slice.
-    tbb::parallel_for(std::size_t(0), nz, [&](std::size_t k) {
         for (std::size_t j = 0; j < ny; ++j) {
             const std::size_t jm = j > 0 ? j - 1 : 0, jp = j + 1 < ny ? j + 1 : ny - 1;
-            filter3(&tmp[k * slice + jm * nx], &tmp[k * slice + j * nx], &tmp[k * slice + jp * nx], &out.data[k * slice + j * nx], nx);
+            filter3(&xrows[jm * nx], &xrows[j * nx], &xrows[jp * nx], &out[j * nx], nx);
         }
+        return out.data();
+    };
+    for (int k = k0; k < k1; ++k) {
+        // (In this order: the slots the three hold are distinct, so none is overwritten in use.)
+        const float* a = filtered(std::max(k - 1, 0));
+        const float* b = filtered(k);
+        const float* c = filtered(std::min(k + 1, v.nz - 1));
+        filter3(a, b, c, g.data(), slice);
+        f(k, g.data());
+    }
+}
+
+Volume sample_field_at_voxels(const Volume& v)
+{
+    Volume out;   // (v's description, not a copy of its samples)
+    out.nx = v.nx, out.ny = v.ny, out.nz = v.nz;
+    out.origin = v.origin;
+    out.spacing = v.spacing;
+    out.units = v.units;
+    out.axes = v.axes;
+    out.data.resize(v.data.size());
+    const std::size_t slice = std::size_t(v.nx) * std::size_t(v.ny);
+    tbb::parallel_for(tbb::blocked_range<int>(0, v.nz, 8), [&](const tbb::blocked_range<int>& r) {
+        for_field_slices_at_voxels(v, r.begin(), r.end(), [&](int k, const float* G) { std::copy(G, G + slice, &out.data[std::size_t(k) * slice]); });
     });
-    // z: slices k-1, k, k+1.
-    tbb::parallel_for(std::size_t(0), nz, [&](std::size_t k) {
-        const std::size_t km = k > 0 ? k - 1 : 0, kp = k + 1 < nz ? k + 1 : nz - 1;
-        filter3(&out.data[km * slice], &out.data[k * slice], &out.data[kp * slice], &tmp[k * slice], slice);
-    });
-    out.data.swap(tmp);
     return out;
 }
 

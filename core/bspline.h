@@ -5,6 +5,7 @@
 
 #include "core/volume.h"
 
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -60,7 +61,14 @@ private:
 };
 
 // The field's value at every sample position, (V[-1] + 4 V[0] + V[1]) / 6 along each axis with
-// edge clamping: the grid Marching Cubes runs on, so the mesh and the ray-caster see one surface.
+// edge clamping (x, then y, then z, each pass rounded to float): the grid Marching Cubes runs on,
+// so the mesh and the ray-caster see one surface. oneTBB-parallel over slabs of slices.
 Volume sample_field_at_voxels(const Volume& v);
+
+// The same values a slice at a time, without a copy of the volume: for each k in [k0, k1) in
+// turn, f(k, G) with G the nx * ny values of sample_field_at_voxels(v) in slice k, bit for bit
+// (valid during the call). Keeps three slices filtered along x and y, so a slab costs its own
+// slices and the two beside it.
+void for_field_slices_at_voxels(const Volume& v, int k0, int k1, const std::function<void(int k, const float* G)>& f);
 
 }  // namespace homotex

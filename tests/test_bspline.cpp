@@ -6,6 +6,9 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
+#include <numeric>
+#include <utility>
 #include <vector>
 
 using namespace homotex;
@@ -119,6 +122,18 @@ TEST_CASE("the field at the samples is (V[-1] + 4V[0] + V[1]) / 6 per axis, clam
     for (int k = 0; k < v.nz; ++k)
         for (int j = 0; j < v.ny; ++j)
             for (int i = 0; i < v.nx; ++i) CHECK(g.at(i, j, k) == Approx(f.value(v.position(i, j, k))).margin(1e-4));
+    // Streamed a slice at a time over any range of slices: the same bits, each slice once, in order.
+    const std::size_t slice = std::size_t(v.nx) * std::size_t(v.ny);
+    for (const auto& [k0, k1] : std::vector<std::pair<int, int>>{{0, 9}, {3, 4}, {0, 1}, {8, 9}, {2, 7}}) {
+        std::vector<int> seen;
+        for_field_slices_at_voxels(v, k0, k1, [&](int k, const float* G) {
+            seen.push_back(k);
+            CHECK(std::memcmp(G, &g.data[std::size_t(k) * slice], slice * sizeof(float)) == 0);
+        });
+        std::vector<int> want(std::size_t(k1 - k0));
+        std::iota(want.begin(), want.end(), k0);
+        CHECK(seen == want);
+    }
     // Outside the grid the samples are clamped: the field is constant beyond the last sample
     // along a line through a corner region.
     CHECK(f.value(Vec3(-5, 4, 4)) == Approx(f.value(Vec3(-1, 4, 4))).margin(1e-9));

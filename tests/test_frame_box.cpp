@@ -168,7 +168,20 @@ TEST_CASE("the default box is the level set's bounds grown by one voxel", "[box]
         CHECK(b.box.lo[a] == Approx(b.surface.lo[a] - 1).margin(1e-12));
         CHECK(b.box.hi[a] == Approx(b.surface.hi[a] + 1).margin(1e-12));
     }
-    CHECK(b.crossing_edges > 1000);
+    // Every grid edge of the field at the voxels whose ends lie on two sides of iso, counted here
+    // over the whole grid at once (surface_box streams it in slabs).
+    const Volume g = sample_field_at_voxels(m.volume);
+    long crossing = 0;
+    for (int k = 0; k < g.nz; ++k)
+        for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) {
+                const bool in = g.at(i, j, k) >= m.iso;
+                crossing += i + 1 < g.nx && (g.at(i + 1, j, k) >= m.iso) != in;
+                crossing += j + 1 < g.ny && (g.at(i, j + 1, k) >= m.iso) != in;
+                crossing += k + 1 < g.nz && (g.at(i, j, k + 1) >= m.iso) != in;
+            }
+    CHECK(crossing > 1000);
+    CHECK(b.crossing_edges == crossing);
     Volume empty = m.volume;
     for (float& x : empty.data) x = -1;
     const Field fe(empty);
