@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -38,16 +39,28 @@ Volume pad_edges(const Volume& v, int n)
 }
 
 namespace {
+constexpr std::size_t stats_chunk = std::size_t(1) << 20;   // samples per chunk of volume_stats' passes
+
 // Otsu's threshold over a 1024-bin histogram of the values above `exclude_at_or_below`: the split
 // that maximises the between-class variance. Returns lo when there is nothing to split.
 float otsu_threshold(const std::vector<float>& data, float lo, float hi, float exclude_at_or_below)
 {
     constexpr int bins = 1024;
     if (!(hi > lo)) return lo;
-    std::vector<double> hist(bins, 0.0);
     const double scale = bins / (double(hi) - double(lo));
-    for (float x : data)
-        if (x > exclude_at_or_below) hist[std::min(bins - 1, int((double(x) - lo) * scale))] += 1;
+    // Per chunk of samples its own counts, added up after (integers: the same at any thread count).
+    const std::size_t chunks = (data.size() + stats_chunk - 1) / stats_chunk;
+    std::vector<std::vector<std::uint32_t>> counts(chunks);
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+        std::vector<std::uint32_t>& h = counts[c];
+        h.assign(bins, 0);
+        const std::size_t end = std::min(data.size(), (c + 1) * stats_chunk);
+        for (std::size_t i = c * stats_chunk; i < end; ++i)
+            if (const float x = data[i]; x > exclude_at_or_below) ++h[std::size_t(std::min(bins - 1, int((double(x) - lo) * scale)))];
+    });
+    std::vector<double> hist(bins, 0.0);
+    for (const std::vector<std::uint32_t>& h : counts)
+        for (int b = 0; b < bins; ++b) hist[std::size_t(b)] += h[std::size_t(b)];
     double total = 0, sum_all = 0;
     for (int b = 0; b < bins; ++b) total += hist[b], sum_all += b * hist[b];
     double w0 = 0, sum0 = 0, best = -1;
@@ -75,40 +88,56 @@ constexpr double edge_contrast = 3;
 
 std::optional<float> outer_surface_iso(const Volume& v, float tissue)
 {
-    std::vector<double> edges, steps;
-    std::size_t reaching = 0, contrasted = 0;
     const int n[3] = {v.nx, v.ny, v.nz};
-    for (int axis = 0; axis < 3; ++axis) {
-        const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-        for (int dir = 0; dir < 2; ++dir)
-            for (int a = 0; a < n[u]; a += 2)
-                for (int b = 0; b < n[w]; b += 2) {
-                    int p[3];
-                    p[u] = a, p[w] = b;
-                    double prev = 0, best_step = 0, edge = 0;
-                    bool reached = false;
-                    steps.clear();
-                    for (int t = 0; t < n[axis]; ++t) {
-                        p[axis] = dir == 0 ? t : n[axis] - 1 - t;
-                        const double x = v.at(p[0], p[1], p[2]);
-                        if (t == 0 && x >= tissue) break;   // the object touches the border here
-                        if (t > 0) {
-                            steps.push_back(std::abs(x - prev));
-                            if (x - prev > best_step) best_step = x - prev, edge = 0.5 * (x + prev);
-                        }
-                        if (x >= tissue) {
-                            reached = true;
-                            break;
-                        }
-                        prev = x;
-                    }
-                    if (!reached) continue;
-                    ++reaching;
-                    const auto mid = steps.begin() + std::ptrdiff_t(steps.size() / 2);
-                    std::nth_element(steps.begin(), mid, steps.end());
-                    if (best_step > 0) edges.push_back(edge);
-                    contrasted += best_step > 0 && best_step >= edge_contrast * *mid;
+    // One line of rays (a face, and every second sample along its first axis) per task; the
+    // median and the counts do not depend on the order the lines are joined in.
+    struct Line {
+        std::vector<double> edges;
+        std::size_t reaching = 0, contrasted = 0;
+    };
+    std::vector<Line> lines;
+    std::vector<int> line_face, line_a;
+    for (int face = 0; face < 6; ++face)
+        for (int a = 0; a < n[(face / 2 + 1) % 3]; a += 2) line_face.push_back(face), line_a.push_back(a);
+    lines.resize(line_face.size());
+    tbb::parallel_for(std::size_t(0), lines.size(), [&](std::size_t l) {
+        const int axis = line_face[l] / 2, dir = line_face[l] % 2, u = (axis + 1) % 3, w = (axis + 2) % 3;
+        Line& line = lines[l];
+        std::vector<double> steps;
+        for (int b = 0; b < n[w]; b += 2) {
+            int p[3];
+            p[u] = line_a[l], p[w] = b;
+            double prev = 0, best_step = 0, edge = 0;
+            bool reached = false;
+            steps.clear();
+            for (int t = 0; t < n[axis]; ++t) {
+                p[axis] = dir == 0 ? t : n[axis] - 1 - t;
+                const double x = v.at(p[0], p[1], p[2]);
+                if (t == 0 && x >= tissue) break;   // the object touches the border here
+                if (t > 0) {
+                    steps.push_back(std::abs(x - prev));
+                    if (x - prev > best_step) best_step = x - prev, edge = 0.5 * (x + prev);
                 }
+                if (x >= tissue) {
+                    reached = true;
+                    break;
+                }
+                prev = x;
+            }
+            if (!reached) continue;
+            ++line.reaching;
+            const auto mid = steps.begin() + std::ptrdiff_t(steps.size() / 2);
+            std::nth_element(steps.begin(), mid, steps.end());
+            if (best_step > 0) line.edges.push_back(edge);
+            line.contrasted += best_step > 0 && best_step >= edge_contrast * *mid;
+        }
+    });
+    std::vector<double> edges;
+    std::size_t reaching = 0, contrasted = 0;
+    for (const Line& line : lines) {
+        edges.insert(edges.end(), line.edges.begin(), line.edges.end());
+        reaching += line.reaching;
+        contrasted += line.contrasted;
     }
     if (edges.empty() || 2 * contrasted < reaching) return std::nullopt;
     auto mid = edges.begin() + std::ptrdiff_t(edges.size() / 2);
@@ -131,12 +160,34 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
 {
     VolumeStats s;
     if (v.data.empty()) return s;
-    auto [mn, mx] = std::minmax_element(v.data.begin(), v.data.end());
-    s.min = *mn;
-    s.max = *mx;
+    // Per chunk of samples: its range, then its sum and count at the minimum, joined in chunk order
+    // (so the sum's rounding, too, is the same at any thread count).
+    const std::size_t chunks = (v.data.size() + stats_chunk - 1) / stats_chunk;
+    struct Part {
+        float lo, hi;
+        double sum;
+        std::size_t at_min;
+    };
+    std::vector<Part> part(chunks);
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+        const auto b = v.data.begin() + std::ptrdiff_t(c * stats_chunk), e = v.data.begin() + std::ptrdiff_t(std::min(v.data.size(), (c + 1) * stats_chunk));
+        const auto [mn, mx] = std::minmax_element(b, e);
+        part[c] = {*mn, *mx, 0.0, 0};
+    });
+    s.min = part[0].lo;
+    s.max = part[0].hi;
+    for (const Part& p : part) s.min = std::min(s.min, p.lo), s.max = std::max(s.max, p.hi);
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+        double sum = 0;
+        std::size_t at_min = 0;
+        const std::size_t end = std::min(v.data.size(), (c + 1) * stats_chunk);
+        for (std::size_t i = c * stats_chunk; i < end; ++i) sum += v.data[i], at_min += v.data[i] == s.min;
+        part[c].sum = sum;
+        part[c].at_min = at_min;
+    });
     double sum = 0;
     std::size_t at_min = 0;
-    for (float x : v.data) sum += x, at_min += x == s.min;
+    for (const Part& p : part) sum += p.sum, at_min += p.at_min;
     s.mean = sum / double(v.data.size());
 
     std::vector<float> sorted;   // (a copy of the data only where percentiles are asked for)

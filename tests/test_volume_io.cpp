@@ -7,6 +7,7 @@
 #include <nifti2_io.h>
 
 #include <catch2/catch.hpp>
+#include <oneapi/tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
@@ -297,4 +298,26 @@ TEST_CASE("the suggested iso: a scan's outer edge, a smooth field's zero level, 
     CHECK(t.suggested_by == IsoRule::otsu);
     CHECK(t.suggested_iso == t.otsu);
     CHECK(std::string(describe(t.suggested_by)) == "no edge between background and object, no zero crossing: Otsu's threshold");
+    // The same figures, to the bit, at 1 and 2 threads (a volume of two chunks of the passes).
+    const Volume big = models::ball(101).volume;
+    VolumeStats one, two;
+    {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+        one = volume_stats(big);
+    }
+    {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+        two = volume_stats(big);
+    }
+    CHECK(one.min == two.min);
+    CHECK(one.max == two.max);
+    CHECK(one.mean == two.mean);
+    long double sum = 0;
+    for (const float x : big.data) sum += x;
+    CHECK(one.mean == Approx(double(sum / big.data.size())).epsilon(1e-12));
+    CHECK(one.min == *std::min_element(big.data.begin(), big.data.end()));
+    CHECK(one.max == *std::max_element(big.data.begin(), big.data.end()));
+    CHECK(one.otsu == two.otsu);
+    CHECK(one.suggested_iso == two.suggested_iso);
+    CHECK(one.percentiles == two.percentiles);
 }
