@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -153,6 +155,12 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     check_output_folder(path);
     HOMOTEX_CHECK(asset.textures.empty() || asset.textures.size() == asset.parts.size(), "one texture per part");
     const bool textured = !asset.textures.empty();
+    // The pages encoded side by side first (zlib runs on one thread per image).
+    std::vector<std::vector<unsigned char>> encoded(asset.textures.size());
+    tbb::parallel_for(std::size_t(0), encoded.size(), [&](std::size_t pi) {
+        if (asset.parts[pi].triangle_count() > 0) encoded[pi] = encode(path, asset.textures[pi], opt.jpeg);
+    });
+    std::vector<std::size_t> image_part;   // the part each image shows
     const Mat3 R = opt.to_gltf * opt.axes;
     const bool mirror = R.determinant() < 0;
     const Mat3 Nmat = R.inverse().transpose();
@@ -241,13 +249,14 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
             im.name = stem + "_" + std::to_string(pi);
             im.mimeType = opt.jpeg ? "image/jpeg" : "image/png";
             if (binary) {
-                const std::vector<unsigned char> bytes = encode(path, asset.textures[pi], opt.jpeg);
+                const std::vector<unsigned char>& bytes = encoded[pi];
                 im.bufferView = add_view(model, append(buf, bytes.data(), bytes.size()), bytes.size(), 0);
                 model.bufferViews.back().target = 0;
             } else {
                 im.uri = im.name + (opt.jpeg ? ".jpg" : ".png");
             }
             model.images.push_back(im);
+            image_part.push_back(pi);
         } else {
             mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
         }
@@ -319,7 +328,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         written.push_back(dir / bin);
         for (std::size_t i = 0; i < model.images.size(); ++i) {
             const std::filesystem::path img = dir / model.images[i].uri;
-            const std::vector<unsigned char> bytes = encode(img.string(), asset.textures[i], opt.jpeg);
+            const std::vector<unsigned char>& bytes = encoded[image_part[i]];
             write_bytes(img.string(), bytes.data(), bytes.size());
             written.push_back(img);
         }

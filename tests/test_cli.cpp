@@ -286,6 +286,34 @@ TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a w
     const nlohmann::json sj = nlohmann::json::parse(sin);
     CHECK(sj["atlas"]["pages"].size() <= 4);
     CHECK(sj["parameters"]["texel_size"].get<double>() > 3.0 / 64);
+    // The same as .gltf: one image file per page (encoded side by side), each of its page's size,
+    // and the same pixels as the .glb's.
+    REQUIRE(sj["atlas"]["pages"].size() > 1);
+    const auto wg = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 3 --max-texture 256 -o '" +
+                                dir.file("small.gltf") + "'");
+    REQUIRE(wg.exit_code == 0);
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model glb;
+    std::string err, warn;
+    REQUIRE(loader.LoadBinaryFromFile(&glb, &err, &warn, dir.file("small.glb")));
+    REQUIRE(glb.images.size() == sj["atlas"]["pages"].size());
+    for (std::size_t i = 0; i < glb.images.size(); ++i) {
+        INFO("page " << i);
+        const Image page = read_image(dir.file("small_" + std::to_string(i) + ".png"));
+        CHECK(page.width == sj["atlas"]["pages"][i][0].get<int>());
+        CHECK(page.height == sj["atlas"]["pages"][i][1].get<int>());
+        CHECK(glb.images[i].width == page.width);
+        CHECK(glb.images[i].height == page.height);
+        // (tinygltf decodes to its own channel count: compare the page's channels.)
+        const tinygltf::Image& gi = glb.images[i];
+        REQUIRE(gi.component >= page.channels);
+        REQUIRE(gi.image.size() == std::size_t(gi.component) * std::size_t(page.width) * std::size_t(page.height));
+        std::size_t differ = 0;
+        for (std::size_t px = 0; px < std::size_t(page.width) * std::size_t(page.height); ++px)
+            for (int c = 0; c < page.channels; ++c)
+                differ += int(gi.image[px * std::size_t(gi.component) + std::size_t(c)]) != int(std::lround(page.pixels[px * std::size_t(page.channels) + std::size_t(c)] * 255));
+        CHECK(differ == 0);
+    }
 }
 
 TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and no output", "[cli][bake]")
