@@ -168,7 +168,9 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
         std::vector<ScaleSample> scale;
     };
     std::vector<ChartOut> out(atlas.charts.size());
-    const double step = 0.5 * atlas.texel_size;
+    // measure_scale's step: a twentieth of a texel, so the differences are the Jacobian's, not the
+    // pattern's average over a texel (the mirrored tiling turns every fraction of an instance).
+    const double step = 0.05 * atlas.texel_size;
     std::atomic<long> done{0};
     std::mutex progress_mutex;
     const long total = long(atlas.charts.size());

@@ -13,15 +13,26 @@ std::optional<ScaleSample> measure_scale(const FrameAt& frame_at, const SurfaceF
 {
     Eigen::Matrix2d J;
     const Vec3 T[2] = {fr.T1.normalized(), (fr.T2 - fr.T2.dot(fr.T1.normalized()) * fr.T1.normalized()).normalized()};
+    const Vec2 u0 = map_frame(fr, p).uv;
     for (int k = 0; k < 2; ++k) {
         const std::optional<SurfaceFrame> fp = frame_at(fr.P + step * T[k]);
         const std::optional<SurfaceFrame> fm = frame_at(fr.P - step * T[k]);
         if (!fp || !fm) return std::nullopt;
         const Vec2 up = map_frame(*fp, p).uv, um = map_frame(*fm, p).uv;
-        // Arc length between the projected ends, not the nominal 2*step.
-        const double ds = (fp->P - fm->P).norm();
-        if (!(ds > 0)) return std::nullopt;
-        J.col(k) = (up - um) / ds;
+        // Arc lengths between the projected points, not the nominal steps.
+        const double dp = (fp->P - fr.P).norm(), dm = (fr.P - fm->P).norm(), ds = (fp->P - fm->P).norm();
+        if (!(dp > 0 && dm > 0 && ds > 0)) return std::nullopt;
+        for (int c = 0; c < 2; ++c) {
+            // Central where both halves agree (in direction, and in slope to within a tenth); where
+            // they do not, a turning point of h (the mirrored tiling's fold, where the slope turns
+            // from S to -S) lies between the ends, and the central difference would average the
+            // slopes either side of it: the half on fr's side is the one that does not cross it,
+            // the steeper. (Over a step, the curvature and the variation of S change the slope by
+            // far less than a tenth.)
+            const double fwd = (up[c] - u0[c]) / dp, back = (u0[c] - um[c]) / dm;
+            const bool agree = fwd * back > 0 && std::abs(fwd - back) <= 0.1 * std::max(std::abs(fwd), std::abs(back));
+            J(c, k) = agree || (fwd == 0 && back == 0) ? (up[c] - um[c]) / ds : std::abs(fwd) >= std::abs(back) ? fwd : back;
+        }
     }
     const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues();
     ScaleSample s;

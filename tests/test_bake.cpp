@@ -91,9 +91,15 @@ std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, 
             const Eigen::Vector2d s[5] = {uv(x, y), uv(x - 1, y), uv(x + 1, y), uv(x, y - 1), uv(x, y + 1)};
             bool ok = true;
             for (const auto& v : s) ok = ok && v.minCoeff() > 0.03 && v.maxCoeff() < 0.97;
+            // Central differences, or where the two halves disagree (a turn of the mirrored tiling
+            // between them) the steeper half, as measure_scale does.
             Eigen::Matrix2d J;
-            J.col(0) = (s[2] - s[1]) / (2 * r.stats.texel_size);
-            J.col(1) = (s[4] - s[3]) / (2 * r.stats.texel_size);
+            for (int k = 0; k < 2; ++k)
+                for (int c = 0; c < 2; ++c) {
+                    const double fwd = s[2 + 2 * k][c] - s[0][c], back = s[0][c] - s[1 + 2 * k][c];
+                    const bool agree = fwd * back > 0 && std::abs(fwd - back) <= 0.1 * std::max(std::abs(fwd), std::abs(back));
+                    J(c, k) = (agree ? 0.5 * (fwd + back) : std::abs(fwd) >= std::abs(back) ? fwd : back) / r.stats.texel_size;
+                }
             if (!ok || J.norm() > 6 * density) continue;
             const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues();
             if (!(sv[1] > 0)) continue;

@@ -144,3 +144,32 @@ TEST_CASE("shade_frame samples the pattern at map_frame's uv, triplanar blends t
     for (int axis = 0; axis < 3; ++axis) r += triplanar_uv(fr.P, axis, p.density)[0] / 3;
     CHECK(c[0] == Approx(r).margin(1e-5));
 }
+
+TEST_CASE("measure_scale sees the slope on the measured point's side of a fold of the mirrored tiling", "[mapping][stats]")
+{
+    // The plane z = 50 under the wall z = 100 of the box [0, 100]^3: S = 100 / 7 on both wall axes,
+    // level 2 of the 1:3 homotopy (K = 6 units of Su = S / 6 instances), |dh/dw| = S everywhere
+    // but at the turning points, so the area scale and the anisotropy are 1 exactly.
+    MappingParams p;
+    p.box = Box{Vec3(0, 0, 0), Vec3(100, 100, 100)};
+    p.density = 1.0 / 7;
+    const FrameAt plane = [](const Vec3& X) -> std::optional<SurfaceFrame> {
+        SurfaceFrame f;
+        f.P = Vec3(X.x(), X.y(), 50);
+        f.orthonormal = true;
+        return f;
+    };
+    const double Su = 100.0 / 7 / 6, a = 1 / Su, b = a * (1 + (Su - 1) / 2);
+    const double step = 0.05;
+    // Within a step of the turns at u = a and u = b of unit 0 and of the reversal where unit 1
+    // begins, on either side; y = 40 is far from any turn in py.
+    for (const double fold : {100 * a / 6, 100 * b / 6, 100.0 / 6})
+        for (const double off : {-0.7, -0.3, 0.3, 0.7}) {
+            const double x = fold + off * step;
+            INFO("x " << x << " (a turn at " << fold << ")");
+            const std::optional<ScaleSample> s = measure_scale(plane, *plane(Vec3(x, 40, 0)), p, step);
+            REQUIRE(s);
+            CHECK(s->area == Approx(1).epsilon(1e-9));
+            CHECK(s->anisotropy == Approx(1).epsilon(1e-9));
+        }
+}
