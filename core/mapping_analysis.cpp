@@ -9,6 +9,13 @@
 
 namespace homotex {
 
+double slope_across_turns(double fwd, double back, double central)
+{
+    const bool agree = fwd * back > 0 && std::abs(fwd - back) <= 0.1 * std::max(std::abs(fwd), std::abs(back));
+    if (agree || (fwd == 0 && back == 0)) return central;
+    return std::abs(fwd) >= std::abs(back) ? fwd : back;
+}
+
 std::optional<ScaleSample> measure_scale(const FrameAt& frame_at, const SurfaceFrame& fr, const MappingParams& p, double step)
 {
     Eigen::Matrix2d J;
@@ -22,17 +29,7 @@ std::optional<ScaleSample> measure_scale(const FrameAt& frame_at, const SurfaceF
         // Arc lengths between the projected points, not the nominal steps.
         const double dp = (fp->P - fr.P).norm(), dm = (fr.P - fm->P).norm(), ds = (fp->P - fm->P).norm();
         if (!(dp > 0 && dm > 0 && ds > 0)) return std::nullopt;
-        for (int c = 0; c < 2; ++c) {
-            // Central where both halves agree (in direction, and in slope to within a tenth); where
-            // they do not, a turning point of h (the mirrored tiling's fold, where the slope turns
-            // from S to -S) lies between the ends, and the central difference would average the
-            // slopes either side of it: the half on fr's side is the one that does not cross it,
-            // the steeper. (Over a step, the curvature and the variation of S change the slope by
-            // far less than a tenth.)
-            const double fwd = (up[c] - u0[c]) / dp, back = (u0[c] - um[c]) / dm;
-            const bool agree = fwd * back > 0 && std::abs(fwd - back) <= 0.1 * std::max(std::abs(fwd), std::abs(back));
-            J(c, k) = agree || (fwd == 0 && back == 0) ? (up[c] - um[c]) / ds : std::abs(fwd) >= std::abs(back) ? fwd : back;
-        }
+        for (int c = 0; c < 2; ++c) J(c, k) = slope_across_turns((up[c] - u0[c]) / dp, (u0[c] - um[c]) / dm, (up[c] - um[c]) / ds);
     }
     const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues();
     ScaleSample s;

@@ -18,8 +18,17 @@ struct ScaleSample {
 // Finds the surface frame nearest a point (a projection onto the surface).
 using FrameAt = std::function<std::optional<SurfaceFrame>(const Vec3&)>;
 
-// Central differences of the mapping's uv over steps of `step` world units along fr.T1 and fr.T2
-// (each end moved back onto the surface by frame_at). Nothing where a neighbour cannot be projected.
+// The slope at a point from the one-sided slopes either side of it (fwd, back) and the central
+// one: the central, where both halves agree (in direction, and to within a tenth); else a turning
+// point of h (the mirrored tiling's fold, where the slope turns from S to -S) lies between the
+// ends, and the central difference would average the slopes either side of it: the half on the
+// point's side is the one that does not cross it, the steeper. (Over a step of a fraction of a
+// texel, the curvature and the variation of S change the slope by far less than a tenth.)
+double slope_across_turns(double fwd, double back, double central);
+
+// Differences of the mapping's uv over steps of `step` world units either side along fr.T1 and
+// fr.T2 (each end moved back onto the surface by frame_at), per coordinate slope_across_turns.
+// Nothing where a neighbour cannot be projected.
 std::optional<ScaleSample> measure_scale(const FrameAt& frame_at, const SurfaceFrame& fr, const MappingParams& p, double step);
 
 struct ScaleStats {

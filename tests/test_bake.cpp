@@ -2,6 +2,7 @@
 // pages alone; and the textured glTF it exports.
 #include "bake/bake.h"
 #include "bake/uv_mesh.h"
+#include "core/mapping_analysis.h"
 #include "core/surface_box.h"
 #include "export/gltf_writer.h"
 #include "extract/marching_cubes.h"
@@ -91,14 +92,13 @@ std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, 
             const Eigen::Vector2d s[5] = {uv(x, y), uv(x - 1, y), uv(x + 1, y), uv(x, y - 1), uv(x, y + 1)};
             bool ok = true;
             for (const auto& v : s) ok = ok && v.minCoeff() > 0.03 && v.maxCoeff() < 0.97;
-            // Central differences, or where the two halves disagree (a turn of the mirrored tiling
-            // between them) the steeper half, as measure_scale does.
+            // Central differences, or the steeper half where a turn of the mirrored tiling lies
+            // between (slope_across_turns, as measure_scale).
             Eigen::Matrix2d J;
             for (int k = 0; k < 2; ++k)
                 for (int c = 0; c < 2; ++c) {
                     const double fwd = s[2 + 2 * k][c] - s[0][c], back = s[0][c] - s[1 + 2 * k][c];
-                    const bool agree = fwd * back > 0 && std::abs(fwd - back) <= 0.1 * std::max(std::abs(fwd), std::abs(back));
-                    J(c, k) = (agree ? 0.5 * (fwd + back) : std::abs(fwd) >= std::abs(back) ? fwd : back) / r.stats.texel_size;
+                    J(c, k) = slope_across_turns(fwd, back, 0.5 * (fwd + back)) / r.stats.texel_size;
                 }
             if (!ok || J.norm() > 6 * density) continue;
             const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues();
