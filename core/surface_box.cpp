@@ -52,9 +52,11 @@ SurfaceBoxInfo surface_box(const LevelSet& ls, const std::string& source)
     const int n[3] = {vol.nx, vol.ny, vol.nz};
     const std::size_t nx = std::size_t(n[0]), slice = nx * std::size_t(n[1]);
 
-    // Runs f(i, j, k, a, p) for the crossing points (linear along the edge) of the edges from each voxel of
-    // slices [k0, k1) of the field at the voxels, in the order k, j, i, a, streamed from
-    // for_field_slices_at_voxels (no copy of the volume): slice k's edges along z end in slice k + 1.
+    // Runs f(i, j, k, a, p) for the crossing points (linear along the edge) of the edges from each
+    // voxel of slices [k0, k1) of the field at the voxels, in the order k, j, i, a, streamed from
+    // for_field_slices_at_voxels (no copy of the volume): slice k's edges along z end in slice
+    // k + 1. Both passes below stream it: recomputing the filtered slices costs less than keeping
+    // a copy of the volume.
     auto crossings_in = [&](int k0, int k1, auto&& f) {
         std::vector<float> cur(slice);
         auto edges_of = [&](int k, const float* next) {
@@ -79,7 +81,7 @@ SurfaceBoxInfo surface_box(const LevelSet& ls, const std::string& source)
         });
         if (k1 == n[2]) edges_of(k1 - 1, nullptr);
     };
-    // Pass 1, parallel over slices: how many edges cross, and the extreme voxel indices they
+    // Pass 1, parallel over slabs: how many edges cross, and the extreme voxel indices they
     // touch (sums, minima and maxima of integers: the same at any thread count).
     struct Extent {
         long crossings = 0;
