@@ -10,6 +10,9 @@
 namespace homotex {
 
 namespace {
+// The automatic texel size's limits (docs/bake.md, "The texel size").
+constexpr double texels_per_instance_least = 64;   // the coarsest automatic texel: pattern size / 64
+constexpr double usual_utilization = 0.6;          // what the packing reaches on scans (0.61-0.63 on the head)
 double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
 }  // namespace
 
@@ -36,13 +39,18 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
         };
     };
 
-    // Texel size: 64 texels per pattern instance unless told; raised until the atlas fits the
-    // page budget, starting from the estimate area / texel^2 / 0.65 (the utilization packing reaches).
+    // Texel size (docs/bake.md, "The texel size"): unless told, the finer of 64 texels per pattern
+    // instance and the size that fills one page at the utilization packing usually reaches, but no
+    // finer than one texel per pattern pixel; raised until the atlas fits the page budget.
     const bool automatic = !(p.texel_size > 0);
-    double texel = automatic ? p.pattern_size / 64 : p.texel_size;
     const double page = double(p.max_texture) * p.max_texture;
+    const double area = surface_area(m);
+    const double coarsest = p.pattern_size / texels_per_instance_least;
+    const double finest = p.pattern_size / std::max(1, std::max(pattern.width, pattern.height));
+    double texel = p.texel_size;
     if (automatic) {
-        const double pages = surface_area(m) / (texel * texel) / 0.65 / page;
+        texel = std::max(finest, std::min(coarsest, std::sqrt(area / (page * usual_utilization))));
+        const double pages = area / (texel * texel) / usual_utilization / page;
         if (pages > p.auto_max_pages) texel *= std::sqrt(pages / p.auto_max_pages);
     }
     auto t0 = std::chrono::steady_clock::now();
@@ -56,10 +64,10 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
         if (!automatic || int(r.atlas.pages.size()) <= p.auto_max_pages) break;
         texel *= 1.1;
     }
-    if (automatic && texel > p.pattern_size / 64 * 1.0001 && p.warn) {
+    if (automatic && texel > coarsest * 1.0001 && p.warn) {
         std::ostringstream s;
-        s << "texel size raised to " << texel << " (" << p.pattern_size / texel << " texels per pattern instance, not 64) to keep the atlas within "
-          << p.auto_max_pages << " pages of " << p.max_texture << "; --texel-size or --max-texture choose otherwise";
+        s << "texel size raised to " << texel << " (" << p.pattern_size / texel << " texels per pattern instance, fewer than " << texels_per_instance_least
+          << ") to keep the atlas within " << p.auto_max_pages << " pages of " << p.max_texture << "; --texel-size or --max-texture choose otherwise";
         p.warn(s.str());
     }
     r.stats.texel_size = texel;

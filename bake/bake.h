@@ -14,7 +14,7 @@ namespace homotex {
 
 struct BakeParams {
     double pattern_size = 10;   // world units per pattern instance (1 / density); > 0
-    double texel_size = 0;      // world units per texel; 0: pattern_size / 64, raised if needed
+    double texel_size = 0;      // world units per texel; 0: automatic (bake_mesh: one page filled, 64 to pattern-width texels per instance)
     int auto_max_pages = 4;     // the automatic texel size keeps the atlas within this many pages
     int max_texture = 4096;
     int gutter = 4;

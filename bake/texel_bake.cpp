@@ -221,7 +221,7 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                     const Pending& p = pending[l];
                     const Evaluated& e = evaluated[l];
                     if (e.planar) ++o.planar;
-                    else o.max_move2 = std::max(o.max_move2, e.moved2);
+                    else if (p.dist == 0) o.max_move2 = std::max(o.max_move2, e.moved2);   // (a gutter texel's point is extrapolated off the surface)
                     const Color col = lanes ? sample_pattern(pattern, uv[l][0], uv[l][1]) : shade_frame(e.made(inside), opt.map, pattern);
                     if (!e.planar && p.dist == 0 && opt.scale_every > 0 && picked(c.page, p.x, p.y, opt.scale_every))
                         if (auto sc = measure_scale(frame_at, e.made(inside), opt.map, step)) o.scale.push_back(*sc);

@@ -34,7 +34,7 @@ struct TexelBakeResult {
     long inside_texels = 0;             // texel centres inside a triangle
     long gutter_texels = 0;             // evaluated outside every triangle, within the gutter
     long planar_texels = 0;             // off the surface (caps at the grid's border): mapped with their triangle's plane
-    double max_move = 0;                // farthest a texel moved from its triangle to the surface, world units
+    double max_move = 0;                // farthest an inside texel moved from its triangle to the surface, world units (gutter texels' points lie off the triangle)
     std::vector<ScaleSample> scale;     // MATH.md §7 at a deterministic sample of inside texels
 };
 

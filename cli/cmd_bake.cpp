@@ -39,11 +39,13 @@ namespace {
 struct BakeArgs {
     VolumeInput in;
     std::string out, pattern, report, camera, keep = "all", inside = "greater", mapping = "homotopy", up = "+z", units;
-    double pattern_size = 0, texel_size = 0, smooth = 0, max_error = 0;
+    std::string smooth = "auto";
+    double pattern_size = 0, texel_size = 0, max_error = 0;
     std::optional<double> iso, join_blend;
     std::size_t max_triangles = 200000;
     int max_texture = 4096, gutter = 4, threads = 0;
-    bool unlit = false, fix_edges = false, jpeg = false, outer = false;
+    bool unlit = false, fix_edges = false, jpeg = false;
+    SurfacesOption surfaces{"outer"};
     CavityArgs cavity;
 };
 
@@ -115,8 +117,39 @@ void write_asset(const BakeArgs& a, const BakeResult& br, const nlohmann::ordere
     write_gltf(a.out, asset, g);
 }
 
-// The report's atlas, density, seam and scale sections, both inputs.
-void report_bake(nlohmann::ordered_json& r, const BakeResult& br)
+// Whether the bake kept the pattern's size (the report's area scale against SizeBounds), and if
+// not, the likely cause and what to change. `smoothing` is null for patches.
+struct SizeVerdict {
+    bool held = false;
+    std::string figures, cause;
+};
+SizeVerdict size_verdict(const BakeResult& br, MappingKind kind, const PatternSmoothing* smoothing)
+{
+    const SizeBounds b;
+    const ScaleStats& s = br.stats.scale;
+    SizeVerdict v;
+    v.held = b.holds(s);
+    std::ostringstream f;
+    f.precision(3);
+    f << "area scale p5 " << s.area_p5 << (s.area_p5 >= b.p5_min ? " >= " : " < ") << b.p5_min << ", median " << s.area_median
+      << (std::abs(s.area_median - 1) <= b.median_tolerance ? " within " : " not within ") << b.median_tolerance << " of 1, p95 " << s.area_p95
+      << (s.area_p95 <= b.p95_max ? " <= " : " > ") << b.p95_max;
+    v.figures = f.str();
+    if (v.held) return v;
+    if (kind != MappingKind::homotopy)
+        v.cause = std::string(mapping_name(kind)) + " is a baseline that does not keep the size; --mapping homotopy does";
+    else if (smoothing && !smoothing->automatic)
+        v.cause = "--pattern-smooth " + std::to_string(smoothing->choice.sigma) + " may leave the scanner's noise in the mapping's normal; --pattern-smooth auto measures the width";
+    else if (smoothing)
+        v.cause = "no smoothing width held the bounds: the surface is folded or thin at the scale of the pattern (a brain's sulci, a label map's thin parts; "
+                  "docs/mapping.md, \"Where the size cannot hold\"); a smaller --pattern-size follows the folds more closely";
+    else
+        v.cause = "the patches' curvature changes within a pattern instance (small parts, tight joins); a smaller --pattern-size holds better";
+    return v;
+}
+
+// The report's atlas, density, seam, scale and size sections, both inputs.
+void report_bake(nlohmann::ordered_json& r, const BakeResult& br, const SizeVerdict& size)
 {
     nlohmann::ordered_json pages = nlohmann::ordered_json::array();
     for (const auto& [w, h] : br.atlas.pages) pages.push_back({w, h});
@@ -148,6 +181,11 @@ void report_bake(nlohmann::ordered_json& r, const BakeResult& br)
                   {"area_p95", s.area_p95},
                   {"anisotropy_median", s.aniso_median},
                   {"anisotropy_p95", s.aniso_p95}};
+    const SizeBounds b;
+    r["size"] = {{"preserved", size.held},
+                 {"bounds", {{"area_p5_min", b.p5_min}, {"area_median_tolerance", b.median_tolerance}, {"area_p95_max", b.p95_max}}},
+                 {"figures", size.figures}};
+    if (!size.held) r["size"]["cause"] = size.cause;
 }
 
 void write_report(const std::string& path, nlohmann::ordered_json& r, const std::map<std::string, double>& seconds)
@@ -166,7 +204,7 @@ void write_report(const std::string& path, nlohmann::ordered_json& r, const std:
 // The summary's atlas, seam and timing lines, both inputs; `stages` are the two input-specific
 // stages the timing line names (extract and decimate, or tessellate and joins).
 void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& units, std::map<std::string, double>& seconds, int threads,
-                const std::array<const char*, 2>& stages)
+                const std::array<const char*, 2>& stages, const SizeVerdict& size)
 {
     std::printf("atlas: %zu page%s (", br.atlas.pages.size(), br.atlas.pages.size() > 1 ? "s" : "");
     for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
@@ -175,6 +213,8 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
     std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
                 br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges, br.stats.scale.area_p5, br.stats.scale.area_median,
                 br.stats.scale.area_p95, br.stats.scale.aniso_median);
+    if (size.held) std::printf("size preserved: %s\n", size.figures.c_str());
+    else std::fprintf(stderr, "homotex: warning: the pattern's size is not preserved: %s; %s\n", size.figures.c_str(), size.cause.c_str());
     std::printf("wrote %s in %.2f s (%s %.2f, %s %.2f, atlas %.2f, bake %.2f) on %d thread%s\n", a.out.c_str(), seconds["total"], stages[0], seconds[stages[0]],
                 stages[1], seconds[stages[1]], seconds["atlas"], seconds["bake"], threads, threads > 1 ? "s" : "");
 }
@@ -184,7 +224,7 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
 // texels at their true (u, v), export. Volume options are refused by name.
 void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clock::time_point t_start, MappingKind kind, GltfOptions g, int threads)
 {
-    for (const char* o : {"--iso", "--inside", "--outer", "--keep", "--max-triangles", "--pattern-smooth", "--cavity", "--cavity-mode", "--cavity-depth",
+    for (const char* o : {"--iso", "--inside", "--outer", "--surfaces", "--keep", "--max-triangles", "--pattern-smooth", "--cavity", "--cavity-mode", "--cavity-depth",
                           "--cavity-range", "--supersample", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-header"})
         if (sub.count(o)) throw InputError(a.in.path, std::string(o) + " applies to volumes, not to Bezier patches");
     std::map<std::string, double> seconds;
@@ -233,6 +273,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
     seconds["total"] = now_since(t_start);
 
     const std::vector<std::size_t> creases = topo.creases();
+    const SizeVerdict size = size_verdict(br, kind, nullptr);
     if (!a.report.empty()) {
         std::size_t exported = 0;
         for (const Mesh& p : br.parts) exported += p.vertex_count();
@@ -273,7 +314,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
                      {"chordal_error", pm.max_error},
                      {"boundary_edges", an.boundary_edges},
                      {"area", an.area}};
-        report_bake(r, br);
+        report_bake(r, br, size);
         write_report(a.report, r, seconds);
     }
     std::printf("%s: %zu patches in %d connected set%s, %zu joins (%zu creases), %zu poles, %zu open sides; %zu triangles within %.3g\n", a.in.path.c_str(),
@@ -287,7 +328,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
     if (topo.unorientable)
         std::fprintf(stderr, "homotex: warning: %s: %d joins run the same way on both sides even after reorienting (a one-sided set of patches); they are left open\n",
                      a.in.path.c_str(), topo.unorientable);
-    print_bake(a, br, units, seconds, threads, {"tessellate", "joins"});
+    print_bake(a, br, units, seconds, threads, {"tessellate", "joins"}, size);
 }
 }  // namespace
 
@@ -301,7 +342,7 @@ void add_bake(CLI::App& app)
     sub->add_option("--pattern-size", a->pattern_size, "World units one pattern instance spans (the volume's units, usually mm)")->required();
     sub->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
-    sub->add_flag("--outer", a->outer, "Only the surface seen from outside: fill the cavities the grid's border cannot reach (a head's skin, not the brain)");
+    a->surfaces.add_options(sub);
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
     sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
     sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel); for .bpt the chordal error of the tessellation (default: 0.1% of the control points' bounding-box diagonal)");
@@ -309,7 +350,7 @@ void add_bake(CLI::App& app)
     sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
     sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
-    sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units)");
+    sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width at which the pattern keeps its size")->capture_default_str();
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (MATH.md §6)");
     sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
     sub->add_flag("--jpeg", a->jpeg, "Store the atlas as JPEG instead of PNG");
@@ -331,7 +372,8 @@ void add_bake(CLI::App& app)
         if (a->texel_size < 0) throw InputError("--texel-size", "must be positive");
         if (a->max_texture < 64 || a->max_texture > 16384) throw InputError("--max-texture", "must be in 64 .. 16384");
         if (a->gutter < 1 || a->gutter > 64) throw InputError("--gutter", "must be in 1 .. 64");
-        if (a->smooth < 0) throw InputError("--pattern-smooth", "must be positive");
+        parse_pattern_smooth(a->smooth);
+        a->surfaces.outer();   // validates
         if (a->max_error < 0) throw InputError("--max-error", "must be positive");
         if (a->threads < 0) throw InputError("--threads", "must be positive");
         if (a->join_blend && *a->join_blend < 0) throw InputError("--join-blend", "must be positive or 0");
@@ -362,39 +404,41 @@ void add_bake(CLI::App& app)
         g.axes = input.axes;
         g.metres_per_unit = metres_per_unit(units, a->in.path);
         const VolumeStats st = volume_stats(input, {});
-        const double iso = a->iso ? *a->iso : double(st.suggested_iso);
+        const double iso = chosen_iso(a->in.path, a->iso, st);
         check_iso_in_range(a->in.path, iso, st);
         FillReport fill;
-        const Volume v = a->outer ? fill_outer(a->in.path, input, iso, inside, &fill) : input;
+        const bool outer = a->surfaces.outer();
+        const Volume v = outer ? fill_outer(a->in.path, input, iso, inside, &fill) : input;
         seconds["read"] = now_since(t0);
 
         // (Padded: the caps that close the surface half a voxel outside the grid, and the Newton
         // steps near them, are evaluated from whole rows, not through clamped indices.)
         const Field f(v, 3);
         const LevelSet ls{f, iso, inside};
+        t0 = std::chrono::steady_clock::now();
+        const SurfaceBoxInfo sb = surface_box(ls, a->in.path);
+        seconds["box"] = now_since(t0);
         // The mapping's variables from a smoothed copy (--pattern-smooth): needed before carving.
         t0 = std::chrono::steady_clock::now();
-        std::optional<Volume> smoothed;
-        std::optional<Field> sf;
-        if (a->smooth > 0) {
-            smoothed = gaussian_smooth(v, a->smooth);
-            sf.emplace(*smoothed);
-        }
+        MappingParams smooth_map;
+        smooth_map.box = sb.box;
+        smooth_map.density = 1 / a->pattern_size;
+        smooth_map.kind = kind;
+        const PatternSmoothing smoothing(a->smooth, v, ls, smooth_map);
+        const Field* sf = smoothing.field();
         seconds["smooth"] = now_since(t0);
 
         // Extract: the level set, or the carved surface (--cavity).
         t0 = std::chrono::steady_clock::now();
         Mesh mesh;
-        std::optional<SurfaceBoxInfo> sb;
         CarveStats cs;
         std::optional<CarvedField> carved;
         if (a->cavity.given()) {
-            sb = surface_box(ls, a->in.path);
             CavityParams cp = a->cavity.params(iso, inside, st);
-            cp.map.box = sb->box;
+            cp.map.box = sb.box;
             cp.map.density = 1 / a->pattern_size;
             cp.map.kind = kind;
-            cp.mapping_field = sf ? &*sf : nullptr;
+            cp.mapping_field = sf;
             carved.emplace(ls, cavity, cp);
             CarveOptions co;
             co.supersample = a->cavity.supersample;
@@ -430,16 +474,11 @@ void add_bake(CLI::App& app)
             mesh = carved ? decimate(mesh, CarvedDistance(*carved, a->cavity.supersample), d, &dr) : decimate(mesh, ls, d, &dr);
         }
         seconds["decimate"] = now_since(t0);
-        if (!sb) {
-            t0 = std::chrono::steady_clock::now();
-            sb = surface_box(ls, a->in.path);
-            seconds["box"] = now_since(t0);
-        }
 
         std::map<std::string, std::unique_ptr<Progress>> bars;
         BakeParams bp = bake_params(*a, kind, bars);
-        bp.box = sb->box;
-        bp.mapping_field = sf ? &*sf : nullptr;
+        bp.box = sb.box;
+        bp.mapping_field = sf;
         bp.project = !a->cavity.given();
         const BakeResult br = bake_surface(mesh, ls, pattern, bp, a->in.path);
         bars.clear();
@@ -452,8 +491,15 @@ void add_bake(CLI::App& app)
         nlohmann::ordered_json params = common_params(*a, br, kind, units);
         params["iso"] = iso;
         params["inside"] = a->inside;
-        params["pattern_smooth"] = a->smooth;
-        params["outer"] = a->outer;
+        params["pattern_smooth"] = smoothing.choice.sigma;
+        params["pattern_smooth_rule"] = smoothing.automatic ? "auto: " + smoothing.choice.reason : std::string("given");
+        if (smoothing.automatic) {
+            nlohmann::ordered_json tried = nlohmann::ordered_json::array();
+            for (const SmoothCandidate& c : smoothing.choice.tried)
+                tried.push_back({{"sigma", c.sigma}, {"samples", c.scale.count}, {"area_p5", c.scale.area_p5}, {"area_median", c.scale.area_median}, {"area_p95", c.scale.area_p95}});
+            params["pattern_smooth_tried"] = tried;
+        }
+        params["surfaces"] = outer ? "outer" : "all";
         params["keep"] = a->keep;
         params["max_triangles"] = a->max_triangles;
         if (a->cavity.given()) {
@@ -466,14 +512,15 @@ void add_bake(CLI::App& app)
             }
             params["supersample"] = a->cavity.supersample;
         }
-        params["box"] = {{"lo", vec(sb->box.lo)}, {"hi", vec(sb->box.hi)}};
-        params["surface_box"] = {{"lo", vec(sb->surface.lo)}, {"hi", vec(sb->surface.hi)}};   // what --view frames
+        params["box"] = {{"lo", vec(sb.box.lo)}, {"hi", vec(sb.box.hi)}};
+        params["surface_box"] = {{"lo", vec(sb.surface.lo)}, {"hi", vec(sb.surface.hi)}};   // what --view frames
         write_asset(*a, br, params, g);
         seconds["write"] = now_since(t0);
         seconds["total"] = now_since(t_start);
         std::size_t exported = 0;
         for (const Mesh& p : br.parts) exported += p.vertex_count();
 
+        const SizeVerdict size = size_verdict(br, kind, &smoothing);
         if (!a->report.empty()) {
             const MeshAnalysis an = analyze_mesh(mesh, false);
             nlohmann::ordered_json r;
@@ -491,6 +538,7 @@ void add_bake(CLI::App& app)
             r["parameters"]["unlit"] = a->unlit;
             r["parameters"]["jpeg"] = a->jpeg;
             r["mesh"] = {{"filled_samples", fill.filled},
+                         {"air_level", fill.air_level},
                          {"extracted_triangles", extracted},
                          {"components", cr.components},
                          {"components_kept", cr.kept},
@@ -507,12 +555,13 @@ void add_bake(CLI::App& app)
                               {"spacing", vec(cs.spacing)},
                               {"field_samples", cs.samples},
                               {"undecided_samples", cs.undecided_samples}};
-            report_bake(r, br);
+            report_bake(r, br, size);
             write_report(a->report, r, seconds);
         }
         std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(), extracted, cr.kept,
                     cr.components, mesh.triangle_count());
-        print_bake(*a, br, units, seconds, threads, {"extract", "decimate"});
+        std::printf("%s\n", smoothing.describe(units).c_str());
+        print_bake(*a, br, units, seconds, threads, {"extract", "decimate"}, size);
     });
 }
 

@@ -1,4 +1,4 @@
-// homotex extract VOLUME -o OUT.ply|.obj|.glb [--iso V] [--outer] [--keep ...] [--max-triangles N | --decimate R] ...
+// homotex extract VOLUME -o OUT.ply|.obj|.glb [--iso V] [--surfaces outer|all] [--keep ...] [--max-triangles N | --decimate R] ...
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "core/error.h"
@@ -26,7 +26,8 @@ struct ExtractArgs {
     std::optional<double> iso;
     std::size_t max_triangles = 0;
     double ratio = 0, max_error = 0;
-    bool outer = false, open_boundary = false, self_intersections = false;
+    bool open_boundary = false, self_intersections = false;
+    SurfacesOption surfaces{"all"};
     int threads = 0;
 };
 }  // namespace
@@ -39,7 +40,7 @@ void add_extract(CLI::App& app)
     sub->add_option("-o,--output", a->out, "Output mesh: .ply (binary), .obj, or .glb (metres, +Y up: the scanner's superior axis)")->required();
     sub->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
-    sub->add_flag("--outer", a->outer, "Only the surface seen from outside: fill the cavities the grid's border cannot reach, as bake --outer");
+    a->surfaces.add_options(sub);
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
     sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles");
     sub->add_option("--decimate", a->ratio, "Decimate to this fraction of the triangles, in (0, 1]");
@@ -60,9 +61,9 @@ void add_extract(CLI::App& app)
 
         Volume v = a->in.read();
         const VolumeStats st = volume_stats(v, {});
-        const double iso = a->iso ? *a->iso : double(st.suggested_iso);
+        const double iso = chosen_iso(a->in.path, a->iso, st);
         check_iso_in_range(a->in.path, iso, st);
-        if (a->outer) v = fill_outer(a->in.path, v, iso, inside);
+        if (a->surfaces.outer()) v = fill_outer(a->in.path, v, iso, inside);
         MarchingCubesOptions mo;
         mo.iso = iso;
         mo.inside = inside;

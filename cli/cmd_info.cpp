@@ -26,6 +26,7 @@ void add_info(CLI::App& app)
         std::printf("\n");
         std::printf("otsu          %g (threshold between the two main classes of values)\n", double(s.otsu));
         std::printf("suggested iso %g (%s)\n", double(s.suggested_iso), describe(s.suggested_by));
+        if (!s.caution.empty()) std::fprintf(stderr, "homotex: warning: %s: %s\n", in->path.c_str(), s.caution.c_str());
     });
 }
 

@@ -7,7 +7,6 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/fill.h"
-#include "core/smooth.h"
 #include "core/surface_box.h"
 #include "export/gltf_writer.h"
 #include "render/raycast.h"
@@ -26,10 +25,12 @@ struct RaycastArgs {
     VolumeInput in;
     ViewArgs view;
     std::string out, pattern, inside = "greater", mapping = "homotopy", shading = "unlit", mode = "surface", up = "+z";
-    double pattern_size = 0, smooth = 0, paint_width = 0, paint_depth = 0, pattern_filter = 0;
+    std::string smooth = "auto";
+    double pattern_size = 0, paint_width = 0, paint_depth = 0, pattern_filter = 0;
     std::optional<double> iso;
     int samples = 2, threads = 0;
-    bool outer = false, fix_edges = false;
+    bool fix_edges = false;
+    SurfacesOption surfaces{"outer"};
     CavityArgs cavity;
 };
 }  // namespace
@@ -44,13 +45,13 @@ void add_raycast(CLI::App& app)
     sub->add_option("--pattern-size", a->pattern_size, "World units one pattern instance spans")->required();
     sub->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
-    sub->add_flag("--outer", a->outer, "Fill the cavities the grid's border cannot reach, as bake --outer");
+    a->surfaces.add_options(sub);
     a->view.add_options(sub);
     sub->add_option("--samples", a->samples, "Rays per pixel along each axis (samples^2 per pixel)")->capture_default_str();
     sub->add_option("--shading", a->shading, "unlit or lambert (a headlight)")->capture_default_str();
     sub->add_option("--mode", a->mode, "surface (first crossing of the level set) or paint (volume painting through a transfer function)")->capture_default_str();
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
-    sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units), as bake");
+    sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width that keeps the pattern's size, as bake")->capture_default_str();
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column first, as bake");
     sub->add_option("--pattern-filter", a->pattern_filter,
                     "World units the pattern is averaged over before sampling (default: one pixel at the target's distance; a bake's is 2.5 texels)");
@@ -63,7 +64,7 @@ void add_raycast(CLI::App& app)
         check_output_folder(a->out);
         if (!(a->pattern_size > 0)) throw InputError("--pattern-size", "must be positive");
         if (a->samples < 1 || a->samples > 16) throw InputError("--samples", "must be in 1 .. 16");
-        if (a->smooth < 0) throw InputError("--pattern-smooth", "must be positive");
+        parse_pattern_smooth(a->smooth);
         if (a->pattern_filter < 0) throw InputError("--pattern-filter", "must be positive");
         if (a->paint_width < 0) throw InputError("--paint-width", "must be positive");
         if (a->paint_depth < 0) throw InputError("--paint-depth", "must be positive");
@@ -87,26 +88,25 @@ void add_raycast(CLI::App& app)
         const Image cavity = a->cavity.given() ? read_image(a->cavity.image) : Image{};
         const Volume input = a->in.read();
         const VolumeStats st = volume_stats(input, {});
-        const double iso = a->iso ? *a->iso : double(st.suggested_iso);
+        const double iso = chosen_iso(a->in.path, a->iso, st);
         check_iso_in_range(a->in.path, iso, st);
-        const Volume v = a->outer ? fill_outer(a->in.path, input, iso, inside) : input;
+        const Volume v = a->surfaces.outer() ? fill_outer(a->in.path, input, iso, inside) : input;
         // (Padded, as bake makes it: the ray steps and hits at the grid's faces and just beyond
         // them are evaluated from whole rows, not through clamped indices.)
         const Field f(v, 3);
         const LevelSet ls{f, iso, inside};
         const SurfaceBoxInfo sb = surface_box(ls, a->in.path);
-        std::optional<Volume> smoothed;
-        std::optional<Field> sf;
-        if (a->smooth > 0) {
-            smoothed = gaussian_smooth(v, a->smooth);
-            sf.emplace(*smoothed);
-        }
+        MappingParams smooth_map;
+        smooth_map.box = sb.box;
+        smooth_map.density = 1 / a->pattern_size;
+        smooth_map.kind = ro.map.kind;
+        const PatternSmoothing smoothing(a->smooth, v, ls, smooth_map);
         // --view's frame: glTF's +Y (up) and +Z (towards the viewer) taken back to the grid's frame.
         const Mat3 R = to_gltf * input.axes;
         ro.camera = a->view.resolve(sb.surface, R.inverse() * Vec3::UnitY(), R.inverse() * Vec3::UnitZ());
         ro.map.box = sb.box;
         ro.map.density = 1 / a->pattern_size;
-        ro.mapping_field = sf ? &*sf : nullptr;
+        ro.mapping_field = smoothing.field();
         ro.paint.width = a->paint_width;
         ro.paint.depth = a->paint_depth;
         std::optional<CarvedField> carved;
@@ -137,6 +137,7 @@ void add_raycast(CLI::App& app)
                         iso_label(iso, bool(a->iso), st).c_str(), w, h, rs.rays, rs.hits, 100.0 * double(rs.hits) / double(std::max(1L, rs.rays)), rs.pattern_evaluations, s,
                         double(rs.rays) / s, threads, threads > 1 ? "s" : "");
         }
+        std::printf("%s\n", smoothing.describe(input.units).c_str());
         write_image(a->out, img);
         const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
         std::printf("wrote %s in %.2f s; camera eye=%g,%g,%g:target=%g,%g,%g:up=%g,%g,%g:fov=%g\n", a->out.c_str(), total, ro.camera.eye.x(),

@@ -3,12 +3,14 @@
 #pragma once
 
 #include "core/fill.h"
+#include "core/smooth_choice.h"
 #include "core/frame.h"
 #include "core/volume_io.h"
 
 #include <CLI/CLI.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace homotex::cli {
@@ -39,10 +41,46 @@ Inside parse_inside(const std::string& s);
 
 // Throws InputError naming `path` when iso lies outside the volume's value range [st.min, st.max].
 void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st);
+// --iso when given, else the volume's suggestion, with a warning naming `path` where the
+// suggestion is doubtful (VolumeStats::caution).
+double chosen_iso(const std::string& path, const std::optional<double>& given, const VolumeStats& st);
 // "iso V" for the commands' summaries, with the rule that suggested V when --iso was not given.
 std::string iso_label(double iso, bool given, const VolumeStats& st);
 
-// --outer: fill_cavities, with a warning naming `path` when it fills more than half of the samples
+// --surfaces outer|all (and --outer, its synonym for outer): which surfaces a command keeps.
+// `outer` (the default of bake and raycast) fills the cavities the outside cannot reach (fill_outer);
+// `all` (extract's default) keeps every surface of the level set.
+struct SurfacesOption {
+    std::string value;
+    bool outer_flag = false;
+    explicit SurfacesOption(std::string default_value) : value(std::move(default_value)) {}
+    void add_options(CLI::App* app);
+    // Throws InputError for a value other than outer or all.
+    bool outer() const;
+};
+
+// --pattern-smooth: "auto" (nothing) or a width >= 0 in world units; throws InputError otherwise.
+std::optional<double> parse_pattern_smooth(const std::string& s);
+
+// The mapping's field of --pattern-smooth, as bake and raycast make it: a given width, or the
+// choice of choose_pattern_smooth (core/smooth_choice.h) at the level set's own points. Holds the
+// smoothed copy the field reads; neither copied nor moved.
+struct PatternSmoothing {
+    PatternSmoothing(const std::string& arg, const Volume& v, const LevelSet& ls, const MappingParams& map);
+    PatternSmoothing(const PatternSmoothing&) = delete;
+    PatternSmoothing& operator=(const PatternSmoothing&) = delete;
+    const Field* field() const { return field_ ? &*field_ : nullptr; }
+    // "16 mm"-style width and its rule, for the summary line.
+    std::string describe(const std::string& units) const;
+
+    bool automatic = false;
+    SmoothChoice choice;   // automatic: what was tried and why; else sigma alone
+private:
+    std::optional<Volume> smoothed_;
+    std::optional<Field> field_;
+};
+
+// fill_cavities, with a warning naming `path` when it fills more than half of the samples
 // outside the object (its air level suits scans; on a distance field it fills nearly all).
 Volume fill_outer(const std::string& path, const Volume& v, double iso, Inside inside, FillReport* report = nullptr);
 

@@ -1,8 +1,11 @@
 #include "cli/commands.h"
 
 #include "core/error.h"
+#include "core/smooth.h"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 namespace homotex::cli {
@@ -36,6 +39,13 @@ void check_iso_in_range(const std::string& path, double iso, const VolumeStats& 
     throw InputError(path, s.str());
 }
 
+double chosen_iso(const std::string& path, const std::optional<double>& given, const VolumeStats& st)
+{
+    if (given) return *given;
+    if (!st.caution.empty()) std::fprintf(stderr, "homotex: warning: %s: %s\n", path.c_str(), st.caution.c_str());
+    return double(st.suggested_iso);
+}
+
 std::string iso_label(double iso, bool given, const VolumeStats& st)
 {
     std::ostringstream s;
@@ -51,11 +61,61 @@ Volume fill_outer(const std::string& path, const Volume& v, double iso, Inside i
     const std::size_t outside = r.filled + r.exterior;
     if (outside > 0 && double(r.filled) > 0.5 * double(outside))
         std::fprintf(stderr,
-                     "homotex: warning: %s: --outer filled %.0f%% of the samples outside the object: its air level (a quarter of the way from the "
-                     "extreme value to iso) is made for scans, and this volume's outside is not air of that kind (a distance field?); leave --outer out\n",
-                     path.c_str(), 100.0 * double(r.filled) / double(outside));
+                     "homotex: warning: %s: the outer surface filled %.0f%% of the samples outside the object as cavities the outside does "
+                     "not reach (air level %g); if the object has no single outside, --surfaces all keeps every surface\n",
+                     path.c_str(), 100.0 * double(r.filled) / double(outside), r.air_level);
     if (report) *report = r;
     return out;
+}
+
+std::optional<double> parse_pattern_smooth(const std::string& s)
+{
+    if (s == "auto") return std::nullopt;
+    char* end = nullptr;
+    const double x = std::strtod(s.c_str(), &end);
+    if (s.empty() || *end != 0 || !std::isfinite(x) || x < 0) throw InputError("--pattern-smooth", "must be auto or a width >= 0, got '" + s + "'");
+    return x;
+}
+
+PatternSmoothing::PatternSmoothing(const std::string& arg, const Volume& v, const LevelSet& ls, const MappingParams& map)
+{
+    const std::optional<double> given = parse_pattern_smooth(arg);
+    automatic = !given;
+    if (automatic) {
+        SmoothChoiceOptions o;
+        o.map = map;
+        choice = choose_pattern_smooth(v, ls, o);
+        smoothed_ = std::move(choice.smoothed);
+        choice.smoothed.reset();
+    } else {
+        choice.sigma = *given;
+        choice.reason = "given";
+        if (*given > 0) smoothed_ = gaussian_smooth(v, *given);
+    }
+    if (smoothed_) field_.emplace(*smoothed_);
+}
+
+std::string PatternSmoothing::describe(const std::string& units) const
+{
+    std::ostringstream s;
+    s << "pattern smoothing " << choice.sigma << " " << (units == "unknown" ? "world units" : units);
+    if (automatic) s << " (auto: " << choice.reason << ")";
+    return s.str();
+}
+
+void SurfacesOption::add_options(CLI::App* app)
+{
+    CLI::Option* surfaces = app->add_option("--surfaces", value,
+                    "outer: only the surface seen from outside (the cavities the outside air cannot reach are filled: a head's skin, not its skull "
+                    "and brain); all: every surface of the level set")
+        ->capture_default_str();
+    app->add_flag("--outer", outer_flag, "The same as --surfaces outer")->excludes(surfaces);
+}
+
+bool SurfacesOption::outer() const
+{
+    if (value != "outer" && value != "all") throw InputError("--surfaces", "must be outer or all, got '" + value + "'");
+    return outer_flag || value == "outer";
 }
 
 void VolumeInput::add_options(CLI::App* app)

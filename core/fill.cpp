@@ -1,5 +1,7 @@
 #include "core/fill.h"
 
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <bit>
 #include <cstdint>
@@ -7,13 +9,58 @@
 
 namespace homotex {
 
+namespace {
+
+// The rim: outside samples up to this many 6-connected steps from the air are kept as exterior.
+constexpr int rim_steps = 2;
+// The air level lies this fraction of the way from the outside medium's value to iso.
+constexpr double air_fraction = 0.25;
+
+}  // namespace
+
+double outside_medium(const Volume& v, double iso, Inside inside)
+{
+    const bool greater = inside == Inside::greater;
+    const int n[3] = {v.nx, v.ny, v.nz};
+    std::vector<int> line_face, line_a;
+    for (int face = 0; face < 6; ++face)
+        for (int a = 0; a < n[(face / 2 + 1) % 3]; a += 2) line_face.push_back(face), line_a.push_back(a);
+    std::vector<std::vector<float>> found(line_face.size());
+    tbb::parallel_for(std::size_t(0), found.size(), [&](std::size_t l) {
+        const int axis = line_face[l] / 2, dir = line_face[l] % 2, u = (axis + 1) % 3, w = (axis + 2) % 3;
+        for (int b = 0; b < n[w]; b += 2) {
+            int p[3];
+            p[u] = line_a[l], p[w] = b;
+            float back[rim_steps + 1] = {};
+            for (int t = 0; t < n[axis]; ++t) {
+                p[axis] = dir == 0 ? t : n[axis] - 1 - t;
+                const float x = v.at(p[0], p[1], p[2]);
+                if (greater ? x >= iso : x <= iso) {
+                    if (t >= rim_steps) found[l].push_back(back[(t - rim_steps) % (rim_steps + 1)]);
+                    break;
+                }
+                back[t % (rim_steps + 1)] = x;
+            }
+        }
+    });
+    std::vector<float> all;
+    for (const auto& f : found) all.insert(all.end(), f.begin(), f.end());
+    if (all.empty()) {
+        const auto [lo, hi] = std::minmax_element(v.data.begin(), v.data.end());
+        return greater ? double(*lo) : double(*hi);
+    }
+    auto mid = all.begin() + std::ptrdiff_t(all.size() / 2);
+    std::nth_element(all.begin(), mid, all.end());
+    return double(*mid);
+}
+
 Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* report)
 {
     Volume out = v;
     const bool greater = inside == Inside::greater;
     const auto [lo, hi] = std::minmax_element(v.data.begin(), v.data.end());
-    const double extreme = greater ? double(*lo) : double(*hi);
-    const double air = extreme + 0.25 * (iso - extreme);
+    const double next_to_surface = outside_medium(v, iso, inside);
+    const double air = next_to_surface + air_fraction * (iso - next_to_surface);
     auto outside = [&](float x) { return greater ? x < iso : x > iso; };
     auto is_air = [&](float x) { return greater ? x < air : x > air; };
     const double span = greater ? double(*hi) - iso : iso - double(*lo);

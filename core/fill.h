@@ -20,6 +20,10 @@ struct FillReport {
 // skin iso too, and connect the skin to the brain through the airways. Every other outside sample is
 // set just inside (iso + 1% of the range beyond iso), so the cavities have no surface and the
 // field near the exterior is unchanged. Deterministic, single pass.
+// The value next to the outer surface on its outside: the median, over rays from every second
+// sample of the six faces walking inwards, of the sample two steps before the first one inside.
+double outside_medium(const Volume& v, double iso, Inside inside);
+
 Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* report = nullptr);
 
 }  // namespace homotex

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <limits>
+#include <sstream>
 #include <string>
 
 namespace homotex {
@@ -75,6 +77,64 @@ float otsu_threshold(const std::vector<float>& data, float lo, float hi, float e
         if (between > best) best = between, best_b = b;
     }
     return float(lo + (best_b + 1) / scale);
+}
+
+// A label map's background and smallest label, when v is one (VolumeStats::suggested_iso says
+// what counts): whole numbers, at least two labels besides the background, piecewise constant.
+constexpr double label_equal_pairs = 0.8;
+constexpr std::size_t label_most = 1 << 16;   // more distinct values than this: not a label map
+std::optional<std::pair<float, float>> label_background(const Volume& v, float lo, std::size_t at_lo)
+{
+    if (double(at_lo) < 0.2 * double(v.data.size())) return std::nullopt;
+    // Whole numbers, and the distinct values above the background (up to label_most of them).
+    const std::size_t chunks = (v.data.size() + stats_chunk - 1) / stats_chunk;
+    std::vector<std::uint8_t> whole(chunks, 1);
+    std::vector<std::size_t> equal(chunks, 0), pairs(chunks, 0);
+    std::vector<float> smallest(chunks, std::numeric_limits<float>::infinity());
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+        const std::size_t end = std::min(v.data.size(), (c + 1) * stats_chunk);
+        for (std::size_t i = c * stats_chunk; i < end; ++i) {
+            const float x = v.data[i];
+            if (x != std::floor(x)) {
+                whole[c] = 0;
+                return;
+            }
+            if (x == lo) continue;
+            smallest[c] = std::min(smallest[c], x);
+            if (i + 1 < v.data.size() && (i + 1) % std::size_t(v.nx) != 0 && v.data[i + 1] != lo) ++pairs[c], equal[c] += v.data[i + 1] == x;
+        }
+    });
+    std::size_t eq = 0, pr = 0;
+    float label = std::numeric_limits<float>::infinity();
+    for (std::size_t c = 0; c < chunks; ++c) {
+        if (!whole[c]) return std::nullopt;
+        eq += equal[c], pr += pairs[c], label = std::min(label, smallest[c]);
+    }
+    if (pr == 0 || double(eq) < label_equal_pairs * double(pr)) return std::nullopt;
+    // At least two labels, at most label_most distinct values.
+    std::vector<float> values;
+    for (std::size_t i = 0; i < v.data.size(); i += 1 + v.data.size() / (16 * label_most)) values.push_back(v.data[i]);
+    std::sort(values.begin(), values.end());
+    const std::size_t distinct = std::size_t(std::unique(values.begin(), values.end()) - values.begin());
+    if (distinct < 3 || distinct > label_most) return std::nullopt;
+    return std::pair{lo, label};
+}
+
+// The fraction of the samples on the grid's six faces at or above iso.
+double border_at_or_above(const Volume& v, float iso)
+{
+    std::size_t n = 0, at = 0;
+    auto count = [&](int i, int j, int k) { ++n, at += v.at(i, j, k) >= iso; };
+    for (int k = 0; k < v.nz; ++k)
+        for (int j = 0; j < v.ny; ++j) {
+            if (k == 0 || k == v.nz - 1 || j == 0 || j == v.ny - 1) {
+                for (int i = 0; i < v.nx; ++i) count(i, j, k);
+            } else {
+                count(0, j, k);
+                if (v.nx > 1) count(v.nx - 1, j, k);
+            }
+        }
+    return n ? double(at) / double(n) : 0;
 }
 
 // Rays from every second sample of the six faces walk inwards until the value first reaches the
@@ -149,6 +209,7 @@ std::optional<float> outer_surface_iso(const Volume& v, float tissue)
 const char* describe(IsoRule r)
 {
     switch (r) {
+    case IsoRule::label_boundary: return "a label map: the boundary between the background and all labels";
     case IsoRule::outer_edge: return "the sharpest edge between background and object: the outer surface";
     case IsoRule::zero_level: return "no edge between background and object: a smooth field's zero level";
     case IsoRule::otsu: break;
@@ -203,7 +264,10 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
     // Otsu's split to it: the tissue level is then Otsu's split of the other values.
     const bool flat_background = double(at_min) > 0.2 * double(v.data.size());
     const float tissue = flat_background ? otsu_threshold(v.data, s.min, s.max, s.min) : s.otsu;
-    if (const std::optional<float> edge = outer_surface_iso(v, tissue)) {
+    if (const auto labels = label_background(v, s.min, at_min)) {
+        s.suggested_iso = 0.5f * (labels->first + labels->second);
+        s.suggested_by = IsoRule::label_boundary;
+    } else if (const std::optional<float> edge = outer_surface_iso(v, tissue)) {
         s.suggested_iso = *edge;
         s.suggested_by = IsoRule::outer_edge;
     } else if (s.min < 0 && s.max > 0) {
@@ -212,6 +276,14 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
     } else {
         s.suggested_iso = s.otsu;
         s.suggested_by = IsoRule::otsu;
+    }
+    s.border_inside = border_at_or_above(v, s.suggested_iso);
+    if (s.border_inside > 0.5) {
+        std::ostringstream c;
+        c.precision(3);
+        c << "no background around the object: " << std::lround(100 * s.border_inside) << "% of the grid's face samples lie at or above the suggested iso "
+          << s.suggested_iso << ", so its surface runs along the grid's box; give --iso";
+        s.caution = c.str();
     }
     return s;
 }

@@ -46,7 +46,7 @@ struct Volume {
 // read whole rows. oneTBB-parallel, the samples in huge pages (core/huge_pages.h).
 Volume pad_edges(const Volume& v, int n);
 
-enum class IsoRule { outer_edge, zero_level, otsu };
+enum class IsoRule { label_boundary, outer_edge, zero_level, otsu };
 // The rule in words, for `info` and the commands that default to its suggestion.
 const char* describe(IsoRule r);
 
@@ -57,6 +57,10 @@ struct VolumeStats {
     std::vector<std::pair<double, float>> percentiles;  // (percent, value), percent in [0,100]
     float otsu = 0;           // Otsu's threshold over a 1024-bin histogram
     // Suggested iso for the outer surface (suggested_by says which rule gave it):
+    // - label_boundary: a label map (whole numbers, the smallest value a background of at least a
+    //   fifth of the samples, at least two other values, and at least 80% of the neighbouring pairs
+    //   of labelled samples along x equal: piecewise constant), midway between the background and
+    //   its smallest label: the boundary between the background and all labels;
     // - outer_edge: the median, over rays walking in from the six faces, of the mid value of the
     //   steepest step before the ray first reaches tissue (Otsu's level of the values other than a
     //   flat background), when at least half of the rays that reach tissue have that step at
@@ -66,6 +70,11 @@ struct VolumeStats {
     // - otsu: else Otsu's threshold.
     float suggested_iso = 0;
     IsoRule suggested_by = IsoRule::otsu;
+    // Where the suggestion is doubtful, why, in one line (else empty): more than half of the
+    // samples on the grid's faces lie at or above it, so the level set runs along the grid's box
+    // (a tight crop with no background around the object).
+    std::string caution;
+    double border_inside = 0;   // that fraction
 };
 
 // Exact percentiles (nth_element) at the listed percents, min, max, mean, Otsu's threshold and a

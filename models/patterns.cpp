@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 namespace homotex::models {
@@ -18,6 +19,22 @@ Image checker(int n, int cells)
             const float v = (cx + cy) % 2 == 0 ? 1.f : 0.f;
             float* p = img.at(x, y);
             p[0] = p[1] = p[2] = v;
+        }
+    return img;
+}
+
+Image waves(int n)
+{
+    Image img{n, n, 3, std::vector<float>(std::size_t(n) * n * 3)};
+    const double two_pi = 2 * std::numbers::pi;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const double px = double(x) / (n - 1), py = double(n - 1 - y) / (n - 1);
+            const double a = 0.5 + 0.5 * std::cos(two_pi * 3 * px) * std::cos(two_pi * 3 * py);
+            float* p = img.at(x, y);
+            p[0] = float(a);
+            p[1] = float(1 - a);
+            p[2] = float(0.5 + 0.5 * std::sin(two_pi * 2 * (px + py)));
         }
     return img;
 }

@@ -11,6 +11,11 @@ namespace homotex::models {
 // condition I(h,0) = I(0,h) exactly (MATH.md §6).
 Image checker(int n = 512, int cells = 8);
 
+// A smooth full-contrast pattern: red 0.5 + 0.5 cos(6 pi x) cos(6 pi y) (black to full, 3 x 3
+// periods), green its complement, blue 0.5 + 0.5 sin(4 pi (x + y)), x and y the pattern
+// coordinates; satisfies I(h,0) = I(0,h) exactly. The hard case for seams: every texel differs.
+Image waves(int n = 512);
+
 // The coordinate ramp for measuring the mapping: red = pattern x (0 at the left pixel centre, 1 at
 // the right), green = pattern y (0 at the bottom row, 1 at the top), blue 0. Bilinear sampling
 // returns (px, py) exactly. Write it 16-bit. It deliberately does not satisfy the edge condition.

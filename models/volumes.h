@@ -31,6 +31,14 @@ VolumeModel dipole(int n = 101);
 // iso equals many voxel values. iso: the median, 127.5 rounded down to 127.
 VolumeModel noise(int n = 64, std::uint64_t seed = 1);
 
+// A CT-like head in Hounsfield units, n^3 at 1 mm (default 160): air -1000, soft tissue 40
+// (scalp, face, neck), a skull of 1200 HU tables around a 500 HU diploe with a frontal sinus, CSF 8,
+// brain 35 with two ventricles, a nasal cavity open to the outside through a nostril, a vertebral
+// column of 700 HU whose spinal canal (CSF) runs from the grid's bottom face into the skull; the
+// neck is cut by the grid's bottom face. Partial volume (27 points a voxel) and Gaussian noise of
+// 12 HU (seeded). iso -500: the skin; 300: the bone.
+VolumeModel ct_head(int n = 160, std::uint64_t seed = 1);
+
 // The names above, in order, and a lookup by name (false when unknown).
 const std::vector<std::string>& volume_model_names();
 bool make_volume_model(const std::string& name, int n, std::uint64_t seed, VolumeModel& out);

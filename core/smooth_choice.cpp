@@ -1,0 +1,145 @@
+#include "core/smooth_choice.h"
+
+#include "core/smooth.h"
+
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+
+namespace homotex {
+
+bool SizeBounds::holds(const ScaleStats& s) const
+{
+    return s.count > 0 && s.area_p5 >= p5_min && s.area_p95 <= p95_max && std::abs(s.area_median - 1) <= median_tolerance;
+}
+
+std::vector<Vec3> level_set_points(const Volume& v, const LevelSet& ls, int most)
+{
+    if (v.nx < 2 || v.ny < 2 || v.nz < 2 || most <= 0) return {};
+    const float iso = float(ls.iso);
+    // Per slab of cells (one k), whether each cell straddles iso, in cell order.
+    const int cx = v.nx - 1, cy = v.ny - 1, cz = v.nz - 1;
+    auto straddles = [&](int i, int j, int k) {
+        float lo = v.at(i, j, k), hi = lo;
+        for (int c = 1; c < 8; ++c) {
+            const float x = v.at(i + (c & 1), j + (c >> 1 & 1), k + (c >> 2));
+            lo = std::min(lo, x), hi = std::max(hi, x);
+        }
+        return lo < iso && hi >= iso;
+    };
+    std::vector<std::size_t> per_slab(std::size_t(cz), 0);
+    tbb::parallel_for(0, cz, [&](int k) {
+        std::size_t n = 0;
+        for (int j = 0; j < cy; ++j)
+            for (int i = 0; i < cx; ++i) n += straddles(i, j, k);
+        per_slab[std::size_t(k)] = n;
+    });
+    std::size_t total = 0;
+    for (std::size_t n : per_slab) total += n;
+    if (total == 0) return {};
+    // Every stride-th crossing cell by its rank over the whole grid, so the picks do not depend on
+    // how the slabs are shared out.
+    const std::size_t stride = std::max<std::size_t>(1, (total + std::size_t(most) - 1) / std::size_t(most));
+    std::vector<std::size_t> first(std::size_t(cz), 0);
+    for (int k = 1; k < cz; ++k) first[std::size_t(k)] = first[std::size_t(k) - 1] + per_slab[std::size_t(k) - 1];
+    std::vector<std::optional<Vec3>> picked((total + stride - 1) / stride);
+    tbb::parallel_for(0, cz, [&](int k) {
+        std::size_t rank = first[std::size_t(k)];
+        for (int j = 0; j < cy; ++j)
+            for (int i = 0; i < cx; ++i) {
+                if (!straddles(i, j, k)) continue;
+                if (rank % stride == 0) {
+                    const Vec3 centre = v.position(i, j, k) + 0.5 * v.spacing;
+                    if (const auto s = ls.sample_near(centre)) picked[rank / stride] = s->P;
+                }
+                ++rank;
+            }
+    });
+    std::vector<Vec3> out;
+    for (const auto& p : picked)
+        if (p) out.push_back(*p);
+    return out;
+}
+
+ScaleStats scale_at_points(const LevelSet& ls, const Field* mapping_field, const MappingParams& map, const std::vector<Vec3>& points, double step)
+{
+    std::vector<std::optional<ScaleSample>> s(points.size());
+    const FrameAt frame_at = [&](const Vec3& X) { return mapping_frame(ls, mapping_field, map.box, X); };
+    tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) {
+        if (const auto fr = frame_at(points[i])) s[i] = measure_scale(frame_at, *fr, map, step);
+    });
+    std::vector<ScaleSample> got;
+    for (const auto& x : s)
+        if (x) got.push_back(*x);
+    return summarize(got);
+}
+
+namespace {
+double spread(const ScaleStats& s) { return s.count > 0 && s.area_p5 > 0 ? s.area_p95 / s.area_p5 : HUGE_VAL; }
+}  // namespace
+
+SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const SmoothChoiceOptions& o)
+{
+    const double pattern_size = 1 / o.map.density;
+    // Differences over a twentieth of the default texel (pattern size / 64), as the bake's report.
+    const double step = pattern_size / 64 / 20;
+    const std::vector<Vec3> points = level_set_points(v, ls, o.samples);
+    // A Gaussian narrower than half a sample changes nothing the field can show.
+    std::vector<double> widths;
+    for (double k : o.candidates)
+        if (k == 0 || k * pattern_size >= 0.5 * v.spacing.minCoeff()) widths.push_back(k * pattern_size);
+    std::sort(widths.begin(), widths.end());
+    widths.erase(std::unique(widths.begin(), widths.end()), widths.end());
+
+    SmoothChoice c;
+    std::vector<std::optional<Volume>> copies;   // per trial, its smoothed copy
+    auto holds = [&](std::size_t w) {
+        std::optional<Volume> smoothed;
+        std::optional<Field> f;
+        if (widths[w] > 0) smoothed = gaussian_smooth(v, widths[w]), f.emplace(*smoothed);
+        c.tried.push_back({widths[w], scale_at_points(ls, f ? &*f : nullptr, o.map, points, step)});
+        copies.push_back(std::move(smoothed));
+        return o.bounds.holds(c.tried.back().scale);
+    };
+    // The volume itself first (it costs no smoothing, and a smooth field holds there); then, taking
+    // the scale to improve with the width, from the width of one pattern size downwards while the
+    // bounds hold, or upwards until they do.
+    if (!widths.empty() && !holds(0) && widths.size() > 1) {
+        std::size_t w = std::size_t(std::lower_bound(widths.begin(), widths.end(), pattern_size) - widths.begin());
+        w = std::clamp<std::size_t>(w, 1, widths.size() - 1);
+        if (holds(w))
+            while (w > 1 && holds(w - 1)) --w;
+        else
+            while (++w < widths.size() && !holds(w)) {}
+    }
+    // The smallest width that held, else the least spread.
+    std::optional<std::size_t> best;
+    for (std::size_t t = 0; t < c.tried.size(); ++t) {
+        const ScaleStats& s = c.tried[t].scale;
+        const bool held = o.bounds.holds(s);
+        if (held && !(c.holds && c.tried[*best].sigma < c.tried[t].sigma)) best = t, c.holds = true;
+        else if (!c.holds && (!best || spread(s) < spread(c.tried[*best].scale))) best = t;
+    }
+    if (best) c.smoothed = std::move(copies[*best]);
+    std::ostringstream r;
+    r.precision(3);
+    if (!best) {
+        c.reason = "no surface points to measure at: none";
+        return c;
+    }
+    const SmoothCandidate& b = c.tried[*best];
+    c.sigma = b.sigma;
+    r << (c.holds ? "the smallest of " : "none of ") << c.tried.size() << " widths tried (";
+    for (std::size_t i = 0; i < c.tried.size(); ++i) r << (i ? ", " : "") << c.tried[i].sigma;
+    r << ") " << (c.holds ? "whose" : "holds the") << " area scale at " << b.scale.count << " surface points "
+      << (c.holds ? "holds " : "") << o.bounds.p5_min << " <= p5, p95 <= " << o.bounds.p95_max << ", median within " << o.bounds.median_tolerance
+      << " of 1" << (c.holds ? "" : "; kept the one with the least spread") << ": p5 " << b.scale.area_p5 << ", median " << b.scale.area_median << ", p95 "
+      << b.scale.area_p95;
+    c.reason = r.str();
+    return c;
+}
+
+}  // namespace homotex

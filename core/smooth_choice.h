@@ -1,0 +1,62 @@
+// --pattern-smooth auto: the smallest smoothing of the volume at which the mapping keeps the
+// pattern's size (docs/mapping.md, "Choosing the smoothing"). The paper's §4.2 takes the normal and
+// curvature from a blurred copy of the volume; how blurred depends on the scan's noise and on the
+// pattern's size, so the choice is measured, not guessed: MATH.md §7's area scale at a fixed sample
+// of surface points, for a few candidate widths, smallest first.
+#pragma once
+
+#include "core/bspline.h"
+#include "core/frame.h"
+#include "core/mapping.h"
+#include "core/mapping_analysis.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace homotex {
+
+// What "the pattern keeps its size" means, for this choice and for the bake's verdict: MATH.md §7's
+// area scale between these percentiles.
+struct SizeBounds {
+    double p5_min = 0.85;
+    double p95_max = 1.20;
+    double median_tolerance = 0.03;   // |median - 1|
+    bool holds(const ScaleStats& s) const;
+};
+
+struct SmoothCandidate {
+    double sigma = 0;   // world units; 0: the volume itself
+    ScaleStats scale;
+};
+
+struct SmoothChoice {
+    double sigma = 0;
+    std::string reason;                       // one line, for the summary and the report
+    std::vector<SmoothCandidate> tried;       // in the order tried
+    std::optional<Volume> smoothed;           // gaussian_smooth(v, sigma) when sigma > 0
+    bool holds = false;                       // the chosen sigma's sample is within the bounds
+};
+
+struct SmoothChoiceOptions {
+    MappingParams map;          // box, density (1 / pattern size), kind
+    int samples = 2048;         // surface points the scale is measured at
+    SizeBounds bounds;
+    // Candidate sigmas in pattern sizes, tried smallest first; 0 is the volume itself.
+    std::vector<double> candidates = {0, 0.25, 0.5, 1, 1.5, 2, 3};
+};
+
+// Surface points of v's level set: the centres of an evenly strided selection of the grid cells
+// whose corners lie on both sides of iso, projected onto the level set. Deterministic (the same
+// points at any thread count); at most `most` points.
+std::vector<Vec3> level_set_points(const Volume& v, const LevelSet& ls, int most);
+
+// The scale statistics of the mapping at `points` with the normal and curvature from
+// mapping_field (nothing: the surface's own), differences over `step` world units.
+ScaleStats scale_at_points(const LevelSet& ls, const Field* mapping_field, const MappingParams& map, const std::vector<Vec3>& points, double step);
+
+// The first candidate (smallest first) whose sample holds o.bounds; when none does, the one with the
+// smallest spread (p95 / p5), with a reason that says so. v is the volume ls is the field of.
+SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const SmoothChoiceOptions& o);
+
+}  // namespace homotex
