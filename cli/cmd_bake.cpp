@@ -123,6 +123,12 @@ struct SizeVerdict {
     bool held = false;
     std::string figures, cause;
 };
+std::string format_number(double x)
+{
+    std::ostringstream s;
+    s << x;
+    return s.str();
+}
 SizeVerdict size_verdict(const BakeResult& br, MappingKind kind, const PatternSmoothing* smoothing)
 {
     const SizeBounds b;
@@ -139,7 +145,7 @@ SizeVerdict size_verdict(const BakeResult& br, MappingKind kind, const PatternSm
     if (kind != MappingKind::homotopy)
         v.cause = std::string(mapping_name(kind)) + " is a baseline that does not keep the size; --mapping homotopy does";
     else if (smoothing && !smoothing->automatic)
-        v.cause = "--pattern-smooth " + std::to_string(smoothing->choice.sigma) + " may leave the scanner's noise in the mapping's normal; --pattern-smooth auto measures the width";
+        v.cause = "--pattern-smooth " + format_number(smoothing->choice.sigma) + " may leave the scanner's noise in the mapping's normal; --pattern-smooth auto measures the width";
     else if (smoothing)
         v.cause = "no smoothing width held the bounds: the surface is folded or thin at the scale of the pattern (a brain's sulci, a label map's thin parts; "
                   "docs/mapping.md, \"Where the size cannot hold\"); a smaller --pattern-size follows the folds more closely";

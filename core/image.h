@@ -27,7 +27,7 @@ Image read_image(const std::string& path, PixelDepth* stored_depth = nullptr);
 
 // Writes by extension (.png, .jpg, .tif, .exr, ...) at the given depth (clamped to what the format
 // supports), through a temporary file renamed on success. png_level: zlib level 0-9 for PNG
-// (-1: OpenImageIO's default, 6).
+// (-1: OpenImageIO's default, 6, and libpng's adaptive filters; given: that level and the Sub filter on every row).
 void write_image(const std::string& path, const Image& img, PixelDepth depth = PixelDepth::u8, int png_level = -1);
 
 }  // namespace homotex

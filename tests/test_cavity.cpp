@@ -230,7 +230,9 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
     const auto r = test::run_homotex(base + " --cavity-mode depth --cavity-depth 0.5 -o '" + out + "' --report '" + rep + "'");
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
-    CHECK(r.err.empty());
+    // One warning at most, the size verdict's: a pattern of 4 mm on a ball of radius 12 mm is coarse
+    // for the mapping (area scale p95 about 1.3).
+    CHECK((r.err.empty() || (r.err.rfind("homotex: warning: the pattern's size is not preserved: ", 0) == 0 && std::count(r.err.begin(), r.err.end(), '\n') == 1)));
     std::ifstream in(rep);
     const nlohmann::json j = nlohmann::json::parse(in);
     CHECK(j["parameters"]["cavity_mode"] == "depth");

@@ -372,3 +372,64 @@ TEST_CASE("fill_cavities: a grid longer than 2^21 samples along x is walked to i
     CHECK(out.data[v.index(cavity, 1, 1)] > 50.0f);
     CHECK(out.data[v.index(cavity - 2, 1, 1)] == 0.0f);
 }
+
+TEST_CASE("fill_cavities: a distance field's outside is all exterior; a hollow ball's hollow is filled, its outside is not", "[extract]")
+{
+    // The air level comes from the value next to the surface (two steps outside it on rays from the
+    // faces), not from the field's extreme: on a signed distance nothing of the real outside is
+    // filled.
+    const Volume ball = models::ball(41).volume;
+    FillReport r;
+    const Volume same = fill_cavities(ball, 0, Inside::greater, &r);
+    std::size_t outside = 0;
+    for (float x : ball.data) outside += x < 0;
+    CHECK(r.filled == 0);
+    CHECK(r.exterior == outside);
+    CHECK(r.air_level < 0);
+    CHECK(r.air_level > -2);
+    CHECK(same.data == ball.data);
+    // A shell between radii 8 and 14 (positive inside the shell): the hollow, every sample within
+    // radius 8, is filled; the outside beyond 14 is kept.
+    Volume shell = ball;
+    const Vec3 c = Vec3::Constant(20);
+    std::size_t hollow = 0;
+    for (int k = 0; k < shell.nz; ++k)
+        for (int j = 0; j < shell.ny; ++j)
+            for (int i = 0; i < shell.nx; ++i) {
+                const double d = (shell.position(i, j, k) - c).norm();
+                shell.data[shell.index(i, j, k)] = float(std::min(d - 8, 14 - d));
+                hollow += d < 8;
+            }
+    FillReport rs;
+    const Volume filled = fill_cavities(shell, 0, Inside::greater, &rs);
+    CHECK(rs.filled == hollow);
+    CHECK(filled.data[filled.index(20, 20, 20)] > 0);
+    CHECK(filled.data[filled.index(0, 0, 0)] == shell.data[shell.index(0, 0, 0)]);
+}
+
+TEST_CASE("fill_cavities on a CT-like head: at the skin iso the skin alone, at the bone iso the soft tissue counts as outside", "[extract]")
+{
+    const models::VolumeModel ct = models::ct_head(96);
+    MarchingCubesOptions mo;
+    // The skin: the skull, brain and ventricles within are filled; one closed surface is left.
+    mo.iso = -500;
+    FillReport r;
+    const Volume skin = fill_cavities(ct.volume, mo.iso, Inside::greater, &r);
+    const MeshAnalysis a = analyze_mesh(marching_cubes(ct.volume, mo), false), o = analyze_mesh(marching_cubes(skin, mo), false);
+    INFO("all: " << describe(a) << "\nouter: " << describe(o) << "\nair level " << r.air_level << ", filled " << r.filled);
+    CHECK(r.air_level < -850);   // a quarter of the way from the air next to the skin (-1000) to iso: -873.5
+    CHECK(a.components > 1);
+    CHECK(o.components == 1);
+    CHECK(o.closed_manifold());
+    // The bone: next to it lies soft tissue (40 HU), so the air level is between it and iso and the
+    // soft tissue, the outside of the bone, is kept. The brain (35 HU) is reached too, through the
+    // spinal canal that opens at the grid's bottom face, so the skull's inner surface stays: a
+    // limit of any rule that follows the outside's connections (docs/bake.md, "The visible surface").
+    mo.iso = 300;
+    FillReport rb;
+    const Volume bone = fill_cavities(ct.volume, mo.iso, Inside::greater, &rb);
+    INFO("bone: air level " << rb.air_level << ", filled " << rb.filled);
+    CHECK(rb.air_level > 40);
+    CHECK(rb.air_level < 300);
+    CHECK(analyze_mesh(marching_cubes(bone, mo), false).closed_manifold());
+}

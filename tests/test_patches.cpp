@@ -11,6 +11,7 @@
 #include "render/mesh_probe.h"
 #include "test_util.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -260,14 +261,20 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
     const std::string teapot = std::string(HOMOTEX_SOURCE_DIR) + "/models/teapot.bpt", skin = dir.file("skin.png"), out = dir.file("teapot.glb"),
                       rep = dir.file("teapot.json");
     REQUIRE(test::run_homotex("models skin --size 256 -o '" + skin + "'").exit_code == 0);
-    const auto r = test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.5 --units in -o '" + out + "' --report '" + rep + "'");
+    // At 64 texels per instance (the automatic texel is finer: the seam figure below was measured at 64).
+    const auto r = test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.5 --texel-size 0.0078125 --units in -o '" + out +
+                                     "' --report '" + rep + "'");
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
-    CHECK(r.err.empty());
+    // The one warning: the teapot's small, tightly curved parts (spout, handle) do not keep a pattern
+    // of half an inch at its size (area scale p95 about 3).
+    CHECK(r.err.rfind("homotex: warning: the pattern's size is not preserved: area scale p5 0.688 < 0.85", 0) == 0);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
     CHECK(r.out.find("teapot.bpt: 32 patches in 4 connected sets, 52 joins (0 creases), 8 poles, 16 open sides; ") != std::string::npos);
     test::check_validator_clean(out);
     std::ifstream in(rep);
     const nlohmann::json j = nlohmann::json::parse(in);
+    CHECK(j["size"]["preserved"] == false);
     CHECK(j["patches"]["joins"] == 52);
     CHECK(j["patches"]["creases"].empty());
     CHECK(j["patches"]["poles"] == 8);
@@ -293,7 +300,7 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
 
     // The same bytes on one thread (the image is named after the file: same name, other folder).
     std::filesystem::create_directory(dir.file("one"));
-    REQUIRE(test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.5 --units in --threads 1 -o '" + dir.file("one/teapot.glb") + "'")
+    REQUIRE(test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.5 --texel-size 0.0078125 --units in --threads 1 -o '" + dir.file("one/teapot.glb") + "'")
                 .exit_code == 0);
     {
         std::ifstream a(out, std::ios::binary), b(dir.file("one/teapot.glb"), std::ios::binary);
@@ -350,14 +357,13 @@ TEST_CASE("the volumetric teapot bakes through the head's pipeline and agrees wi
     REQUIRE(rv.exit_code == 0);
     CHECK(rv.out.find("128x83x68 samples") != std::string::npos);
     // The head's pipeline (read, extract, keep the largest component, decimate if needed, bake,
-    // export), the mapping's variables from a copy smoothed by two voxels as for the head. Not
-    // --outer: its air level is made for scans (a quarter of the way from the darkest value to
-    // iso) and fills most of a distance field's outside.
-    const auto rb = test::run_homotex("bake '" + vol + "' --iso 0 --keep largest --pattern '" + skin +
-                                      "' --pattern-size 0.25 --pattern-smooth 0.1 -o '" + dir.file("volume.glb") + "' --report '" + dir.file("volume.json") + "'");
+    // export), the mapping's variables from a copy smoothed by two voxels as for the head, every
+    // surface, at 64 texels per instance (as the patches below).
+    const auto rb = test::run_homotex("bake '" + vol + "' --iso 0 --surfaces all --keep largest --pattern '" + skin +
+                                      "' --pattern-size 0.25 --texel-size 0.00390625 --pattern-smooth 0.1 -o '" + dir.file("volume.glb") + "' --report '" + dir.file("volume.json") + "'");
     INFO(rb.out << rb.err);
     REQUIRE(rb.exit_code == 0);
-    const auto rp = test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.25 -o '" + dir.file("patches.glb") + "' --report '" +
+    const auto rp = test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.25 --texel-size 0.00390625 -o '" + dir.file("patches.glb") + "' --report '" +
                                       dir.file("patches.json") + "'");
     INFO(rp.out << rp.err);
     REQUIRE(rp.exit_code == 0);
@@ -366,12 +372,17 @@ TEST_CASE("the volumetric teapot bakes through the head's pipeline and agrees wi
     const nlohmann::json jv = nlohmann::json::parse(iv), jp = nlohmann::json::parse(ip);
     CHECK(jv["mesh"]["closed_manifold"] == true);
     CHECK(jv["mesh"]["genus"] == 1);   // the handle
-    // --outer on a distance field fills nearly all of the outside, and says so.
-    const auto ro = test::run_homotex("bake '" + vol + "' --iso 0 --outer --pattern '" + skin + "' --pattern-size 1 --max-texture 1024 -o '" +
-                                      dir.file("outer.glb") + "'");
+    // The outer surface on a distance field: its air level is taken next to the surface, so it fills
+    // nothing of the real outside and warns of nothing (before 2026-12-21 it filled 96%).
+    const auto ro = test::run_homotex("bake '" + vol + "' --iso 0 --surfaces outer --pattern '" + skin + "' --pattern-size 1 --max-texture 1024 -o '" +
+                                      dir.file("outer.glb") + "' --report '" + dir.file("outer.json") + "'");
     INFO(ro.out << ro.err);
     CHECK(ro.exit_code == 0);
-    CHECK(ro.err.find("homotex: warning: " + vol + ": --outer filled 96% of the samples outside the object") == 0);
+    CHECK(ro.err.find("outer surface filled") == std::string::npos);
+    std::ifstream io(dir.file("outer.json"));
+    const nlohmann::json jo = nlohmann::json::parse(io);
+    CHECK(jo["mesh"]["filled_samples"].get<long>() <= 10);   // 7: a slot narrower than the rim, where the lid meets the body
+    CHECK(jo["mesh"]["components"] == 1);
     // Measured: volume 0.601 / 1.009 / 2.304, anisotropy 1.390; patches 0.609 / 1.011 / 2.318, 1.350.
     const nlohmann::json &sv = jv["scale"], &sp = jp["scale"];
     INFO("volume " << sv.dump() << "\npatches " << sp.dump());
@@ -393,6 +404,7 @@ TEST_CASE("patches: the baked teapot's texture agrees across the joins of its pa
     const Image pattern = models::skin(256, 1);
     BakeParams bp;
     bp.pattern_size = 0.5;
+    bp.texel_size = 0.5 / 64;   // the figures below were measured at 64 texels per instance (the automatic size is finer)
     bp.box = bounds_of(pm.mesh, 0.065);
     std::vector<double> d[2];
     for (int blended = 0; blended < 2; ++blended) {

@@ -321,3 +321,45 @@ TEST_CASE("the suggested iso: a scan's outer edge, a smooth field's zero level, 
     CHECK(one.suggested_iso == two.suggested_iso);
     CHECK(one.percentiles == two.percentiles);
 }
+
+TEST_CASE("the suggested iso of a label map is the boundary between background and all labels; a crop with no background is cautioned", "[io]")
+{
+    // Background 0 around three blocks labelled 3, 5 and 9, touching each other: the boundary
+    // between background and every label is midway to the smallest label, 1.5, not a step between
+    // labels.
+    Volume v;
+    v.nx = v.ny = v.nz = 40;
+    v.data.assign(v.size(), 0.0f);
+    for (int k = 10; k < 30; ++k)
+        for (int j = 10; j < 30; ++j)
+            for (int i = 8; i < 32; ++i) v.data[v.index(i, j, k)] = i < 16 ? 3.0f : i < 24 ? 5.0f : 9.0f;
+    const VolumeStats s = volume_stats(v, {});
+    CHECK(s.suggested_by == IsoRule::label_boundary);
+    CHECK(s.suggested_iso == 1.5f);
+    CHECK(s.caution.empty());
+    CHECK(std::string(describe(s.suggested_by)) == "a label map: the boundary between the background and all labels");
+    // Not a label map: the same with values that vary inside (a scan's tissue), or not whole numbers.
+    Volume scan = v;
+    models::SplitMix64 rng(3);
+    for (float& x : scan.data)
+        if (x > 0) x = float(100 + std::floor(20 * rng.uniform()));
+    CHECK(volume_stats(scan, {}).suggested_by != IsoRule::label_boundary);
+    Volume fractional = v;
+    for (float& x : fractional.data)
+        if (x > 0) x += 0.5f;
+    CHECK(volume_stats(fractional, {}).suggested_by != IsoRule::label_boundary);
+    // Only one label: a mask, not a map of labels; its edge rule still finds the boundary.
+    Volume mask = v;
+    for (float& x : mask.data) x = x > 0 ? 1.0f : 0.0f;
+    CHECK(volume_stats(mask, {}).suggested_by != IsoRule::label_boundary);
+    // A crop with no background: the inside-out ball (positive outside) crosses zero, but every
+    // face sample lies above it, so its zero level runs along the grid's box: cautioned.
+    Volume inverted = models::ball(41).volume;
+    for (float& x : inverted.data) x = -x;
+    const VolumeStats c = volume_stats(inverted, {});
+    CHECK(c.suggested_by == IsoRule::zero_level);
+    CHECK(c.border_inside == 1.0);
+    CHECK(c.caution == "no background around the object: 100% of the grid's face samples lie at or above the suggested iso 0, so its surface runs along the grid's box; give --iso");
+    // The ball itself: no caution.
+    CHECK(volume_stats(models::ball(41).volume, {}).caution.empty());
+}
