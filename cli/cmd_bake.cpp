@@ -46,6 +46,7 @@ struct BakeArgs {
     int max_texture = 4096, gutter = 4, threads = 0;
     bool unlit = false, fix_edges = false, jpeg = false;
     SurfacesOption surfaces{"outer"};
+    SupersampleOption extract_supersample;
     CavityArgs cavity;
 };
 
@@ -123,12 +124,6 @@ struct SizeVerdict {
     bool held = false;
     std::string figures, cause;
 };
-std::string format_number(double x)
-{
-    std::ostringstream s;
-    s << x;
-    return s.str();
-}
 SizeVerdict size_verdict(const BakeResult& br, MappingKind kind, const PatternSmoothing* smoothing)
 {
     const SizeBounds b;
@@ -231,7 +226,7 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
 void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clock::time_point t_start, MappingKind kind, GltfOptions g, int threads)
 {
     for (const char* o : {"--iso", "--inside", "--outer", "--surfaces", "--keep", "--max-triangles", "--pattern-smooth", "--cavity", "--cavity-mode", "--cavity-depth",
-                          "--cavity-range", "--supersample", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-header"})
+                          "--cavity-range", "--supersample", "--extract-supersample", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-header"})
         if (sub.count(o)) throw InputError(a.in.path, std::string(o) + " applies to volumes, not to Bezier patches");
     std::map<std::string, double> seconds;
     auto t0 = std::chrono::steady_clock::now();
@@ -349,6 +344,7 @@ void add_bake(CLI::App& app)
     sub->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
     a->surfaces.add_options(sub);
+    a->extract_supersample.add_options(sub);
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
     sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
     sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel); for .bpt the chordal error of the tessellation (default: 0.1% of the control points' bounding-box diagonal)");
@@ -380,6 +376,8 @@ void add_bake(CLI::App& app)
         if (a->gutter < 1 || a->gutter > 64) throw InputError("--gutter", "must be in 1 .. 64");
         parse_pattern_smooth(a->smooth);
         a->surfaces.outer();   // validates
+        a->extract_supersample.given();   // validates
+        if (a->cavity.given() && sub->count("--extract-supersample")) throw InputError("--extract-supersample", "the carved surface takes --supersample");
         if (a->max_error < 0) throw InputError("--max-error", "must be positive");
         if (a->threads < 0) throw InputError("--threads", "must be positive");
         if (a->join_blend && *a->join_blend < 0) throw InputError("--join-blend", "must be positive or 0");
@@ -438,6 +436,7 @@ void add_bake(CLI::App& app)
         t0 = std::chrono::steady_clock::now();
         Mesh mesh;
         CarveStats cs;
+        SupersampleChoice supersampling;
         std::optional<CarvedField> carved;
         if (a->cavity.given()) {
             CavityParams cp = a->cavity.params(iso, inside, st);
@@ -457,7 +456,7 @@ void add_bake(CLI::App& app)
             mo.inside = inside;
             Progress bar("extract");
             mo.progress = [&](double fr) { bar.update(fr); };
-            mesh = marching_cubes(v, mo);
+            mesh = extract_level_set(v, ls, mo, a->extract_supersample, supersampling);
         }
         if (mesh.triangle_count() == 0) {
             std::ostringstream s;
@@ -506,6 +505,10 @@ void add_bake(CLI::App& app)
             params["pattern_smooth_tried"] = tried;
         }
         params["surfaces"] = outer ? "outer" : "all";
+        if (!a->cavity.given()) {
+            params["extract_supersample"] = supersampling.K;
+            params["extract_supersample_rule"] = describe(supersampling, !a->extract_supersample.given(), v.spacing.minCoeff());
+        }
         params["keep"] = a->keep;
         params["max_triangles"] = a->max_triangles;
         if (a->cavity.given()) {
@@ -566,6 +569,7 @@ void add_bake(CLI::App& app)
         }
         std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(), extracted, cr.kept,
                     cr.components, mesh.triangle_count());
+        if (!a->cavity.given()) std::printf("%s\n", describe(supersampling, !a->extract_supersample.given(), v.spacing.minCoeff()).c_str());
         std::printf("%s\n", smoothing.describe(units).c_str());
         print_bake(*a, br, units, seconds, threads, {"extract", "decimate"}, size);
     });

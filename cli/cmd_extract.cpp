@@ -28,6 +28,7 @@ struct ExtractArgs {
     double ratio = 0, max_error = 0;
     bool open_boundary = false, self_intersections = false;
     SurfacesOption surfaces{"all"};
+    SupersampleOption supersample;
     int threads = 0;
 };
 }  // namespace
@@ -41,6 +42,7 @@ void add_extract(CLI::App& app)
     sub->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
     a->surfaces.add_options(sub);
+    a->supersample.add_options(sub);
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
     sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles");
     sub->add_option("--decimate", a->ratio, "Decimate to this fraction of the triangles, in (0, 1]");
@@ -71,7 +73,11 @@ void add_extract(CLI::App& app)
         Progress bar("extract");
         mo.progress = [&](double f) { bar.update(f); };
         MarchingCubesStats ms;
-        Mesh mesh = marching_cubes(v, mo, &ms);
+        a->supersample.given();   // validates
+        const Field f(v);
+        const LevelSet ls{f, iso, mo.inside};
+        SupersampleChoice sc;
+        Mesh mesh = extract_level_set(v, ls, mo, a->supersample, sc, &ms);
         bar.finish();
         const double t_mc = bar.seconds();
         if (mesh.triangle_count() == 0) {
@@ -83,8 +89,7 @@ void add_extract(CLI::App& app)
         mesh = filter_components(mesh, keep, &cr);
         std::printf("%s: %s, %zu components, kept %zu (%zu triangles dropped); Marching Cubes %.2f s on %d thread%s\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(),
                     cr.components, cr.kept, cr.triangles_dropped, t_mc, threads, threads > 1 ? "s" : "");
-        const Field f(v);
-        const LevelSet ls{f, iso, mo.inside};
+        std::printf("%s\n", describe(sc, !a->supersample.given(), v.spacing.minCoeff()).c_str());
         if (a->max_triangles || a->ratio > 0) {
             DecimateOptions d;
             d.max_triangles = a->max_triangles;

@@ -4,6 +4,8 @@
 
 #include "core/fill.h"
 #include "core/smooth_choice.h"
+#include "extract/fine_extract.h"
+#include "extract/marching_cubes.h"
 #include "core/frame.h"
 #include "core/volume_io.h"
 
@@ -80,9 +82,28 @@ private:
     std::optional<Field> field_;
 };
 
+// --extract-supersample auto|1..8: the level set extracted on a grid K times finer than the
+// volume's (extract/fine_extract.h); auto: the smallest K of 1, 2, 4, 8 at which the mesh's
+// mesh lies within a tenth of a voxel of the level set (surface_error's max), the fine grid at most
+// 2^24 cells.
+struct SupersampleOption {
+    std::string value = "auto";
+    void add_options(CLI::App* app);
+    // Nothing for auto; throws InputError for anything but auto or 1 .. 8.
+    std::optional<int> given() const;
+};
+// Marching Cubes (mo) on ls's level set, supersampled as `opt` says; `choice` tells what was done.
+Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesOptions& mo, const SupersampleOption& opt, SupersampleChoice& choice,
+                       MarchingCubesStats* stats = nullptr);
+// The supersampling and its reason in one line, for the summaries.
+std::string describe(const SupersampleChoice& c, bool automatic, double voxel);
+
 // fill_cavities, with a warning naming `path` when it fills more than half of the samples
 // outside the object (its air level suits scans; on a distance field it fills nearly all).
 Volume fill_outer(const std::string& path, const Volume& v, double iso, Inside inside, FillReport* report = nullptr);
+
+// x as the shortest decimal that prints it (%g's way).
+std::string format_number(double x);
 
 // Parses "a,b,c" (or "a b c") into exactly n doubles; throws InputError naming `what`.
 std::vector<double> parse_list(const std::string& s, std::size_t n, const std::string& what);

@@ -39,6 +39,13 @@ void check_iso_in_range(const std::string& path, double iso, const VolumeStats& 
     throw InputError(path, s.str());
 }
 
+std::string format_number(double x)
+{
+    std::ostringstream s;
+    s << x;
+    return s.str();
+}
+
 double chosen_iso(const std::string& path, const std::optional<double>& given, const VolumeStats& st)
 {
     if (given) return *given;
@@ -100,6 +107,61 @@ std::string PatternSmoothing::describe(const std::string& units) const
     std::ostringstream s;
     s << "pattern smoothing " << choice.sigma << " " << (units == "unknown" ? "world units" : units);
     if (automatic) s << " (auto: " << choice.reason << ")";
+    return s.str();
+}
+
+void SupersampleOption::add_options(CLI::App* app)
+{
+    app->add_option("--extract-supersample", value,
+                    "Fine samples per voxel along each axis for the level set's mesh, 1 .. 8, or auto: the smallest of 1, 2, 4, 8 at which the mesh lies "
+                    "within a tenth of a voxel of the level set")
+        ->capture_default_str();
+}
+
+std::optional<int> SupersampleOption::given() const
+{
+    if (value == "auto") return std::nullopt;
+    if (value.size() == 1 && value[0] >= '1' && value[0] <= '8') return value[0] - '0';
+    throw InputError("--extract-supersample", "must be auto or 1 .. 8, got '" + value + "'");
+}
+
+namespace {
+constexpr double supersample_tolerance_voxels = 0.1;   // the mesh's p99 distance to the level set, in voxels
+constexpr double supersample_most_cells = 16777216;    // the fine grid's cells at most (2^24)
+}  // namespace
+
+Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesOptions& mo, const SupersampleOption& opt, SupersampleChoice& choice,
+                       MarchingCubesStats* stats)
+{
+    const std::optional<int> K = opt.given();
+    if (K && *K > 1) {
+        Mesh m = marching_cubes_fine(ls, *K, mo.pad, mo.progress);
+        choice.K = *K;
+        choice.distance = surface_error(m, ls);
+        return m;
+    }
+    Mesh coarse = marching_cubes(v, mo, stats);
+    if (K) {
+        choice.K = 1;
+        choice.coarse = choice.distance = surface_error(coarse, ls);
+        return coarse;
+    }
+    Mesh fine;
+    choice = choose_supersample(coarse, ls, supersample_tolerance_voxels * v.spacing.minCoeff(), supersample_most_cells, mo.pad, fine, mo.progress);
+    return choice.K > 1 ? fine : coarse;
+}
+
+std::string describe(const SupersampleChoice& c, bool automatic, double voxel)
+{
+    std::ostringstream s;
+    s.precision(3);
+    s << "extracted at " << c.K << " sample" << (c.K > 1 ? "s" : "") << " per voxel";
+    if (c.distance.samples == 0) return s.str() + " (auto: a finer grid would pass the budget of 2^24 cells)";
+    if (automatic)
+        s << " (auto: at most " << supersample_tolerance_voxels << " voxel from the level set asked"
+          << (c.K > 1 ? "; the voxels' own mesh strayed up to " + format_number(c.coarse.max / voxel) + " voxel" : std::string())
+          << (c.distance.max > supersample_tolerance_voxels * voxel ? "; not reached within the fine grid's budget of 2^24 cells" : "") << ")";
+    s << "; the mesh lies within " << c.distance.max / voxel << " voxel of the level set (mean " << c.distance.mean / voxel << ")";
     return s.str();
 }
 

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/value_blocks.h"
+#include "extract/fine_extract.h"
 #include "extract/marching_cubes.h"
 
 #include <oneapi/tbb/parallel_for.h>
@@ -61,60 +62,11 @@ Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* s
     // Each vertex lies on a fine grid edge at the linear crossing of g; g is far from linear where
     // the pattern is steep, so the crossing is refined on the edge by the Illinois variant of
     // regula falsi on g itself (caps, half a fine voxel outside the grid, stay).
-    const Vec3 inv = fine.spacing.cwiseInverse();
-    tbb::parallel_for(std::size_t(0), m.vertex_count(), [&](std::size_t i) {
-        float* q = &m.positions[3 * i];
-        const Vec3 x(q[0], q[1], q[2]);
-        const Vec3 u = (x - fine.origin).cwiseProduct(inv);
-        int axis = -1;
-        for (int a = 0; a < 3; ++a) {
-            const double frac = u[a] - std::floor(u[a]);
-            if (frac > 1e-5 && frac < 1 - 1e-5) axis = a;
-        }
-        if (axis < 0 || (u.array() < 0).any() || u.x() > fine.nx - 1 || u.y() > fine.ny - 1 || u.z() > fine.nz - 1) return;
-        Vec3 a = x, b = x;
-        a[axis] = fine.origin[axis] + std::floor(u[axis]) * fine.spacing[axis];
-        b[axis] = a[axis] + fine.spacing[axis];
-        double ga = g.value(a), gb = g.value(b);
-        if ((ga >= 0) == (gb >= 0)) return;   // not a crossing of g itself (a stand-in sign): keep
-        double ta = 0, tb = 1;
-        int side = 0;
-        double t = ga / (ga - gb);
-        for (int it = 0; it < 12; ++it) {
-            t = (ta * gb - tb * ga) / (gb - ga);
-            Vec3 p = a;
-            p[axis] += t * fine.spacing[axis];
-            const double gt = g.value(p);
-            if (std::abs(gt) < 1e-6 * fine.spacing[axis] || tb - ta < 1e-6) break;
-            if ((gt >= 0) == (ga >= 0)) {
-                ta = t, ga = gt;
-                if (side == -1) gb *= 0.5;
-                side = -1;
-            } else {
-                tb = t, gb = gt;
-                if (side == 1) ga *= 0.5;
-                side = 1;
-            }
-        }
-        t = std::clamp(t, 1e-4, 1 - 1e-4);   // as Marching Cubes keeps vertices off the samples
-        q[axis] = float(a[axis] + t * fine.spacing[axis]);
-    });
-    // Area-weighted vertex normals (the sum of the incident faces' cross products): g has no
-    // analytic gradient, and its central differences follow the pattern's finest detail, which
-    // the fine grid does not (tried: the lambert images of ray-cast and mesh differed more).
-    const std::size_t nv = m.vertex_count();
-    std::vector<Vec3> n(nv, Vec3::Zero());
-    auto P = [&](std::uint32_t i) { return Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]); };
-    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
-        const std::uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
-        const Vec3 fn = (P(b) - P(a)).cross(P(c) - P(a));
-        n[a] += fn, n[b] += fn, n[c] += fn;
-    }
-    m.normals.resize(3 * nv);
-    for (std::size_t i = 0; i < nv; ++i) {
-        const Vec3 u = n[i].norm() > 0 ? Vec3(n[i].normalized()) : Vec3::UnitZ();
-        for (int k = 0; k < 3; ++k) m.normals[3 * i + std::size_t(k)] = float(u[k]);
-    }
+    refine_on_fine_edges(m, fine, [&](const Vec3& x) { return g.value(x); });
+    // Area-weighted vertex normals: g has no analytic gradient, and its central differences follow
+    // the pattern's finest detail, which the fine grid does not (tried: the lambert images of
+    // ray-cast and mesh differed more).
+    area_weighted_normals(m);
     if (stats) {
         stats->dims = {fine.nx, fine.ny, fine.nz};
         stats->spacing = fine.spacing;

@@ -347,6 +347,7 @@ TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and
         {"bake '" + ball + "' --iso 0 --pattern-smooth -1" + base, "--pattern-smooth: must be auto or a width >= 0, got '-1'"},
         {"bake '" + ball + "' --iso 0 --pattern-smooth wide" + base, "--pattern-smooth: must be auto or a width >= 0, got 'wide'"},
         {"bake '" + ball + "' --iso 0 --surfaces inner" + base, "--surfaces: must be outer or all, got 'inner'"},
+        {"bake '" + ball + "' --iso 0 --extract-supersample 9" + base, "--extract-supersample: must be auto or 1 .. 8, got '9'"},
         {"bake '" + ball + "' --iso 0 --max-texture 32" + base, "--max-texture: must be in 64 .. 16384"},
         {"bake '" + ball + "' --iso 0 -o '" + dir.file("sub/out.glb") + "' --pattern '" + skin + "' --pattern-size 4", dir.file("sub/out.glb") + ": cannot write: no folder " + dir.file("sub")},
     };

@@ -4,6 +4,7 @@
 #include "core/volume_io.h"
 #include "extract/components.h"
 #include "extract/decimate.h"
+#include "extract/fine_extract.h"
 #include "extract/mesh_io.h"
 #include "test_util.h"
 #include "extract/marching_cubes.h"
@@ -432,4 +433,53 @@ TEST_CASE("fill_cavities on a CT-like head: at the skin iso the skin alone, at t
     CHECK(rb.air_level > 40);
     CHECK(rb.air_level < 300);
     CHECK(analyze_mesh(marching_cubes(bone, mo), false).closed_manifold());
+}
+
+TEST_CASE("coarse grids: a 4x4x4 blob's mesh follows its level set to a tenth of a voxel on a finer grid, chosen automatically", "[extract]")
+{
+    // The paper's Figure 8 case: 2x2x2 samples of 200 inside a 4x4x4 grid of 0, iso 100.
+    Volume v;
+    v.nx = v.ny = v.nz = 4;
+    v.data.assign(v.size(), 0.0f);
+    for (int k = 1; k < 3; ++k)
+        for (int j = 1; j < 3; ++j)
+            for (int i = 1; i < 3; ++i) v.data[v.index(i, j, k)] = 200.0f;
+    const Field f(v);
+    const LevelSet ls{f, 100, Inside::greater};
+    MarchingCubesOptions mo;
+    mo.iso = 100;
+    const Mesh coarse = marching_cubes(v, mo);
+    CHECK(coarse.triangle_count() == 44);
+    Mesh fine;
+    const SupersampleChoice c = choose_supersample(coarse, ls, 0.1, 16777216, true, fine);
+    INFO("K " << c.K << ", coarse max " << c.coarse.max << ", chosen max " << c.distance.max);
+    CHECK(c.coarse.max > 0.2);   // measured 0.247: the voxels' facets cut the smooth field's corners
+    CHECK(c.K >= 2);
+    CHECK(c.distance.max <= 0.1);
+    CHECK(fine.triangle_count() > coarse.triangle_count());
+    const MeshAnalysis a = analyze_mesh(fine, false);
+    INFO(describe(a));
+    CHECK(a.closed_manifold());
+    CHECK(a.genus == 0);
+    // Normals: unit, and outward (along the centroid's offset from the blob's centre).
+    const Vec3 centre = Vec3::Constant(1.5);
+    for (std::size_t i = 0; i < fine.vertex_count(); ++i) {
+        const Vec3 n(fine.normals[3 * i], fine.normals[3 * i + 1], fine.normals[3 * i + 2]);
+        const Vec3 p(fine.positions[3 * i], fine.positions[3 * i + 1], fine.positions[3 * i + 2]);
+        CHECK(n.norm() == Approx(1).margin(1e-5));
+        CHECK(n.dot(p - centre) > 0);
+    }
+    // The same mesh asked for directly, and the same bytes at 1 and 2 threads.
+    Mesh one;
+    {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+        one = marching_cubes_fine(ls, c.K);
+    }
+    CHECK(one.positions == fine.positions);
+    CHECK(one.indices == fine.indices);
+    // A grid whose finer grid passes the budget is left as it is, unmeasured.
+    Mesh none;
+    const SupersampleChoice big = choose_supersample(coarse, ls, 0.1, 100, true, none);
+    CHECK(big.K == 1);
+    CHECK(big.distance.samples == 0);
 }
