@@ -412,6 +412,29 @@ TEST_CASE("bake on the MRI head, as the demo runs it (defaults only): valid, upr
     CHECK(pos.maxValues[1] - pos.minValues[1] == Approx(0.18).margin(0.03));
     CHECK(pos.maxValues[2] - pos.minValues[2] == Approx(0.21).margin(0.03));
     CHECK(pos.maxValues[1] > 0.05);   // the crown is up: superior z of the scanner is glTF +Y
+    // Shading: no exported vertex normal more than 60 degrees from a face it belongs to (the caps
+    // where the head meets the grid's border are split from the level set at the crease; before,
+    // 11.6% of the decimated head's area, on the caps, had vertex normals against its faces).
+    {
+        const GltfScene back = read_gltf(out);
+        std::size_t against = 0, corners = 0;
+        for (const Mesh& part : back.asset.parts) {
+            REQUIRE(part.normals.size() == part.positions.size());
+            for (std::size_t t = 0; t < part.triangle_count(); ++t) {
+                const std::uint32_t* c = &part.indices[3 * t];
+                auto P = [&](std::uint32_t i) { return Vec3(part.positions[3 * i], part.positions[3 * i + 1], part.positions[3 * i + 2]); };
+                const Vec3 fn = (P(c[1]) - P(c[0])).cross(P(c[2]) - P(c[0]));
+                if (!(fn.squaredNorm() > 0)) continue;
+                for (int k = 0; k < 3; ++k, ++corners) {
+                    const Vec3 n(part.normals[3 * c[k]], part.normals[3 * c[k] + 1], part.normals[3 * c[k] + 2]);
+                    against += n.dot(fn.normalized()) < 0.5 - 1e-4;
+                }
+            }
+        }
+        INFO(against << " of " << corners << " corners");
+        CHECK(corners == 3 * j["mesh"]["triangles"].get<std::size_t>());
+        CHECK(against == 0);
+    }
 
     // The ray-cast reference against the asset as the rasterizer draws it, from the same camera
     // (the default view: the face). Acceptance: median <= 2, p95 <= 16 (8-bit), silhouettes out.
