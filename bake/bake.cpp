@@ -58,11 +58,24 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
     ao.max_texture = p.max_texture;
     ao.gutter = p.gutter;
     ao.progress = progress("atlas");
+    bool refit = automatic;   // one retry where the page-filling texel spills a sliver onto a second page
     for (;;) {
         ao.texel_size = texel;
         r.atlas = build_atlas(m, ao, source);
-        if (!automatic || int(r.atlas.pages.size()) <= p.auto_max_pages) break;
-        texel *= 1.1;
+        if (automatic && int(r.atlas.pages.size()) > p.auto_max_pages) {
+            texel *= 1.1;
+            continue;
+        }
+        // The page-filling texel spilled at most a quarter page onto a second one (the packing
+        // reached less than usual_utilization): the texel that fits one page, once.
+        const std::size_t n = r.atlas.pages.size();
+        if (refit && n == 2 && texel < coarsest && 4 * r.atlas.pages[1][1] <= p.max_texture) {
+            refit = false;
+            const double spill = double(r.atlas.pages[1][0]) * r.atlas.pages[1][1] / page;
+            texel = std::min(coarsest, texel * std::sqrt(1 + spill) * 1.02);
+            continue;
+        }
+        break;
     }
     if (automatic && texel > coarsest * 1.0001 && p.warn) {
         std::ostringstream s;
