@@ -13,13 +13,17 @@ struct FillReport {
     std::size_t filled = 0;     // outside samples the air does not reach: raised to just inside
 };
 
-// The exterior is the air reached from the grid's border: samples farther outside than a quarter of
-// the way from the data's extreme to iso ({v < min + (iso - min) / 4} for Inside::greater), 6-connected
-// to the border, plus every outside sample within two steps of it (the partial-volume rim of the
-// surface). Air is told apart from dark tissue this way: in a T1 MRI the skull and CSF lie below a
-// skin iso too, and connect the skin to the brain through the airways. Every other outside sample is
+// The exterior is the air reached from the grid's border: samples farther outside than the air
+// level, a quarter of the way from the value next to the surface (outside_medium) to iso,
+// 6-connected to the border, plus every outside sample within two steps of it (the partial-volume
+// rim of the surface). Air is told apart from dark tissue this way: in a T1 MRI the skull and CSF
+// lie below a skin iso too, and connect the skin to the brain through the airways, but the value
+// next to the skin is the air's. At a CT's bone iso the value next to the bone is the soft
+// tissue's, which so counts as outside; on a signed distance it is about a voxel outside, so the
+// whole outside is exterior (docs/bake.md, "The visible surface"). Where no ray from the faces
+// reaches the object, the data's extreme stands in for that value. Every other outside sample is
 // set just inside (iso + 1% of the range beyond iso), so the cavities have no surface and the
-// field near the exterior is unchanged. Deterministic, single pass.
+// field near the exterior is unchanged. Deterministic.
 // The value next to the outer surface on its outside: the median, over rays from every second
 // sample of the six faces walking inwards, of the sample two steps before the first one inside.
 double outside_medium(const Volume& v, double iso, Inside inside);
