@@ -348,7 +348,7 @@ void add_bake(CLI::App& app)
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
     sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
     sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel); for .bpt the chordal error of the tessellation (default: 0.1% of the control points' bounding-box diagonal)");
-    sub->add_option("--texel-size", a->texel_size, "World units per texel (default: pattern size / 64, raised with a warning past 4 pages)");
+    sub->add_option("--texel-size", a->texel_size, "World units per texel (default: the size that fills one --max-texture page, between 64 texels per pattern instance and one texel per pattern pixel; raised with a warning past 4 pages)");
     sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
     sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
