@@ -1,6 +1,7 @@
 // MATH.md §3-7 composed: the mapping on a ball, through the analytic frame and through the volume
 // path, and the statistics of §7 for the method and its two baselines.
 #include "core/mapping.h"
+#include "core/smooth_choice.h"
 #include "core/mapping_analysis.h"
 #include "core/surface_box.h"
 #include "models/patterns.h"
@@ -172,4 +173,43 @@ TEST_CASE("measure_scale sees the slope on the measured point's side of a fold o
             CHECK(s->area == Approx(1).epsilon(1e-9));
             CHECK(s->anisotropy == Approx(1).epsilon(1e-9));
         }
+}
+
+TEST_CASE("the smoothing width, chosen: the ball needs no smoothing; a noisy ball gets the smallest width that holds the bounds", "[mapping]")
+{
+    // The ball of MATH.md §7 at 5 units per instance: the volume itself holds (p5 0.89, p95 1.13).
+    const models::VolumeModel ball = models::ball(101);
+    const Field f(ball.volume);
+    const LevelSet ls{f, 0, Inside::greater};
+    SmoothChoiceOptions o;
+    o.map.box = Box{Vec3::Constant(0), Vec3::Constant(100)};
+    o.map.density = 1.0 / 5;
+    const SmoothChoice c = choose_pattern_smooth(ball.volume, ls, o);
+    INFO(c.reason);
+    CHECK(c.holds);
+    CHECK(c.sigma == 0);
+    REQUIRE(c.tried.size() == 1);
+    CHECK(c.tried[0].scale.count > 1500);
+    CHECK(c.tried[0].scale.area_p5 == Approx(0.89).margin(0.02));
+    CHECK(!c.smoothed);
+    // The same ball with noise of a fifth of a voxel on every sample: the volume itself no longer
+    // holds, a wider Gaussian does, and no narrower width tried held.
+    Volume noisy = ball.volume;
+    models::SplitMix64 rng(5);
+    for (float& x : noisy.data) x += float(0.4 * (rng.uniform() - 0.5));
+    const Field fn(noisy);
+    const LevelSet lsn{fn, 0, Inside::greater};
+    const SmoothChoice n = choose_pattern_smooth(noisy, lsn, o);
+    INFO(n.reason);
+    CHECK(n.holds);
+    CHECK(n.sigma > 0);
+    REQUIRE(n.smoothed);
+    for (const SmoothCandidate& t : n.tried) {
+        INFO("sigma " << t.sigma << ": " << t.scale.area_p5 << " / " << t.scale.area_median << " / " << t.scale.area_p95);
+        if (t.sigma < n.sigma) CHECK(!o.bounds.holds(t.scale));
+    }
+    // The chosen width's own sample held.
+    bool chosen_held = false;
+    for (const SmoothCandidate& t : n.tried) chosen_held |= t.sigma == n.sigma && o.bounds.holds(t.scale);
+    CHECK(chosen_held);
 }
