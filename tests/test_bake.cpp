@@ -2,8 +2,12 @@
 // pages alone; and the textured glTF it exports.
 #include "bake/bake.h"
 #include "bake/uv_mesh.h"
+#include "core/fill.h"
 #include "core/mapping_analysis.h"
+#include "core/smooth_choice.h"
 #include "core/surface_box.h"
+#include "core/volume_io.h"
+#include "extract/decimate.h"
 #include "export/gltf_writer.h"
 #include "extract/marching_cubes.h"
 #include "models/patterns.h"
@@ -339,4 +343,45 @@ TEST_CASE("textured glTF: ball, torus and dipole pass the validator and read bac
         CHECK(std::filesystem::exists(dir.file(std::string(name) + "_0.png")));
     }
     CHECK(dir.count() == files);
+}
+
+TEST_CASE("the head with the coordinate ramp at the defaults: the size read from the texture alone", "[bake][mri]")
+{
+    // bake's default pipeline on the MRI head (the suggested iso, the visible surface, decimation to
+    // 200,000 triangles, the smoothing width chosen, the automatic texel), the ramp at 12 mm per
+    // instance; MATH.md §7 read from the float texels alone. Issue 22's acceptance: median within 3%
+    // of 1, p5 >= 0.85, p95 <= 1.20.
+    const Volume head = read_volume(std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz");
+    const VolumeStats st = volume_stats(head, {});
+    REQUIRE(st.suggested_iso == 35.0f);
+    const Volume v = fill_cavities(head, st.suggested_iso, Inside::greater);
+    const Field f(v, 3);
+    const LevelSet ls{f, st.suggested_iso, Inside::greater};
+    const Box box = surface_box(ls, "head").box;
+    MarchingCubesOptions mo;
+    mo.iso = st.suggested_iso;
+    DecimateOptions d;
+    d.max_triangles = 200000;
+    const Mesh mesh = decimate(marching_cubes(v, mo), ls, d);
+    SmoothChoiceOptions so;
+    so.map.box = box;
+    so.map.density = 1.0 / 12;
+    const SmoothChoice sc = choose_pattern_smooth(v, ls, so);
+    REQUIRE(sc.smoothed);
+    CHECK(sc.sigma == 24);
+    const Field sf(*sc.smoothed);
+    BakeParams p;
+    p.pattern_size = 12;
+    p.box = box;
+    p.mapping_field = &sf;
+    const BakeResult r = bake_surface(mesh, ls, models::ramp(512), p, "head");
+    const ScaleStats t = summarize(scale_from_texture(mesh, r, 1.0 / 12, 7));
+    INFO("texture: " << t.count << " samples, area " << t.area_p5 << " / " << t.area_median << " / " << t.area_p95 << ", anisotropy " << t.aniso_median
+                     << "; frames: area " << r.stats.scale.area_p5 << " / " << r.stats.scale.area_median << " / " << r.stats.scale.area_p95);
+    // Measured on 2026-12-21: 635,714 samples, 0.882 / 0.984 / 1.102, anisotropy 1.07 (the report's
+    // frame-based figures 0.858 / 1.001 / 1.124).
+    REQUIRE(t.count > 100000);
+    CHECK(std::abs(t.area_median - 1) <= 0.03);
+    CHECK(t.area_p5 >= 0.85);
+    CHECK(t.area_p95 <= 1.20);
 }
