@@ -83,9 +83,9 @@ private:
 };
 
 // --extract-supersample auto|1..8: the level set extracted on a grid K times finer than the
-// volume's (extract/fine_extract.h); auto: the smallest K of 1, 2, 4, 8 at which the mesh's
-// mesh lies within a tenth of a voxel of the level set (surface_error's max), the fine grid at most
-// 2^24 cells.
+// volume's (extract/fine_extract.h); auto: the smallest K of 1, 2, 4, 8 at which the mesh lies
+// within a tenth of a voxel of the level set (surface_error's max), the fine grid at most 2^24
+// cells.
 struct SupersampleOption {
     std::string value = "auto";
     void add_options(CLI::App* app);

@@ -126,7 +126,7 @@ std::optional<int> SupersampleOption::given() const
 }
 
 namespace {
-constexpr double supersample_tolerance_voxels = 0.1;   // the mesh's p99 distance to the level set, in voxels
+constexpr double supersample_tolerance_voxels = 0.1;   // the mesh's largest distance to the level set (surface_error), in voxels
 constexpr double supersample_most_cells = 16777216;    // the fine grid's cells at most (2^24)
 }  // namespace
 

@@ -21,20 +21,13 @@ constexpr double air_fraction = 0.25;
 double outside_medium(const Volume& v, double iso, Inside inside)
 {
     const bool greater = inside == Inside::greater;
-    const int n[3] = {v.nx, v.ny, v.nz};
-    std::vector<int> line_face, line_a;
-    for (int face = 0; face < 6; ++face)
-        for (int a = 0; a < n[(face / 2 + 1) % 3]; a += 2) line_face.push_back(face), line_a.push_back(a);
-    std::vector<std::vector<float>> found(line_face.size());
+    const FaceRays rays(v);
+    std::vector<std::vector<float>> found(rays.lines());
     tbb::parallel_for(std::size_t(0), found.size(), [&](std::size_t l) {
-        const int axis = line_face[l] / 2, dir = line_face[l] % 2, u = (axis + 1) % 3, w = (axis + 2) % 3;
-        for (int b = 0; b < n[w]; b += 2) {
-            int p[3];
-            p[u] = line_a[l], p[w] = b;
+        for (int r = 0; r < rays.rays(l); ++r) {
             float back[rim_steps + 1] = {};
-            for (int t = 0; t < n[axis]; ++t) {
-                p[axis] = dir == 0 ? t : n[axis] - 1 - t;
-                const float x = v.at(p[0], p[1], p[2]);
+            for (int t = 0; t < rays.length(l); ++t) {
+                const float x = rays.at(l, r, t);
                 if (greater ? x >= iso : x <= iso) {
                     if (t >= rim_steps) found[l].push_back(back[(t - rim_steps) % (rim_steps + 1)]);
                     break;

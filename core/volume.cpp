@@ -40,6 +40,12 @@ Volume pad_edges(const Volume& v, int n)
     return out;
 }
 
+FaceRays::FaceRays(const Volume& v) : v_(v), n_{v.nx, v.ny, v.nz}
+{
+    for (int face = 0; face < 6; ++face)
+        for (int a = 0; a < n_[(face / 2 + 1) % 3]; a += 2) face_.push_back(face), a_.push_back(a);
+}
+
 namespace {
 constexpr std::size_t stats_chunk = std::size_t(1) << 20;   // samples per chunk of volume_stats' passes
 
@@ -86,7 +92,8 @@ constexpr std::size_t label_most = 1 << 16;   // more distinct values than this:
 std::optional<std::pair<float, float>> label_background(const Volume& v, float lo, std::size_t at_lo)
 {
     if (double(at_lo) < 0.2 * double(v.data.size())) return std::nullopt;
-    // Whole numbers, and the distinct values above the background (up to label_most of them).
+    // Whole numbers; the smallest label; how many neighbouring pairs of labelled samples along x
+    // are equal.
     const std::size_t chunks = (v.data.size() + stats_chunk - 1) / stats_chunk;
     std::vector<std::uint8_t> whole(chunks, 1);
     std::vector<std::size_t> equal(chunks, 0), pairs(chunks, 0);
@@ -111,7 +118,8 @@ std::optional<std::pair<float, float>> label_background(const Volume& v, float l
         eq += equal[c], pr += pairs[c], label = std::min(label, smallest[c]);
     }
     if (pr == 0 || double(eq) < label_equal_pairs * double(pr)) return std::nullopt;
-    // At least two labels, at most label_most distinct values.
+    // At least two labels besides the background, at most label_most distinct values (counted on
+    // an even sample of about 16 label_most values).
     std::vector<float> values;
     for (std::size_t i = 0; i < v.data.size(); i += 1 + v.data.size() / (16 * label_most)) values.push_back(v.data[i]);
     std::sort(values.begin(), values.end());
@@ -148,31 +156,23 @@ constexpr double edge_contrast = 3;
 
 std::optional<float> outer_surface_iso(const Volume& v, float tissue)
 {
-    const int n[3] = {v.nx, v.ny, v.nz};
-    // One line of rays (a face, and every second sample along its first axis) per task; the
-    // median and the counts do not depend on the order the lines are joined in.
+    // One line of rays per task; the median and the counts do not depend on the order the lines
+    // are joined in.
     struct Line {
         std::vector<double> edges;
         std::size_t reaching = 0, contrasted = 0;
     };
-    std::vector<Line> lines;
-    std::vector<int> line_face, line_a;
-    for (int face = 0; face < 6; ++face)
-        for (int a = 0; a < n[(face / 2 + 1) % 3]; a += 2) line_face.push_back(face), line_a.push_back(a);
-    lines.resize(line_face.size());
+    const FaceRays rays(v);
+    std::vector<Line> lines(rays.lines());
     tbb::parallel_for(std::size_t(0), lines.size(), [&](std::size_t l) {
-        const int axis = line_face[l] / 2, dir = line_face[l] % 2, u = (axis + 1) % 3, w = (axis + 2) % 3;
         Line& line = lines[l];
         std::vector<double> steps;
-        for (int b = 0; b < n[w]; b += 2) {
-            int p[3];
-            p[u] = line_a[l], p[w] = b;
+        for (int r = 0; r < rays.rays(l); ++r) {
             double prev = 0, best_step = 0, edge = 0;
             bool reached = false;
             steps.clear();
-            for (int t = 0; t < n[axis]; ++t) {
-                p[axis] = dir == 0 ? t : n[axis] - 1 - t;
-                const double x = v.at(p[0], p[1], p[2]);
+            for (int t = 0; t < rays.length(l); ++t) {
+                const double x = rays.at(l, r, t);
                 if (t == 0 && x >= tissue) break;   // the object touches the border here
                 if (t > 0) {
                     steps.push_back(std::abs(x - prev));

@@ -46,6 +46,32 @@ struct Volume {
 // read whole rows. oneTBB-parallel, the samples in huge pages (core/huge_pages.h).
 Volume pad_edges(const Volume& v, int n);
 
+// The rays that look for the outer surface from outside (volume_stats' outer-edge rule, the fill's
+// outside medium): from every second sample of the six faces, walking inwards along the face's
+// axis. They come in lines, a face and every second sample along its first axis, so the callers
+// can share the lines out among threads; line l holds rays(l) rays of length(l) samples.
+class FaceRays {
+public:
+    explicit FaceRays(const Volume& v);
+    std::size_t lines() const { return face_.size(); }
+    int rays(std::size_t l) const { return (n_[w(l)] + 1) / 2; }
+    int length(std::size_t l) const { return n_[face_[l] / 2]; }
+    // Sample t (0: on the face) of ray r of line l.
+    float at(std::size_t l, int r, int t) const
+    {
+        const int axis = face_[l] / 2;
+        int p[3];
+        p[(axis + 1) % 3] = a_[l], p[w(l)] = 2 * r, p[axis] = face_[l] % 2 == 0 ? t : n_[axis] - 1 - t;
+        return v_.at(p[0], p[1], p[2]);
+    }
+
+private:
+    int w(std::size_t l) const { return (face_[l] / 2 + 2) % 3; }
+    const Volume& v_;
+    int n_[3];
+    std::vector<int> face_, a_;
+};
+
 enum class IsoRule { label_boundary, outer_edge, zero_level, otsu };
 // The rule in words, for `info` and the commands that default to its suggestion.
 const char* describe(IsoRule r);
