@@ -101,18 +101,18 @@ private:
 // when there is one, else the triangle's plane frame at X (clamped into the box).
 // (Written into the batch's entry in place: an Evaluated is a few hundred bytes, and a temporary
 // would be zeroed and copied for every texel.)
-void set_planar(Evaluated& e, TrianglePlane& plane, const Vec3& X, const Box& box)
+void set_planar(Evaluated& e, const SurfaceFrame& plane, const Vec3& X, const Box& box)
 {
     e.sample = nullptr;
     e.frame = nullptr;
-    e.plane = &plane.frame();
+    e.plane = &plane;
     e.P = X.cwiseMax(box.lo).cwiseMin(box.hi);
     e.planar = true;
     e.moved2 = 0;
 }
 void set_evaluated(Evaluated& e, const std::optional<SurfaceFrame>& frame, TrianglePlane& plane, const Vec3& X, const Box& box)
 {
-    if (!frame) return set_planar(e, plane, X, box);
+    if (!frame) return set_planar(e, plane.frame(), X, box);
     e.sample = nullptr;
     e.plane = nullptr;
     e.P = frame->P;
@@ -295,94 +295,127 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
 
 // Level sets: the triangle's point, projected onto the level set (or mapped where it is, for a
 // carved surface), 64 texels at a time (8 at a time was 6-9% slower on the head: each batch's
-// loops and calls cost the same however many texels they carry). Triangles wholly outside the
-// grid are the caps that close a surface at its border: the field has no surface there, but near
-// the rim.
+// loops and calls cost the same however many texels they carry). Texels beyond the grid's faces
+// are the caps' that close a surface at its border (Marching Cubes' padding, half a voxel out):
+// the field has no surface there, and the clamped one beyond a face is the rim extruded along the
+// face's normal, so projecting a cap texel would move it sideways onto the rim (a band a voxel
+// wide, constant along the radius). They are mapped with the face's plane, where they are, as the
+// ray-caster maps the rays that enter the grid inside the object; the pattern turns from the
+// surface's mapping to the cap's on the face's plane, at the rim.
 struct LevelSetEvaluator {
     static constexpr std::size_t batch = project_batch_most;
     struct Triangle {
         Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-        bool cap = false;
         TrianglePlane plane;
     };
     struct Lane {
         double b[3];
         double dist;
-        std::size_t tri;   // in the chart's list
+        std::size_t tri;    // in the chart's list
+        std::size_t slot;   // in X, q: the projected texels' (no_slot for caps)
+        int face;           // a cap texel's grid face (faces[face]), else -1
+        Vec3 X;             // the texel's point on its triangle
     };
+    static constexpr std::size_t no_slot = std::size_t(-1);
 
     const Mesh& m;
     const LevelSet& surface;
     const TexelBakeOptions& opt;
     Vec3 grid_lo, grid_hi;
-    ProjectOptions near_surface, near_cap;
+    std::array<SurfaceFrame, 6> faces;   // the planes of the grid's faces (index 2 axis + side), outward normals
+    ProjectOptions near_surface;
     std::vector<Triangle> triangles;   // the chart's
     std::array<Lane, batch> lanes;
-    std::array<Vec3, batch> X;                     // the texels' points on their triangles
+    std::array<Vec3, batch> X;                     // the projected texels' points on their triangles
     std::array<const ProjectOptions*, batch> po;   // and how far they may move
     std::array<std::optional<SurfaceSample>, batch> q;   // the batch's samples (kept: not made anew for every batch)
     std::array<std::optional<SurfaceFrame>, batch> made;   // and frames, where a texel has no sample
-    std::size_t n = 0;
+    std::size_t n = 0, projected = 0;
 
     LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
         : m(mesh), surface(ls), opt(o), grid_lo(ls.field.volume().lo()), grid_hi(ls.field.volume().hi())
     {
-        // Cap texels look for the level set only within a voxel: near the rim it continues there
-        // (the field's clamp extends it), farther in there is none to find.
-        near_cap.max_distance = ls.field.min_spacing();
+        for (int f = 0; f < 6; ++f) {
+            SurfaceFrame& fr = faces[std::size_t(f)];
+            fr.N = Vec3::Zero();
+            fr.N[f / 2] = f % 2 ? 1 : -1;
+            tangent_basis(fr.N, fr.T1, fr.T2);
+            fr.orthonormal = true;
+        }
     }
-    std::optional<SurfaceFrame> at(const Vec3& X, const ProjectOptions& po) const
+    // The grid face x lies farthest beyond, in samples (-1: inside the grid).
+    int beyond_face(const Vec3& x) const
+    {
+        const Vec3& sp = surface.field.volume().spacing;
+        int face = -1;
+        double most = 0;
+        for (int a = 0; a < 3; ++a) {
+            const double below = (grid_lo[a] - x[a]) / sp[a], above = (x[a] - grid_hi[a]) / sp[a];
+            if (below > most) most = below, face = 2 * a;
+            if (above > most) most = above, face = 2 * a + 1;
+        }
+        return face;
+    }
+    std::optional<SurfaceFrame> at(const Vec3& P, const ProjectOptions& options) const
     {
         // The level set may reach a little beyond the box where the volume touches the grid's
         // border (the field's clamp continues it); such points are mapped from the box's nearest point.
-        return opt.project ? mapping_frame(surface, opt.mapping_field, opt.map.box, X, po) : mapping_frame_at(surface, opt.mapping_field, opt.map.box, X);
+        return opt.project ? mapping_frame(surface, opt.mapping_field, opt.map.box, P, options) : mapping_frame_at(surface, opt.mapping_field, opt.map.box, P);
     }
     void chart(std::span<const std::uint32_t> ts)
     {
         triangles.clear();   // (the planes point into it: no reallocation after this)
         triangles.resize(ts.size());
-        auto off_grid = [&](const Vec3& p) { return (p.array() < grid_lo.array()).any() || (p.array() > grid_hi.array()).any(); };
         for (std::size_t i = 0; i < ts.size(); ++i) {
             Triangle& tr = triangles[i];
             for (int j = 0; j < 3; ++j) tr.P[j] = mesh_vertex(m, m.indices[3 * ts[i] + std::size_t(j)]);
-            tr.cap = off_grid(tr.P[0]) && off_grid(tr.P[1]) && off_grid(tr.P[2]);
             tr.plane.reset(tr.P);
         }
     }
     void add(std::size_t i, const double* b, double dist)
     {
         const Triangle& tr = triangles[i];
-        X[n] = b[0] * tr.P[0] + b[1] * tr.P[1] + b[2] * tr.P[2];
-        po[n] = tr.cap ? &near_cap : &near_surface;
-        lanes[n++] = {{b[0], b[1], b[2]}, dist, i};
+        const Vec3 x = b[0] * tr.P[0] + b[1] * tr.P[1] + b[2] * tr.P[2];
+        const int face = beyond_face(x);
+        std::size_t slot = no_slot;
+        if (face < 0) {
+            slot = projected++;
+            X[slot] = x;
+            po[slot] = &near_surface;
+        }
+        lanes[n++] = {{b[0], b[1], b[2]}, dist, i, slot, face, x};
     }
     void frames(std::span<Evaluated> out)
     {
         HOMOTEX_CHECK(out.size() == n, "batch of " + std::to_string(n));
         if (opt.project)
-            mapping_samples(surface, opt.mapping_field, opt.map.box, std::span<const Vec3>(X.data(), n), std::span<const ProjectOptions* const>(po.data(), n),
-                            std::span(q.data(), n));
+            mapping_samples(surface, opt.mapping_field, opt.map.box, std::span<const Vec3>(X.data(), projected),
+                            std::span<const ProjectOptions* const>(po.data(), projected), std::span(q.data(), projected));
         for (std::size_t l = 0; l < n; ++l) {
             const Lane& ln = lanes[l];
             Triangle& tr = triangles[ln.tri];
-            if (opt.project && q[l]) {
-                set_evaluated(out[l], *q[l], X[l]);
+            if (ln.face >= 0) {
+                set_planar(out[l], faces[std::size_t(ln.face)], ln.X, opt.map.box);
+                continue;
+            }
+            if (opt.project && q[ln.slot]) {
+                set_evaluated(out[l], *q[ln.slot], ln.X);
                 continue;
             }
             std::optional<SurfaceFrame>& f = made[l];
             f.reset();
-            if (!opt.project) f = mapping_frame_at(surface, opt.mapping_field, opt.map.box, X[l]);
-            if (!f && !tr.cap && ln.dist > 0) {
+            if (!opt.project) f = mapping_frame_at(surface, opt.mapping_field, opt.map.box, ln.X);
+            if (!f && ln.dist > 0) {
                 // Beyond a sharp feature the extrapolated point can miss: try the nearest point of the triangle.
                 double c[3];
                 for (int k = 0; k < 3; ++k) c[k] = std::max(ln.b[k], 0.0);
                 const double s = c[0] + c[1] + c[2];
                 f = near((c[0] * tr.P[0] + c[1] * tr.P[1] + c[2] * tr.P[2]) / s);
             }
-            // Off the level set (caps, and texels no projection reaches): the triangle's own plane.
-            set_evaluated(out[l], f, tr.plane, X[l], opt.map.box);
+            // Texels no projection reaches: the triangle's own plane.
+            set_evaluated(out[l], f, tr.plane, ln.X, opt.map.box);
         }
-        n = 0;
+        n = projected = 0;
     }
     std::optional<SurfaceFrame> near(const Vec3& X) const { return at(X, near_surface); }
 };

@@ -158,8 +158,8 @@ std::optional<RayHit> first_crossing(const CarvedField& g, const ValueBlocks& bl
 
 namespace {
 
-// The cap's plane frame (the grid face's outward normal), as the baker maps cap texels no
-// projection reaches.
+// The cap's plane frame (the grid face's outward normal), as the baker maps cap texels: the
+// clamped field beyond the face is the rim extruded, so a cap point is not projected onto it.
 SurfaceFrame cap_frame(const RayHit& hit, const Box& box)
 {
     SurfaceFrame f;
@@ -172,14 +172,8 @@ SurfaceFrame cap_frame(const RayHit& hit, const Box& box)
 
 std::optional<SurfaceFrame> hit_frame(const LevelSet& ls, const Field* mapping_field, const Box& box, const RayHit& hit)
 {
-    if (hit.cap_axis < 0) {
-        if (auto fr = mapping_frame(ls, mapping_field, box, hit.P)) return fr;
-        return std::nullopt;
-    }
-    ProjectOptions near_cap;
-    near_cap.max_distance = ls.field.min_spacing();
-    if (auto fr = mapping_frame(ls, mapping_field, box, hit.P, near_cap)) return fr;
-    return cap_frame(hit, box);
+    if (hit.cap_axis >= 0) return cap_frame(hit, box);
+    return mapping_frame(ls, mapping_field, box, hit.P);
 }
 
 }  // namespace

@@ -478,10 +478,10 @@ TEST_CASE("bake on the MRI head, as the demo runs it (defaults only): valid, upr
     const test::Consistency k = test::check_consistency(scene, ls, &sf, map, pattern, cam, 3000);
     REQUIRE(k.texel_vs_ray.size() > 1000);
     CHECK(test::percentile_of(k.texel_vs_ray, 99) <= 0.51);
-    // Measured 19.6, on a cap texel where the head meets the grid's side face (x = 90.5 mm; the
-    // three of 3,000 over 3 are all on caps): the caps' planar frames (issue 22, point 5, open).
-    // With the texel of 64 per instance and 16 mm smoothing it was 2.2.
-    CHECK(test::percentile_of(k.texel_vs_ray, 100) <= 24);
+    // Measured 0.50 (8-bit rounding): the caps' texels, mapped with the face's plane as the
+    // ray-caster maps the rays entering through the grid's border, agree too. (When cap texels
+    // near the rim were projected onto the clamped field's extruded rim it was 19.6, at x = 90.5.)
+    CHECK(test::percentile_of(k.texel_vs_ray, 100) <= 1);
     REQUIRE(k.ray_vs_texture.size() > 300);
     CHECK(test::percentile_of(k.ray_vs_texture, 50) <= 1.5);
     CHECK(test::percentile_of(k.ray_vs_texture, 90) <= 4.0);
