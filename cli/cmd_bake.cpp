@@ -498,10 +498,17 @@ void add_bake(CLI::App& app)
         params["inside"] = a->inside;
         params["pattern_smooth"] = smoothing.choice.sigma;
         params["pattern_smooth_rule"] = smoothing.automatic ? "auto: " + smoothing.choice.reason : std::string("given");
+        auto edges = [](SmoothEdges e) { return e == SmoothEdges::continued ? "continued" : "clamped"; };
+        params["pattern_smooth_edges"] = edges(smoothing.choice.edges);
         if (smoothing.automatic) {
             nlohmann::ordered_json tried = nlohmann::ordered_json::array();
             for (const SmoothCandidate& c : smoothing.choice.tried)
-                tried.push_back({{"sigma", c.sigma}, {"samples", c.scale.count}, {"area_p5", c.scale.area_p5}, {"area_median", c.scale.area_median}, {"area_p95", c.scale.area_p95}});
+                tried.push_back({{"sigma", c.sigma},
+                                 {"edges", edges(c.edges)},
+                                 {"samples", c.scale.count},
+                                 {"area_p5", c.scale.area_p5},
+                                 {"area_median", c.scale.area_median},
+                                 {"area_p95", c.scale.area_p95}});
             params["pattern_smooth_tried"] = tried;
         }
         params["surfaces"] = outer ? "outer" : "all";

@@ -22,10 +22,10 @@ struct ModelArgs {
 void add_models(CLI::App& app)
 {
     auto a = std::make_shared<ModelArgs>();
-    CLI::App* sub = app.add_subcommand("models", "Write a generated volume (ball torus genus2 dipole noise ct-head teapot-volume) or pattern (checker ramp skin waves)");
-    sub->add_option("name", a->name, "ball, torus, genus2, dipole, noise, ct-head, teapot-volume, checker, ramp, skin or waves")->required();
+    CLI::App* sub = app.add_subcommand("models", "Write a generated volume (ball torus genus2 dipole noise ct-head dose teapot-volume) or pattern (checker ramp skin waves)");
+    sub->add_option("name", a->name, "ball, torus, genus2, dipole, noise, ct-head, dose, teapot-volume, checker, ramp, skin or waves")->required();
     sub->add_option("-o,--output", a->out, "Output: .nii/.nii.gz/.nrrd for volumes, an image (.png, .tif, .exr) for patterns")->required();
-    sub->add_option("--size", a->size, "Samples per axis (volumes; default 101, noise 64, ct-head 160, teapot-volume 128 along its longest side) or pixels per side (patterns; default 512)");
+    sub->add_option("--size", a->size, "Samples per axis (volumes; default 101, noise 64, ct-head 160, dose 100 along x, teapot-volume 128 along its longest side) or pixels per side (patterns; default 512)");
     sub->add_option("--seed", a->seed, "Seed for noise and skin")->capture_default_str();
     sub->callback([a] {
         auto write_volume = [&](const Volume& v) {
@@ -51,9 +51,9 @@ void add_models(CLI::App& app)
             return;
         }
         models::VolumeModel vm;
-        const bool is_volume = a->name == "ball" || a->name == "torus" || a->name == "genus2" || a->name == "dipole" || a->name == "noise" || a->name == "ct-head";
+        const bool is_volume = a->name == "ball" || a->name == "torus" || a->name == "genus2" || a->name == "dipole" || a->name == "noise" || a->name == "ct-head" || a->name == "dose";
         if (is_volume) {
-            const int n = a->size ? a->size : a->name == "noise" ? 64 : a->name == "ct-head" ? 160 : 101;
+            const int n = a->size ? a->size : a->name == "noise" ? 64 : a->name == "ct-head" ? 160 : a->name == "dose" ? 100 : 101;
             if (n < 8 || n > 1024) throw InputError("--size", "volumes take 8 to 1024 samples per axis, got " + std::to_string(n));
             models::make_volume_model(a->name, n, a->seed, vm);
             write_volume(vm.volume);
@@ -68,7 +68,7 @@ void add_models(CLI::App& app)
         else if (a->name == "ramp") img = models::ramp(n), depth = PixelDepth::u16;
         else if (a->name == "skin") img = models::skin(n, a->seed);
         else if (a->name == "waves") img = models::waves(n);
-        else throw InputError(a->name, "unknown model (use ball, torus, genus2, dipole, noise, ct-head, teapot-volume, checker, ramp, skin or waves)");
+        else throw InputError(a->name, "unknown model (use ball, torus, genus2, dipole, noise, ct-head, dose, teapot-volume, checker, ramp, skin or waves)");
         if (ends_with_ci(a->out, ".exr")) depth = PixelDepth::f32;
         write_image(a->out, img, depth);
         std::printf("%s: %s pattern, %dx%d\n", a->out.c_str(), a->name.c_str(), n, n);

@@ -81,6 +81,31 @@ namespace {
 double spread(const ScaleStats& s) { return s.count > 0 && s.area_p5 > 0 ? s.area_p95 / s.area_p5 : HUGE_VAL; }
 }  // namespace
 
+bool reaches_a_face(const Volume& v, const LevelSet& ls)
+{
+    auto in = [&](int i, int j, int k) {
+        const double x = v.data[v.index(i, j, k)];
+        return ls.inside == Inside::greater ? x >= ls.iso : x <= ls.iso;
+    };
+    for (int k = 0; k < v.nz; ++k)
+        for (int j = 0; j < v.ny; ++j) {
+            const bool face_k = k == 0 || k == v.nz - 1, face_j = j == 0 || j == v.ny - 1;
+            if (face_k || face_j) {
+                for (int i = 0; i < v.nx; ++i)
+                    if (in(i, j, k)) return true;
+            } else if (in(0, j, k) || in(v.nx - 1, j, k))
+                return true;
+        }
+    return false;
+}
+
+std::optional<Volume> mapping_volume(const Volume& v, double sigma, SmoothEdges edges)
+{
+    if (sigma > 0) return gaussian_smooth(v, sigma, edges);
+    if (edges == SmoothEdges::continued) return continue_beyond_faces(v, 3, 3);
+    return std::nullopt;
+}
+
 SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const SmoothChoiceOptions& o)
 {
     const double pattern_size = 1 / o.map.density;
@@ -96,25 +121,31 @@ SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const Sm
 
     SmoothChoice c;
     std::vector<std::optional<Volume>> copies;   // per trial, its smoothed copy
-    auto holds = [&](std::size_t w) {
-        std::optional<Volume> smoothed;
+    auto holds = [&](std::size_t w, SmoothEdges edges) {
+        std::optional<Volume> smoothed = mapping_volume(v, widths[w], edges);
         std::optional<Field> f;
-        if (widths[w] > 0) smoothed = gaussian_smooth(v, widths[w]), f.emplace(*smoothed);
-        c.tried.push_back({widths[w], scale_at_points(ls, f ? &*f : nullptr, o.map, points, step)});
+        if (smoothed) f.emplace(*smoothed);
+        c.tried.push_back({widths[w], edges, scale_at_points(ls, f ? &*f : nullptr, o.map, points, step)});
         copies.push_back(std::move(smoothed));
         return o.bounds.holds(c.tried.back().scale);
     };
     // The volume itself first (it costs no smoothing, and a smooth field holds there); then, taking
     // the scale to improve with the width, from the width of one pattern size downwards while the
     // bounds hold, or upwards until they do.
-    if (!widths.empty() && !holds(0) && widths.size() > 1) {
+    auto search = [&](SmoothEdges edges) {
+        if (widths.empty() || holds(0, edges) || widths.size() < 2) return;
         std::size_t w = std::size_t(std::lower_bound(widths.begin(), widths.end(), pattern_size) - widths.begin());
         w = std::clamp<std::size_t>(w, 1, widths.size() - 1);
-        if (holds(w))
-            while (w > 1 && holds(w - 1)) --w;
+        if (holds(w, edges))
+            while (w > 1 && holds(w - 1, edges)) --w;
         else
-            while (++w < widths.size() && !holds(w)) {}
-    }
+            while (++w < widths.size() && !holds(w, edges)) {}
+    };
+    // MATH.md's clamped edges first; where none held and the surface meets the grid's border, the
+    // same search with the edges continued along their trends (smooth.h says when each is better).
+    search(SmoothEdges::clamped);
+    const bool clamped_held = std::any_of(c.tried.begin(), c.tried.end(), [&](const SmoothCandidate& t) { return o.bounds.holds(t.scale); });
+    if (!clamped_held && reaches_a_face(v, ls)) search(SmoothEdges::continued);
     // The smallest width that held, else the least spread.
     std::optional<std::size_t> best;
     for (std::size_t t = 0; t < c.tried.size(); ++t) {
@@ -132,12 +163,14 @@ SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const Sm
     }
     const SmoothCandidate& b = c.tried[*best];
     c.sigma = b.sigma;
+    c.edges = b.edges;
     r << (c.holds ? "the smallest of " : "none of ") << c.tried.size() << " widths tried (";
-    for (std::size_t i = 0; i < c.tried.size(); ++i) r << (i ? ", " : "") << c.tried[i].sigma;
+    for (std::size_t i = 0; i < c.tried.size(); ++i)
+        r << (i == 0 ? "" : c.tried[i].edges != c.tried[i - 1].edges ? "; with the grid's edges continued: " : ", ") << c.tried[i].sigma;
     r << ") " << (c.holds ? "whose" : "holds the") << " area scale at " << b.scale.count << " surface points "
       << (c.holds ? "holds " : "") << o.bounds.p5_min << " <= p5, p95 <= " << o.bounds.p95_max << ", median within " << o.bounds.median_tolerance
       << " of 1" << (c.holds ? "" : "; kept the one with the least spread") << ": p5 " << b.scale.area_p5 << ", median " << b.scale.area_median << ", p95 "
-      << b.scale.area_p95;
+      << b.scale.area_p95 << (b.edges == SmoothEdges::continued ? ", edges continued" : "");
     c.reason = r.str();
     return c;
 }

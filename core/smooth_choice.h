@@ -9,6 +9,7 @@
 #include "core/frame.h"
 #include "core/mapping.h"
 #include "core/mapping_analysis.h"
+#include "core/smooth.h"
 
 #include <optional>
 #include <string>
@@ -27,6 +28,7 @@ struct SizeBounds {
 
 struct SmoothCandidate {
     double sigma = 0;   // world units; 0: the volume itself
+    SmoothEdges edges = SmoothEdges::clamped;
     ScaleStats scale;
 };
 
@@ -34,9 +36,18 @@ struct SmoothChoice {
     double sigma = 0;
     std::string reason;                       // one line, for the summary and the report
     std::vector<SmoothCandidate> tried;       // in the order tried
-    std::optional<Volume> smoothed;           // gaussian_smooth(v, sigma) when sigma > 0
+    SmoothEdges edges = SmoothEdges::clamped;
+    std::optional<Volume> smoothed;           // mapping_volume(v, sigma, edges)
     bool holds = false;                       // the chosen sigma's sample is within the bounds
 };
+
+// The volume the mapping's frames are taken from at smoothing width sigma with `edges`:
+// gaussian_smooth(v, sigma, edges) for sigma > 0; for 0, nothing (the level set's own field) when
+// clamped, v continued by continue_beyond_faces (3 samples, trends over 3) when continued.
+std::optional<Volume> mapping_volume(const Volume& v, double sigma, SmoothEdges edges);
+
+// Whether any sample on the grid's six faces is inside the object (its surface meets the grid's border).
+bool reaches_a_face(const Volume& v, const LevelSet& ls);
 
 struct SmoothChoiceOptions {
     MappingParams map;          // box, density (1 / pattern size), kind

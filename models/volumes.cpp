@@ -166,9 +166,40 @@ VolumeModel ct_head(int n, std::uint64_t seed)
     return m;
 }
 
+VolumeModel dose(int n)
+{
+    // 198 x 158 x 40 mm, centred on the origin: 2 mm samples at n = 100.
+    const double sp = 198.0 / (n - 1);
+    Volume v;
+    v.nx = n;
+    v.ny = int(std::lround(158 / sp)) + 1;
+    v.nz = std::max(2, int(std::lround(40 / sp)) + 1);
+    v.spacing = Vec3::Constant(sp);
+    v.origin = -0.5 * Vec3(v.nx - 1, v.ny - 1, v.nz - 1) * sp;
+    v.units = "mm";
+    v.data.resize(v.size());
+    tbb::parallel_for(0, v.nz, [&](int k) {
+        for (int j = 0; j < v.ny; ++j)
+            for (int i = 0; i < v.nx; ++i) {
+                const Vec3 p = v.position(i, j, k);
+                const Vec3 q = p - Vec3(30, -10, 5);
+                const double d = 60 * std::exp(-(p.x() * p.x() / (2 * 40.0 * 40) + p.y() * p.y() / (2 * 28.0 * 28) + p.z() * p.z() / (2 * 25.0 * 25))) +
+                                 15 * std::exp(-q.squaredNorm() / (2 * 12.0 * 12));
+                v.data[v.index(i, j, k)] = float(d);
+            }
+    });
+    VolumeModel m;
+    m.volume = std::move(v);
+    m.iso = 30;
+    m.description = "dose-like cloud in Gy (a 60 Gy Gaussian, sigma 40 x 28 x 25 mm, and a 15 Gy boost), 198 x 158 x 40 mm cropped through its 30 Gy "
+                    "surface at z = +-20 mm; iso 30; sample spacing mm " +
+                    fmt("", sp);
+    return m;
+}
+
 const std::vector<std::string>& volume_model_names()
 {
-    static const std::vector<std::string> names = {"ball", "torus", "genus2", "dipole", "noise", "ct-head"};
+    static const std::vector<std::string> names = {"ball", "torus", "genus2", "dipole", "noise", "ct-head", "dose"};
     return names;
 }
 
@@ -180,6 +211,7 @@ bool make_volume_model(const std::string& name, int n, std::uint64_t seed, Volum
     else if (name == "dipole") out = dipole(n);
     else if (name == "noise") out = noise(n, seed);
     else if (name == "ct-head") out = ct_head(n, seed);
+    else if (name == "dose") out = dose(n);
     else return false;
     return true;
 }

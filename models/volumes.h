@@ -39,6 +39,12 @@ VolumeModel noise(int n = 64, std::uint64_t seed = 1);
 // 12 HU (seeded). iso -500: the skin; 300: the bone.
 VolumeModel ct_head(int n = 160, std::uint64_t seed = 1);
 
+// A radiotherapy-like dose cloud in Gy, cropped by the grid through the surface of interest: a 60 Gy
+// Gaussian (sigma 40, 28, 25 mm) and a 15 Gy boost (sigma 12 mm at (30, -10, 5)), sampled over 198 x
+// 158 x 40 mm centred on the origin, n samples along x (2 mm at the default 100). Its 30 Gy surface
+// (iso 30) is cut obliquely by the grid's z faces at +-20 mm: the caps and rims of a cropped scan.
+VolumeModel dose(int n = 100);
+
 // The names above, in order, and a lookup by name (false when unknown).
 const std::vector<std::string>& volume_model_names();
 bool make_volume_model(const std::string& name, int n, std::uint64_t seed, VolumeModel& out);

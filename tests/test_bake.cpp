@@ -22,6 +22,7 @@
 #include <Eigen/SVD>
 
 #include <cstring>
+#include <functional>
 #include <memory>
 
 using namespace homotex;
@@ -81,11 +82,13 @@ void texels_near(const Atlas& a, std::size_t t, double g, F&& f)
 // the Jacobian d(px,py)/ds. Texels near
 // the pattern's fold lines (px or py near 0 or 1, where the path turns back) or where it jumps
 // (a wall change) are skipped.
-std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, double density, int every)
+std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, double density, int every,
+                                           const std::function<bool(std::size_t)>& keep = {})
 {
     std::vector<ScaleSample> out;
     long n = 0;
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        if (keep && !keep(t)) continue;
         const Image& page = r.texels.pages[std::size_t(r.atlas.charts[r.atlas.triangle_chart[t]].page)];
         std::vector<std::pair<int, int>> inside;
         texels_near(r.atlas, t, 0, [&](int x, int y, double) { inside.emplace_back(x, y); });
@@ -343,6 +346,67 @@ TEST_CASE("textured glTF: ball, torus and dipole pass the validator and read bac
         CHECK(std::filesystem::exists(dir.file(std::string(name) + "_0.png")));
     }
     CHECK(dir.count() == files);
+}
+
+TEST_CASE("a dose cloud cropped through its surface: the caps carry the pattern at its size, the rims keep the surface's", "[bake]")
+{
+    // models::dose: the 30 Gy surface cut obliquely by the grid's z faces. Marching Cubes closes it
+    // with caps half a voxel beyond the faces; their texels are mapped with the face's plane (no
+    // projection: the clamped field beyond a face is the rim extruded, and projecting onto it gave
+    // a band a voxel wide constant along the radius). The smoothing is chosen as bake chooses it:
+    // with clamped edges no width holds (the rim's bend), with the edges continued one does.
+    const models::VolumeModel vm = models::dose();
+    const Volume& v = vm.volume;
+    const Field f(v, 3);
+    const LevelSet ls{f, vm.iso, Inside::greater};
+    const Box box = surface_box(ls, "dose").box;
+    MarchingCubesOptions mo;
+    mo.iso = vm.iso;
+    const Mesh mesh = marching_cubes(v, mo);
+    SmoothChoiceOptions so;
+    so.map.box = box;
+    so.map.density = 1.0 / 5;
+    const SmoothChoice sc = choose_pattern_smooth(v, ls, so);
+    INFO("chosen " << sc.sigma << ": " << sc.reason);
+    REQUIRE(sc.holds);
+    CHECK(sc.edges == SmoothEdges::continued);
+    for (const SmoothCandidate& c : sc.tried)
+        if (c.edges == SmoothEdges::clamped) CHECK(!so.bounds.holds(c.scale));
+    REQUIRE(sc.smoothed);
+    const Field sf(*sc.smoothed);
+    BakeParams p;
+    p.pattern_size = 5;
+    p.box = box;
+    p.mapping_field = &sf;
+    p.texel_size = 5.0 / 64;
+    const BakeResult r = bake_surface(mesh, ls, models::ramp(512), p, "dose");
+    // A cap triangle: every corner beyond a z face. (The strip between the rim, on the face, and
+    // the cap, half a voxel out, is mapped as the cap, continuous with it; being tilted, it carries
+    // the cap's pattern stretched by up to 1 / cos of its tilt, over a voxel at most.)
+    auto cap = [&](std::size_t t) {
+        for (int k = 0; k < 3; ++k) {
+            const double z = mesh_vertex(mesh, mesh.indices[3 * t + std::size_t(k)]).z();
+            if (z >= v.lo().z() && z <= v.hi().z()) return false;
+        }
+        return true;
+    };
+    const ScaleStats caps = summarize(scale_from_texture(mesh, r, 1.0 / 5, 3, cap));
+    const ScaleStats side = summarize(scale_from_texture(mesh, r, 1.0 / 5, 7, [&](std::size_t t) { return !cap(t); }));
+    INFO("caps: " << caps.count << " samples, area " << caps.area_p5 << " / " << caps.area_median << " / " << caps.area_p95 << ", anisotropy p95 "
+                  << caps.aniso_p95 << "; side: " << side.count << ", " << side.area_p5 << " / " << side.area_median << " / " << side.area_p95
+                  << "; planar texels " << r.texels.planar_texels);
+    // The caps: the pattern at one size all over, and square (with the band of radial stripes the
+    // low tail fell towards 0). Measured 0.9814 at p5 and median, 1.005 at p95, anisotropy p95 1.003:
+    // the 2% under 1 is the ramp's, read through its prefiltered copy (the side has it too).
+    REQUIRE(caps.count > 5000);
+    CHECK(std::abs(caps.area_median - 1) < 0.02);
+    CHECK(caps.area_p95 / caps.area_p5 < 1.03);
+    CHECK(caps.aniso_p95 < 1.02);
+    // The rest: issue 22's bounds.
+    REQUIRE(side.count > 20000);
+    CHECK(side.area_p5 >= 0.85);
+    CHECK(std::abs(side.area_median - 1) <= 0.03);
+    CHECK(side.area_p95 <= 1.20);
 }
 
 TEST_CASE("the head with the coordinate ramp at the defaults: the size read from the texture alone", "[bake][mri]")

@@ -227,3 +227,35 @@ TEST_CASE("gaussian_smooth keeps a linear field, at every k-th sample, with the 
         CHECK((f.value_gradient(x).grad - Vec3(0.5, -0.25, 0.125)).norm() < 1e-4);
     }
 }
+
+TEST_CASE("continued edges: a linear field stays linear up to and beyond the faces, where clamped edges bend it", "[bspline]")
+{
+    // continue_line: a line continued along its trend; exact for a linear line whatever the window.
+    const float line[6] = {1, 3, 5, 7, 9, 11};
+    std::vector<double> ext(6 + 2 * 4);
+    for (int w : {2, 3, 6, 50}) {
+        continue_line(line, 1, 6, 4, w, ext.data());
+        for (int i = -4; i < 10; ++i) CHECK(ext[std::size_t(i + 4)] == Approx(1 + 2 * i).margin(1e-12));
+    }
+    // A single sample continues flat.
+    const float one = 4;
+    continue_line(&one, 1, 1, 2, 3, ext.data());
+    CHECK((ext[0] == 4 && ext[1] == 4 && ext[2] == 4 && ext[3] == 4 && ext[4] == 4));
+
+    const Volume v = make_volume(40, 30, 20, Vec3(1, 1.5, 2), Vec3(-3, 5, 1), linear);
+    const Volume c = gaussian_smooth(v, 4, SmoothEdges::continued);
+    const Volume k = gaussian_smooth(v, 4, SmoothEdges::clamped);
+    CHECK((c.nx == k.nx && c.ny == k.ny && c.nz == k.nz && c.origin == k.origin && c.spacing == k.spacing));
+    // At the grid's corner samples and one sample beyond every face: continued keeps the plane
+    // (value and gradient), clamped does not (the blur there averages the repeated edge samples).
+    const Field fc(c), fk(k);
+    double worst_c = 0, worst_k = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+        const Vec3 g(corner & 1 ? 40 : -1, corner & 2 ? 30 : -1, corner & 4 ? 20 : -1);   // sample indices, one beyond
+        const Vec3 x = v.origin + g.cwiseProduct(v.spacing);
+        worst_c = std::max(worst_c, std::abs(fc.value(x) - linear(x)) + (fc.value_gradient(x).grad - Vec3(0.5, -0.25, 0.125)).norm());
+        worst_k = std::max(worst_k, std::abs(fk.value(x) - linear(x)) + (fk.value_gradient(x).grad - Vec3(0.5, -0.25, 0.125)).norm());
+    }
+    CHECK(worst_c < 1e-3);
+    CHECK(worst_k > 1);
+}
