@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "export/png_encode.h"
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -97,10 +98,14 @@ tinygltf::Value to_value(const nlohmann::json& j)
     }
 }
 
-// The image encoded by OpenImageIO as PNG or JPEG (JPEG drops alpha), through a temporary file
-// beside `path`.
+// The image encoded as PNG or JPEG (JPEG drops alpha). PNG without alpha: encode_png (zlib level
+// 1, 2% larger than 6 on the head's atlas and faster; the bands deflated on all threads: the
+// head's page 0.5 s faster than through OpenImageIO, the same pixels). With alpha, and JPEG:
+// OpenImageIO through a temporary file beside `path`, which also turns the colour it read
+// premultiplied by alpha back into the straight colour PNG stores.
 std::vector<unsigned char> encode(const std::string& path, const Image& img, bool jpeg)
 {
+    if (!jpeg && (img.channels == 1 || img.channels == 3)) return encode_png(img, 1);
     const std::string tmp = temp_path_for(path + (jpeg ? ".jpg" : ".png"));
     std::vector<unsigned char> bytes;
     try {
@@ -114,7 +119,7 @@ std::vector<unsigned char> encode(const std::string& path, const Image& img, boo
                 for (int c = 0; c < 3; ++c) rgb.pixels[3 * i + std::size_t(c)] = img.pixels[4 * i + std::size_t(c)];
             write_image(tmp, rgb, PixelDepth::u8, 1);
         } else {
-            write_image(tmp, img, PixelDepth::u8, 1);   // zlib level 1: 2% larger than 6 on the head's atlas, and faster
+            write_image(tmp, img, PixelDepth::u8, 1);
         }
         std::ifstream f(tmp, std::ios::binary | std::ios::ate);
         bytes.resize(std::size_t(f.tellg()));
