@@ -47,8 +47,18 @@ Color sample_page(const Image& page, double x, double y)
     return c;
 }
 
-SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Image>& pages)
+SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Image>& pages, const Box* grid)
 {
+    // On one face of the grid's box, to a millionth of its size (the vertices are floats).
+    auto on_face = [&](const Vec3& a, const Vec3& b) {
+        if (!grid) return false;
+        for (int ax = 0; ax < 3; ++ax) {
+            const double tol = 1e-6 * std::max(1.0, grid->size().maxCoeff());
+            for (const double f : {grid->lo[ax], grid->hi[ax]})
+                if (std::abs(a[ax] - f) <= tol && std::abs(b[ax] - f) <= tol) return true;
+        }
+        return false;
+    };
     // Bilinear on the texels as a PNG stores them (8-bit levels).
     auto sample8 = [](const Image& page, double x, double y, double* out) {
         x = std::clamp(x - 0.5, 0.0, double(page.width - 1));
@@ -64,7 +74,7 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
     // Per block of triangles, in order, so the samples do not depend on the thread count.
     const std::size_t block = 4096, nblocks = (m.triangle_count() + block - 1) / block;
     std::vector<std::vector<double>> diffs(nblocks);
-    std::vector<long> edges(nblocks, 0);
+    std::vector<long> edges(nblocks, 0), rims(nblocks, 0);
     tbb::parallel_for(std::size_t(0), nblocks, [&](std::size_t bi) {
         for (std::size_t t = bi * block; t < std::min(m.triangle_count(), (bi + 1) * block); ++t)
             for (int k = 0; k < 3; ++k) {
@@ -77,6 +87,10 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
                 const Eigen::Vector2d ta = corner(atlas, t, k), tb = corner(atlas, t, (k + 1) % 3), va = corner(atlas, u, ua), vb = corner(atlas, u, ub);
                 const std::uint32_t ct = atlas.triangle_chart[t], cu = atlas.triangle_chart[u];
                 if (ct == cu && ta == va && tb == vb) continue;   // continuous: not a seam
+                if (on_face(mesh_vertex(m, a), mesh_vertex(m, b))) {
+                    ++rims[bi];
+                    continue;
+                }
                 const Image& pt = pages[std::size_t(atlas.charts[ct].page)];
                 const Image& pu = pages[std::size_t(atlas.charts[cu].page)];
                 const int n = std::max(2, int(std::ceil((mesh_vertex(m, b) - mesh_vertex(m, a)).norm() / atlas.texel_size)));
@@ -95,6 +109,7 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
     std::vector<double> d;
     for (std::size_t bi = 0; bi < nblocks; ++bi) {
         s.edges += edges[bi];
+        s.rim_edges += rims[bi];
         d.insert(d.end(), diffs[bi].begin(), diffs[bi].end());
     }
     s.samples = long(d.size());

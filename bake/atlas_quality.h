@@ -3,6 +3,7 @@
 #pragma once
 
 #include "bake/atlas.h"
+#include "core/box.h"
 #include "core/image.h"
 #include "core/pattern.h"
 
@@ -21,14 +22,18 @@ Color sample_page(const Image& page, double x, double y);
 
 struct SeamStats {
     long edges = 0;                  // seam edges measured
+    long rim_edges = 0;              // seam edges on a rim, left out (below)
     long samples = 0;
     double median = 0, p99 = 0, max = 0;   // 8-bit levels: largest channel difference per sample
 };
 
 // For every mesh edge whose two sides are laid out apart, both sides' colours sampled bilinearly at
 // points along the edge (one per texel of its length, at least 2), after 8-bit quantization as a
-// PNG stores them.
-SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Image>& pages);
+// PNG stores them. With `grid` (a level set's sample box), the edges whose two ends lie on one of
+// its faces are rims, where the surface inside the grid meets the cap that closes it at the
+// border: there the mapping itself turns from the surface's frames to the face's plane (as in the
+// ray-caster), so the two sides differ by design; they are counted apart and left out.
+SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Image>& pages, const Box* grid = nullptr);
 
 // The atlas utilization: texels whose centre lies inside a triangle over all page texels.
 double utilization(const Atlas& atlas, long inside_texels);

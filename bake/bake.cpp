@@ -29,7 +29,7 @@ namespace {
 // Everything but the texel evaluation, which `texels` does with the atlas, the prefiltered pattern
 // and the options.
 template <class Texels>
-BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, const std::string& source, const Texels& texels)
+BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, const std::string& source, const Texels& texels, const Box* grid)
 {
     HOMOTEX_CHECK(p.pattern_size > 0, "pattern size");
     BakeResult r;
@@ -116,7 +116,7 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
         r.stats.density_p95 = percentile(d, 95);
         r.stats.density_max = percentile(d, 100);
     }
-    r.stats.seams = measure_seams(m, r.atlas, r.texels.pages);
+    r.stats.seams = measure_seams(m, r.atlas, r.texels.pages, grid);
     r.stats.scale = summarize(r.texels.scale);
     r.stats.seconds_quality = since(t0);
     return r;
@@ -126,14 +126,16 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
 
 BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern, const BakeParams& p, const std::string& source)
 {
-    return bake_mesh(m, pattern, p, source, [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_texels(m, a, ls, img, o); });
+    const Box grid{ls.field.volume().lo(), ls.field.volume().hi()};   // the caps' rims lie on its faces
+    return bake_mesh(
+        m, pattern, p, source, [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_texels(m, a, ls, img, o); }, &grid);
 }
 
 BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Image& pattern, const BakeParams& p,
                         const std::string& source)
 {
     return bake_mesh(pm.mesh, pattern, p, source,
-                     [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_patch_texels(pm, patches, topo, a, img, o); });
+                     [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_patch_texels(pm, patches, topo, a, img, o); }, nullptr);
 }
 
 }  // namespace homotex

@@ -171,6 +171,7 @@ void report_bake(nlohmann::ordered_json& r, const BakeResult& br, const SizeVerd
                           {"p95", br.stats.density_p95},
                           {"max", br.stats.density_max}};
     r["seam_error_8bit"] = {{"edges", br.stats.seams.edges},
+                            {"rim_edges_left_out", br.stats.seams.rim_edges},
                             {"samples", br.stats.seams.samples},
                             {"median", br.stats.seams.median},
                             {"p99", br.stats.seams.p99},
@@ -211,8 +212,10 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
     for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
     std::printf("), %zu charts, utilization %.3f, texel %.4g %s (%.1f per pattern instance)\n", br.atlas.charts.size(), br.stats.utilization,
                 br.stats.texel_size, units == "unknown" ? "world units (mm assumed)" : units.c_str(), a.pattern_size / br.stats.texel_size);
-    std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
-                br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges, br.stats.scale.area_p5, br.stats.scale.area_median,
+    std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges%s; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
+                br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges,
+                br.stats.seams.rim_edges ? (" (" + std::to_string(br.stats.seams.rim_edges) + " on the caps' rims left out)").c_str() : "",
+                br.stats.scale.area_p5, br.stats.scale.area_median,
                 br.stats.scale.area_p95, br.stats.scale.aniso_median);
     if (size.held) std::printf("size preserved: %s\n", size.figures.c_str());
     else std::fprintf(stderr, "homotex: warning: the pattern's size is not preserved: %s; %s\n", size.figures.c_str(), size.cause.c_str());

@@ -402,6 +402,13 @@ TEST_CASE("a dose cloud cropped through its surface: the caps carry the pattern 
     CHECK(std::abs(caps.area_median - 1) < 0.02);
     CHECK(caps.area_p95 / caps.area_p5 < 1.03);
     CHECK(caps.aniso_p95 < 1.02);
+    // The rims, where the cap's plane meets the surface's frames (by design, as in the ray-caster):
+    // counted apart from the seams, the rest of the edges the same.
+    const SeamStats all = measure_seams(mesh, r.atlas, r.texels.pages);
+    INFO("seams " << r.stats.seams.edges << " edges, p99 " << r.stats.seams.p99 << "; rims " << r.stats.seams.rim_edges << "; all p99 " << all.p99);
+    CHECK(r.stats.seams.rim_edges > 50);   // measured 81 (p99 0.99 without them, 18.6 with)
+    CHECK(all.rim_edges == 0);
+    CHECK(all.edges == r.stats.seams.edges + r.stats.seams.rim_edges);
     // The rest: issue 22's bounds.
     REQUIRE(side.count > 20000);
     CHECK(side.area_p5 >= 0.85);
