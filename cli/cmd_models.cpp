@@ -57,7 +57,8 @@ void add_models(CLI::App& app)
             if (n < 8 || n > 1024) throw InputError("--size", "volumes take 8 to 1024 samples per axis, got " + std::to_string(n));
             models::make_volume_model(a->name, n, a->seed, vm);
             write_volume(vm.volume);
-            std::printf("%s: %s; %d^3 samples at 1 mm; iso %g\n", a->out.c_str(), vm.description.c_str(), n, vm.iso);
+            const Volume& v = vm.volume;
+            std::printf("%s: %s; %d x %d x %d samples at %g mm; iso %g\n", a->out.c_str(), vm.description.c_str(), v.nx, v.ny, v.nz, v.spacing.x(), vm.iso);
             return;
         }
         const int n = a->size ? a->size : 512;

@@ -192,8 +192,7 @@ VolumeModel dose(int n)
     m.volume = std::move(v);
     m.iso = 30;
     m.description = "dose-like cloud in Gy (a 60 Gy Gaussian, sigma 40 x 28 x 25 mm, and a 15 Gy boost), 198 x 158 x 40 mm cropped through its 30 Gy "
-                    "surface at z = +-20 mm; iso 30; sample spacing mm " +
-                    fmt("", sp);
+                    "surface at z = +-20 mm";
     return m;
 }
 
