@@ -170,12 +170,19 @@ void report_bake(nlohmann::ordered_json& r, const BakeResult& br, const SizeVerd
                           {"median", br.stats.density_median},
                           {"p95", br.stats.density_p95},
                           {"max", br.stats.density_max}};
+    auto seam_figures = [](const SeamFigures& f) {
+        return nlohmann::ordered_json{{"edges", f.edges}, {"samples", f.samples}, {"median", f.median}, {"p99", f.p99}, {"max", f.max}};
+    };
     r["seam_error_8bit"] = {{"edges", br.stats.seams.edges},
                             {"rim_edges_left_out", br.stats.seams.rim_edges},
                             {"samples", br.stats.seams.samples},
                             {"median", br.stats.seams.median},
                             {"p99", br.stats.seams.p99},
-                            {"max", br.stats.seams.max}};
+                            {"max", br.stats.seams.max},
+                            {"chart_borders", seam_figures(br.stats.seams.borders)},
+                            {"cracks_inside_charts", seam_figures(br.stats.seams.cracks)},
+                            {"mip_1", seam_figures(br.stats.seams.levels[1])},
+                            {"mip_2", seam_figures(br.stats.seams.levels[2])}};
     const ScaleStats& s = br.stats.scale;
     r["scale"] = {{"samples", s.count},
                   {"area_p5", s.area_p5},
@@ -212,9 +219,11 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
     for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
     std::printf("), %zu charts, utilization %.3f, texel %.4g %s (%.1f per pattern instance)\n", br.atlas.charts.size(), br.stats.utilization,
                 br.stats.texel_size, units == "unknown" ? "world units (mm assumed)" : units.c_str(), a.pattern_size / br.stats.texel_size);
-    std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges%s; scale: area %.3f / %.3f / %.3f (p5/median/p95), anisotropy %.3f median\n",
+    std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges%s, p99 %.2f and %.2f at mip levels 1 and 2; scale: area %.3f / %.3f / %.3f (p5/median/p95), "
+                "anisotropy %.3f median\n",
                 br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges,
                 br.stats.seams.rim_edges ? (" (" + std::to_string(br.stats.seams.rim_edges) + " on the caps' rims left out)").c_str() : "",
+                br.stats.seams.levels[1].p99, br.stats.seams.levels[2].p99,
                 br.stats.scale.area_p5, br.stats.scale.area_median,
                 br.stats.scale.area_p95, br.stats.scale.aniso_median);
     if (size.held) std::printf("size preserved: %s\n", size.figures.c_str());
@@ -492,7 +501,7 @@ void add_bake(CLI::App& app)
         bars.clear();
         seconds["atlas"] = br.stats.seconds_atlas;
         seconds["bake"] = br.stats.seconds_texels;
-        seconds["quality"] = br.stats.seconds_quality;
+            seconds["quality"] = br.stats.seconds_quality;
 
         // Write.
         t0 = std::chrono::steady_clock::now();

@@ -261,6 +261,19 @@ TEST_CASE("seams: both sides of every seam agree on the skin pattern, and the me
         for (int x = c.x; x < c.x + c.width; ++x) page.at(x, y)[0] = 0;
     const SeamStats broken = measure_seams(s.mesh, r.atlas, r.texels.pages);
     CHECK(broken.max > 100);
+    // By kind and by level: every seam edge is a chart border or a crack inside a chart, and the
+    // painted chart shows at the mip levels too (a viewer's 2 x 2 means reach across its border).
+    CHECK(broken.borders.edges + broken.cracks.edges == broken.edges);
+    CHECK(broken.borders.edges > 0);
+    for (const SeamFigures& l : broken.levels) CHECK(l.edges == broken.edges);
+    CHECK(broken.levels[0].p99 == broken.p99);
+    CHECK(broken.levels[1].max > 50);
+    CHECK(broken.levels[2].max > 50);
+    // One colour everywhere, gutters included: no seam at any level.
+    for (Image& pg : r.texels.pages)
+        for (float& v : pg.pixels) v = 0.37f;
+    const SeamStats flat = measure_seams(s.mesh, r.atlas, r.texels.pages);
+    for (const SeamFigures& l : flat.levels) CHECK(l.max < 1e-9);
 }
 
 TEST_CASE("baking is deterministic: the same bytes at 1 and 2 threads", "[bake]")
@@ -276,6 +289,7 @@ TEST_CASE("baking is deterministic: the same bytes at 1 and 2 threads", "[bake]"
     CHECK(r[0].atlas.corners == r[1].atlas.corners);
     for (std::size_t p = 0; p < r[0].texels.pages.size(); ++p) CHECK(r[0].texels.pages[p].pixels == r[1].texels.pages[p].pixels);
     CHECK(r[0].stats.seams.p99 == r[1].stats.seams.p99);
+    for (int l = 0; l < seam_levels; ++l) CHECK(r[0].stats.seams.levels[std::size_t(l)].p99 == r[1].stats.seams.levels[std::size_t(l)].p99);
     CHECK(r[0].stats.scale.area_median == r[1].stats.scale.area_median);
 }
 
