@@ -145,18 +145,6 @@ void sample_level(int width, int height, int channels, double scale, const At& a
     }
 }
 
-// p-th percentiles of d (reordered) by linear interpolation between order statistics, as
-// percentile() but by selection rather than a sort.
-double select_percentile(std::vector<double>& d, double p)
-{
-    const double x = p / 100.0 * double(d.size() - 1);
-    const std::size_t i = std::size_t(std::floor(x)), j = std::min(i + 1, d.size() - 1);
-    std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(i), d.end());
-    const double a = d[i];
-    const double b = j == i ? a : *std::min_element(d.begin() + std::ptrdiff_t(i) + 1, d.end());
-    return a + (x - double(i)) * (b - a);
-}
-
 SeamFigures figures(std::vector<double>& d, long edges)
 {
     SeamFigures f;
@@ -164,8 +152,8 @@ SeamFigures figures(std::vector<double>& d, long edges)
     f.samples = long(d.size());
     if (!d.empty()) {
         f.max = *std::max_element(d.begin(), d.end());
-        f.p99 = select_percentile(d, 99);
-        f.median = select_percentile(d, 50);
+        f.p99 = percentile(d, 99);
+        f.median = percentile(d, 50);
     }
     return f;
 }

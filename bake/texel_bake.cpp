@@ -321,40 +321,21 @@ struct LevelSetEvaluator {
     const Mesh& m;
     const LevelSet& surface;
     const TexelBakeOptions& opt;
-    Vec3 grid_lo, grid_hi;
-    std::array<SurfaceFrame, 6> faces;   // the planes of the grid's faces (index 2 axis + side), outward normals
+    std::array<SurfaceFrame, 6> faces;   // face_frame of each of the grid's faces
     ProjectOptions near_surface;
     std::vector<Triangle> triangles;   // the chart's
     std::array<Lane, batch> lanes;
     std::array<Vec3, batch> X;                     // the projected texels' points on their triangles
-    std::array<const ProjectOptions*, batch> po;   // and how far they may move
+    std::array<const ProjectOptions*, batch> po;   // and how far they may move (all: near_surface)
     std::array<std::optional<SurfaceSample>, batch> q;   // the batch's samples (kept: not made anew for every batch)
     std::array<std::optional<SurfaceFrame>, batch> made;   // and frames, where a texel has no sample
     std::size_t n = 0, projected = 0;
 
     LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
-        : m(mesh), surface(ls), opt(o), grid_lo(ls.field.volume().lo()), grid_hi(ls.field.volume().hi())
+        : m(mesh), surface(ls), opt(o)
     {
-        for (int f = 0; f < 6; ++f) {
-            SurfaceFrame& fr = faces[std::size_t(f)];
-            fr.N = Vec3::Zero();
-            fr.N[f / 2] = f % 2 ? 1 : -1;
-            tangent_basis(fr.N, fr.T1, fr.T2);
-            fr.orthonormal = true;
-        }
-    }
-    // The grid face x lies farthest beyond, in samples (-1: inside the grid).
-    int beyond_face(const Vec3& x) const
-    {
-        const Vec3& sp = surface.field.volume().spacing;
-        int face = -1;
-        double most = 0;
-        for (int a = 0; a < 3; ++a) {
-            const double below = (grid_lo[a] - x[a]) / sp[a], above = (x[a] - grid_hi[a]) / sp[a];
-            if (below > most) most = below, face = 2 * a;
-            if (above > most) most = above, face = 2 * a + 1;
-        }
-        return face;
+        for (int f = 0; f < 6; ++f) faces[std::size_t(f)] = face_frame(f);
+        po.fill(&near_surface);
     }
     std::optional<SurfaceFrame> at(const Vec3& P, const ProjectOptions& options) const
     {
@@ -376,12 +357,11 @@ struct LevelSetEvaluator {
     {
         const Triangle& tr = triangles[i];
         const Vec3 x = b[0] * tr.P[0] + b[1] * tr.P[1] + b[2] * tr.P[2];
-        const int face = beyond_face(x);
+        const int face = beyond_face(surface.field.volume(), x);
         std::size_t slot = no_slot;
         if (face < 0) {
             slot = projected++;
             X[slot] = x;
-            po[slot] = &near_surface;
         }
         lanes[n++] = {{b[0], b[1], b[2]}, dist, i, slot, face, x};
     }

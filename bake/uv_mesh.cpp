@@ -10,7 +10,7 @@ CreaseNormals crease_normals(const Mesh& m)
     CreaseNormals r;
     r.group.assign(m.indices.size(), 0);
     r.normal.assign(3 * m.indices.size(), 0.0f);
-    auto P = [&](std::uint32_t i) { return Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]); };
+    auto P = [&](std::uint32_t i) { return mesh_vertex(m, i); };
     // Each vertex's corners, in triangle order.
     const std::size_t nv = m.vertex_count();
     std::vector<std::uint32_t> first(nv + 1, 0), corner(m.indices.size());

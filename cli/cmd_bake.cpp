@@ -449,6 +449,7 @@ void add_bake(CLI::App& app)
         Mesh mesh;
         CarveStats cs;
         SupersampleChoice supersampling;
+        std::string supersample_rule;   // the summary's and the report's (not for a carved surface)
         std::optional<CarvedField> carved;
         if (a->cavity.given()) {
             CavityParams cp = a->cavity.params(iso, inside, st);
@@ -469,6 +470,7 @@ void add_bake(CLI::App& app)
             Progress bar("extract");
             mo.progress = [&](double fr) { bar.update(fr); };
             mesh = extract_level_set(v, ls, mo, a->extract_supersample, supersampling);
+            supersample_rule = describe(supersampling, !a->extract_supersample.given(), v.spacing.minCoeff());
         }
         if (mesh.triangle_count() == 0) {
             std::ostringstream s;
@@ -526,7 +528,7 @@ void add_bake(CLI::App& app)
         params["surfaces"] = outer ? "outer" : "all";
         if (!a->cavity.given()) {
             params["extract_supersample"] = supersampling.K;
-            params["extract_supersample_rule"] = describe(supersampling, !a->extract_supersample.given(), v.spacing.minCoeff());
+            params["extract_supersample_rule"] = supersample_rule;
         }
         params["keep"] = a->keep;
         params["max_triangles"] = a->max_triangles;
@@ -588,7 +590,7 @@ void add_bake(CLI::App& app)
         }
         std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(), extracted, cr.kept,
                     cr.components, mesh.triangle_count());
-        if (!a->cavity.given()) std::printf("%s\n", describe(supersampling, !a->extract_supersample.given(), v.spacing.minCoeff()).c_str());
+        if (!a->cavity.given()) std::printf("%s\n", supersample_rule.c_str());
         std::printf("%s\n", smoothing.describe(units).c_str());
         print_bake(*a, br, units, seconds, threads, {"extract", "decimate"}, size);
     });

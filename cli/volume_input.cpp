@@ -1,7 +1,6 @@
 #include "cli/commands.h"
 
 #include "core/error.h"
-#include "core/smooth.h"
 
 #include <cmath>
 #include <cstdio>
@@ -97,7 +96,7 @@ PatternSmoothing::PatternSmoothing(const std::string& arg, const Volume& v, cons
     } else {
         choice.sigma = *given;
         choice.reason = "given";
-        if (*given > 0) smoothed_ = gaussian_smooth(v, *given);
+        smoothed_ = mapping_volume(v, *given, SmoothEdges::clamped);
     }
     if (smoothed_) field_.emplace(*smoothed_);
 }

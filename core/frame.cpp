@@ -83,6 +83,29 @@ void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std:
     }
 }
 
+int beyond_face(const Volume& v, const Vec3& x)
+{
+    const Vec3 lo = v.lo(), hi = v.hi();
+    int face = -1;
+    double most = 0;
+    for (int a = 0; a < 3; ++a) {
+        const double below = (lo[a] - x[a]) / v.spacing[a], above = (x[a] - hi[a]) / v.spacing[a];
+        if (below > most) most = below, face = 2 * a;
+        if (above > most) most = above, face = 2 * a + 1;
+    }
+    return face;
+}
+
+SurfaceFrame face_frame(int face)
+{
+    SurfaceFrame f;
+    f.N = Vec3::Zero();
+    f.N[face / 2] = face % 2 ? 1 : -1;
+    tangent_basis(f.N, f.T1, f.T2);
+    f.orthonormal = true;
+    return f;
+}
+
 void tangent_basis(const Vec3& N, Vec3& T1, Vec3& T2)
 {
     const double n[3] = {N.x(), N.y(), N.z()};

@@ -42,6 +42,13 @@ void project_to_level(const Field& f, double iso, std::span<const Vec3> P, std::
 // and the coordinate axis least aligned with it). Any pair gives the same mapping (MATH.md §4).
 void tangent_basis(const Vec3& N, Vec3& T1, Vec3& T2);
 
+// The faces of a volume's sample box, numbered 2 axis + side (side 1: the high one). beyond_face:
+// the face x lies farthest beyond, in samples (-1: inside the box): where Marching Cubes' cap
+// closes a surface at the grid's border, mapped with that face's plane (docs/bake.md, "Caps").
+// face_frame: the face's plane as a frame, its outward normal and tangents, no curvature, P zero.
+int beyond_face(const Volume& v, const Vec3& x);
+SurfaceFrame face_frame(int face);
+
 // The unit outward normal for a gradient: -s g / |g| (s as below); +z where the gradient vanishes,
 // for callers that must write some normal (mesh vertices).
 inline Vec3 outward_normal(const Vec3& grad, Inside inside = Inside::greater)

@@ -41,11 +41,14 @@ std::optional<ScaleSample> measure_scale(const FrameAt& frame_at, const SurfaceF
 double percentile(std::vector<double>& v, double p)
 {
     if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
     const double x = p / 100.0 * double(v.size() - 1);
     const std::size_t i = std::size_t(std::floor(x));
     const std::size_t j = std::min(i + 1, v.size() - 1);
-    return v[i] + (x - double(i)) * (v[j] - v[i]);
+    // By selection, not a sort: the i-th order statistic, then the smallest of those above it.
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(i), v.end());
+    const double a = v[i];
+    const double b = j == i ? a : *std::min_element(v.begin() + std::ptrdiff_t(j), v.end());
+    return a + (x - double(i)) * (b - a);
 }
 
 ScaleStats summarize(const std::vector<ScaleSample>& s)

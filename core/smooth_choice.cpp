@@ -83,20 +83,9 @@ double spread(const ScaleStats& s) { return s.count > 0 && s.area_p5 > 0 ? s.are
 
 bool reaches_a_face(const Volume& v, const LevelSet& ls)
 {
-    auto in = [&](int i, int j, int k) {
-        const double x = v.data[v.index(i, j, k)];
-        return ls.inside == Inside::greater ? x >= ls.iso : x <= ls.iso;
-    };
-    for (int k = 0; k < v.nz; ++k)
-        for (int j = 0; j < v.ny; ++j) {
-            const bool face_k = k == 0 || k == v.nz - 1, face_j = j == 0 || j == v.ny - 1;
-            if (face_k || face_j) {
-                for (int i = 0; i < v.nx; ++i)
-                    if (in(i, j, k)) return true;
-            } else if (in(0, j, k) || in(v.nx - 1, j, k))
-                return true;
-        }
-    return false;
+    bool reaches = false;
+    for_each_face_sample(v, [&](float x) { reaches = reaches || (ls.inside == Inside::greater ? x >= ls.iso : x <= ls.iso); });
+    return reaches;
 }
 
 std::optional<Volume> mapping_volume(const Volume& v, double sigma, SmoothEdges edges)

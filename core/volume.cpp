@@ -132,16 +132,7 @@ std::optional<std::pair<float, float>> label_background(const Volume& v, float l
 double border_at_or_above(const Volume& v, float iso)
 {
     std::size_t n = 0, at = 0;
-    auto count = [&](int i, int j, int k) { ++n, at += v.at(i, j, k) >= iso; };
-    for (int k = 0; k < v.nz; ++k)
-        for (int j = 0; j < v.ny; ++j) {
-            if (k == 0 || k == v.nz - 1 || j == 0 || j == v.ny - 1) {
-                for (int i = 0; i < v.nx; ++i) count(i, j, k);
-            } else {
-                count(0, j, k);
-                if (v.nx > 1) count(v.nx - 1, j, k);
-            }
-        }
+    for_each_face_sample(v, [&](float x) { ++n, at += x >= iso; });
     return n ? double(at) / double(n) : 0;
 }
 

@@ -46,6 +46,21 @@ struct Volume {
 // read whole rows. oneTBB-parallel, the samples in huge pages (core/huge_pages.h).
 Volume pad_edges(const Volume& v, int n);
 
+// f(x) for the value x of every sample on the grid's six faces, each sample once.
+template <class F>
+void for_each_face_sample(const Volume& v, F&& f)
+{
+    for (int k = 0; k < v.nz; ++k)
+        for (int j = 0; j < v.ny; ++j) {
+            if (k == 0 || k == v.nz - 1 || j == 0 || j == v.ny - 1) {
+                for (int i = 0; i < v.nx; ++i) f(v.at(i, j, k));
+            } else {
+                f(v.at(0, j, k));
+                if (v.nx > 1) f(v.at(v.nx - 1, j, k));
+            }
+        }
+}
+
 // The rays that look for the outer surface from outside (volume_stats' outer-edge rule, the fill's
 // outside medium): from every second sample of the six faces, walking inwards along the face's
 // axis. They come in lines, a face and every second sample along its first axis, so the callers

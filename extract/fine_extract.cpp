@@ -73,7 +73,7 @@ void area_weighted_normals(Mesh& m)
 {
     const std::size_t nv = m.vertex_count();
     std::vector<Vec3> n(nv, Vec3::Zero());
-    auto P = [&](std::uint32_t i) { return Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]); };
+    auto P = [&](std::uint32_t i) { return mesh_vertex(m, i); };
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
         const std::uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
         const Vec3 fn = (P(b) - P(a)).cross(P(c) - P(a));

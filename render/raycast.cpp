@@ -162,11 +162,8 @@ namespace {
 // clamped field beyond the face is the rim extruded, so a cap point is not projected onto it.
 SurfaceFrame cap_frame(const RayHit& hit, const Box& box)
 {
-    SurfaceFrame f;
+    SurfaceFrame f = face_frame(2 * hit.cap_axis + (hit.cap_sign > 0));
     f.P = hit.P.cwiseMax(box.lo).cwiseMin(box.hi);
-    f.N = Vec3::Zero();
-    f.N[hit.cap_axis] = hit.cap_sign;
-    tangent_basis(f.N, f.T1, f.T2);
     return f;
 }
 

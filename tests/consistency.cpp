@@ -66,19 +66,10 @@ Consistency check_consistency(const GltfScene& asset, const LevelSet& ls, const 
         const Vec3 V[3] = {mesh_vertex(m, tri[0]), mesh_vertex(m, tri[1]), mesh_vertex(m, tri[2])};
         const Vec3 X = b0 * V[0] + b1 * V[1] + b2 * V[2];
         std::optional<RayHit> hit;
-        // The grid face X lies farthest beyond, in samples (-1: inside the grid).
-        int face = -1;
-        double most = 0;
-        for (int ax = 0; ax < 3; ++ax) {
-            const double below = (v.lo()[ax] - X[ax]) / v.spacing[ax], above = (X[ax] - v.hi()[ax]) / v.spacing[ax];
-            if (below > most) most = below, face = 2 * ax;
-            if (above > most) most = above, face = 2 * ax + 1;
-        }
-        if (face >= 0) {
+        if (const int face = beyond_face(v, X); face >= 0) {
             // A cap texel (beyond the grid's border, where the surface meets it): the ray comes in
             // through the face, against its outward normal.
-            Vec3 nrm = Vec3::Zero();
-            nrm[face / 2] = face % 2 ? 1 : -1;
+            const Vec3 nrm = face_frame(face).N;
             const Vec3 o = X + 0.5 * h * nrm;
             const auto span = grid_interval(v, o, -nrm);
             if (!span) continue;

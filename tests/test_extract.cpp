@@ -173,12 +173,7 @@ TEST_CASE("identical bytes at 1 and 2 threads", "[extract]")
 TEST_CASE("padding closes surfaces at the border, --open-boundary leaves them open", "[extract]")
 {
     // A ball cut by the grid: centre at a corner region so the surface leaves the grid.
-    Volume v;
-    v.nx = v.ny = v.nz = 30;
-    v.data.resize(v.size());
-    for (int k = 0; k < 30; ++k)
-        for (int j = 0; j < 30; ++j)
-            for (int i = 0; i < 30; ++i) v.data[v.index(i, j, k)] = float(20 - (Vec3(i, j, k) - Vec3(5, 15, 15)).norm());
+    const Volume v = test::cube_volume(30, [](int i, int j, int k) { return 20 - (Vec3(i, j, k) - Vec3(5, 15, 15)).norm(); });
     MarchingCubesStats st;
     const MeshAnalysis closed = analyze_mesh(marching_cubes(v, at_iso(0.0), &st), true);
     INFO(describe(closed));
@@ -438,12 +433,8 @@ TEST_CASE("fill_cavities on a CT-like head: at the skin iso the skin alone, at t
 TEST_CASE("coarse grids: a 4x4x4 blob's mesh follows its level set to a tenth of a voxel on a finer grid, chosen automatically", "[extract]")
 {
     // The paper's Figure 8 case: 2x2x2 samples of 200 inside a 4x4x4 grid of 0, iso 100.
-    Volume v;
-    v.nx = v.ny = v.nz = 4;
-    v.data.assign(v.size(), 0.0f);
-    for (int k = 1; k < 3; ++k)
-        for (int j = 1; j < 3; ++j)
-            for (int i = 1; i < 3; ++i) v.data[v.index(i, j, k)] = 200.0f;
+    const auto inner = [](int x) { return x >= 1 && x < 3; };
+    const Volume v = test::cube_volume(4, [&](int i, int j, int k) { return inner(i) && inner(j) && inner(k) ? 200.0 : 0.0; });
     const Field f(v);
     const LevelSet ls{f, 100, Inside::greater};
     MarchingCubesOptions mo;

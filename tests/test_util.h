@@ -40,6 +40,19 @@ inline SurfaceFrame ball_frame(const Vec3& c, double r, const Vec3& n)
     return fr;
 }
 
+// An n x n x n volume at unit spacing from the origin, sample (i, j, k) = f(i, j, k).
+template <class F>
+Volume cube_volume(int n, F&& f)
+{
+    Volume v;
+    v.nx = v.ny = v.nz = n;
+    v.data.resize(v.size());
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) v.data[v.index(i, j, k)] = float(f(i, j, k));
+    return v;
+}
+
 // Runs the homotex executable with the given arguments (a shell-quoted string) and optional stdin.
 RunResult run_homotex(const std::string& args, const std::string& stdin_text = "");
 

@@ -327,12 +327,10 @@ TEST_CASE("the suggested iso of a label map is the boundary between background a
     // Background 0 around three blocks labelled 3, 5 and 9, touching each other: the boundary
     // between background and every label is midway to the smallest label, 1.5, not a step between
     // labels.
-    Volume v;
-    v.nx = v.ny = v.nz = 40;
-    v.data.assign(v.size(), 0.0f);
-    for (int k = 10; k < 30; ++k)
-        for (int j = 10; j < 30; ++j)
-            for (int i = 8; i < 32; ++i) v.data[v.index(i, j, k)] = i < 16 ? 3.0f : i < 24 ? 5.0f : 9.0f;
+    const Volume v = test::cube_volume(40, [](int i, int j, int k) {
+        const bool block = i >= 8 && i < 32 && j >= 10 && j < 30 && k >= 10 && k < 30;
+        return !block ? 0.0 : i < 16 ? 3.0 : i < 24 ? 5.0 : 9.0;
+    });
     const VolumeStats s = volume_stats(v, {});
     CHECK(s.suggested_by == IsoRule::label_boundary);
     CHECK(s.suggested_iso == 1.5f);
