@@ -42,7 +42,8 @@ set_target_properties(nifti::nifti2 PROPERTIES IMPORTED_LOCATION "${NIFTI2_LIBRA
                       INTERFACE_INCLUDE_DIRECTORIES "${NIFTI_INCLUDE_DIR}"
                       INTERFACE_LINK_LIBRARIES "${ZNZ_LIBRARY};ZLIB::ZLIB;m")
 # Debian 12's OpenImageIOConfig.cmake (through Imath's) names the command-line tools and Python
-# bindings, which libopenimageio-dev does not install; the libraries are found by hand.
+# bindings, which libopenimageio-dev does not install; the libraries are found by hand. Only the
+# module core/image_oiio.cpp links them (core/image_oiio.h says why).
 find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
 find_library(OIIO_LIBRARY OpenImageIO REQUIRED)
 find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
@@ -50,6 +51,10 @@ add_library(oiio::oiio UNKNOWN IMPORTED)
 set_target_properties(oiio::oiio PROPERTIES IMPORTED_LOCATION "${OIIO_LIBRARY}"
                       INTERFACE_INCLUDE_DIRECTORIES "${OIIO_INCLUDE_DIR}"
                       INTERFACE_LINK_LIBRARIES "${OIIO_UTIL_LIBRARY}")
+# PNG and JPEG, on every command's path: libspng and libjpeg-turbo's TurboJPEG (pkg-config files).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TinyGLTF REQUIRED)

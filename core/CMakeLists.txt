@@ -1,8 +1,15 @@
 add_library(homotex_core
   volume.cpp volume_io.cpp nifti_io.cpp nrrd_io.cpp file_util.cpp
   bspline.cpp frame.cpp box.cpp surface_box.cpp homotopy.cpp
-  camera.cpp image.cpp pattern.cpp mapping.cpp mapping_lanes.cpp mapping_analysis.cpp smooth.cpp smooth_choice.cpp fill.cpp huge_pages.cpp value_blocks.cpp cavity.cpp bezier.cpp)
+  camera.cpp image.cpp png.cpp jpeg.cpp pattern.cpp mapping.cpp mapping_lanes.cpp mapping_analysis.cpp smooth.cpp smooth_choice.cpp fill.cpp huge_pages.cpp value_blocks.cpp cavity.cpp bezier.cpp)
 target_include_directories(homotex_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(homotex_core
   PUBLIC Eigen3::Eigen
-  PRIVATE homotex_warnings TBB::tbb nifti::nifti2 teem::teem oiio::oiio)
+  PRIVATE homotex_warnings TBB::tbb nifti::nifti2 teem::teem ZLIB::ZLIB PkgConfig::SPNG PkgConfig::TURBOJPEG ${CMAKE_DL_LIBS})
+
+# The OpenImageIO module, loaded by core/image.cpp on demand from <bin>/../lib/homotex/.
+add_library(homotex_oiio MODULE image_oiio.cpp)
+target_include_directories(homotex_oiio PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(homotex_oiio PRIVATE oiio::oiio homotex_warnings)
+set_target_properties(homotex_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/homotex
+                      CXX_VISIBILITY_PRESET hidden)

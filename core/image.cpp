@@ -2,20 +2,26 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/image_oiio.h"
+#include "core/jpeg.h"
+#include "core/png.h"
 
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
 
-#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <fstream>
+#include <mutex>
 #include <unistd.h>
 
 namespace homotex {
 
 namespace {
-// libpng prints its own "libpng error: ..." lines to stderr before OpenImageIO reports the same
-// error; silence fd 2 while a file is decoded so the user sees homotex's one line only.
+// Some of OpenImageIO's format libraries (libtiff, libwebp ...) print their own lines to stderr
+// before OpenImageIO reports the same error; silence fd 2 while a file goes through the module so
+// the user sees homotex's one line only.
 class QuietStderr {
 public:
     QuietStderr()
@@ -37,51 +43,125 @@ public:
 private:
     int saved_ = -1;
 };
+
+enum class Kind { png, jpeg, other };
+
+Kind kind_of(const unsigned char* b, std::size_t n)
+{
+    static constexpr unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (n >= 8 && std::memcmp(b, png, 8) == 0) return Kind::png;
+    if (n >= 3 && b[0] == 0xff && b[1] == 0xd8 && b[2] == 0xff) return Kind::jpeg;
+    return Kind::other;
+}
+
+// The module, loaded once: beside the executable's tree (<bin>/../lib/homotex/, where the build
+// puts it), else wherever the dynamic loader finds it. Throws InputError naming `path` when it
+// cannot be loaded.
+const OiioModule& oiio_module(const std::string& path)
+{
+    static std::once_flag once;
+    static const OiioModule* module = nullptr;
+    static std::string why;
+    std::call_once(once, [] {
+        const char* name = "libhomotex_oiio.so";
+        std::error_code ec;
+        const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+        void* h = nullptr;
+        if (!ec) h = ::dlopen((exe.parent_path() / ".." / "lib" / "homotex" / name).c_str(), RTLD_NOW | RTLD_LOCAL);
+        if (!h) h = ::dlopen(name, RTLD_NOW | RTLD_LOCAL);
+        if (!h) {
+            const char* e = ::dlerror();
+            why = e ? one_line(e) : std::string("not found");
+            return;
+        }
+        auto api = reinterpret_cast<const OiioModule* (*)()>(::dlsym(h, "homotex_oiio_api"));
+        if (!api || api()->abi != oiio_module_abi) {
+            why = std::string(name) + " is not this homotex's";
+            return;
+        }
+        module = api();
+    });
+    if (!module) throw InputError(path, "this image format needs OpenImageIO, whose module did not load: " + why);
+    return *module;
+}
+
+std::vector<unsigned char> read_bytes(const std::string& path)
+{
+    std::ifstream f(path, std::ios::binary | std::ios::ate);
+    if (!f) throw InputError(path, "cannot open");
+    const std::streamoff n = f.tellg();
+    if (n < 0) throw InputError(path, "cannot read");
+    std::vector<unsigned char> bytes(static_cast<std::size_t>(n));
+    f.seekg(0);
+    if (!f.read(reinterpret_cast<char*>(bytes.data()), n)) throw InputError(path, "cannot read");
+    return bytes;
+}
+
+Kind kind_of_file(const std::string& path)
+{
+    unsigned char head[8] = {};
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw InputError(path, "cannot open");
+    f.read(reinterpret_cast<char*>(head), sizeof head);
+    return kind_of(head, std::size_t(f.gcount()));
+}
 }  // namespace
+
+Image oiio_read_image(const std::string& path, PixelDepth* stored_depth)
+{
+    const OiioModule& m = oiio_module(path);
+    Image img;
+    PixelDepth depth = PixelDepth::u8;
+    std::string error;
+    QuietStderr quiet;
+    if (!m.read(path.c_str(), &img, &depth, &error)) throw InputError(path, error.rfind("image ", 0) == 0 || error.rfind("is a ", 0) == 0 ? error : "cannot read image: " + error);
+    if (stored_depth) *stored_depth = depth;
+    return img;
+}
+
+void oiio_write_image(const std::string& path, const Image& img, PixelDepth depth)
+{
+    const OiioModule& m = oiio_module(path);
+    write_atomically(path, [&](const std::string& tmp) {
+        std::string error;
+        QuietStderr quiet;
+        if (!m.write(path.c_str(), tmp.c_str(), &img, depth, &error)) throw InputError(path, "cannot write image: " + error);
+    });
+}
 
 Image read_image(const std::string& path, PixelDepth* stored_depth)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
-    QuietStderr quiet;
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw InputError(path, "cannot read image: " + one_line(OIIO::geterror()));
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw InputError(path, "image has no pixels");
-    if (spec.depth > 1) throw InputError(path, "is a volume image; a pattern must be 2-D");
-    Image img;
-    img.width = spec.width;
-    img.height = spec.height;
-    img.channels = std::min(spec.nchannels, 4);   // extra channels (depth, masks) are not colour
-    img.pixels.resize(std::size_t(img.width) * img.height * img.channels);
-    if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
-        throw InputError(path, "cannot read image data: " + one_line(in->geterror()));
-    in->close();
-    if (stored_depth) {
-        const OIIO::TypeDesc f = spec.format;
-        *stored_depth = f.is_floating_point() ? PixelDepth::f32 : f.size() <= 1 ? PixelDepth::u8 : PixelDepth::u16;
+    if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a folder, not an image");
+    const Kind kind = kind_of_file(path);
+    if (kind == Kind::other) return oiio_read_image(path, stored_depth);
+    const std::vector<unsigned char> bytes = read_bytes(path);
+    if (kind == Kind::png) return decode_png(bytes.data(), bytes.size(), path, stored_depth);
+    if (stored_depth) *stored_depth = PixelDepth::u8;
+    return decode_jpeg(bytes.data(), bytes.size(), path);
+}
+
+Image decode_image(const unsigned char* bytes, std::size_t size, const std::string& source)
+{
+    switch (kind_of(bytes, size)) {
+    case Kind::png: return decode_png(bytes, size, source);
+    case Kind::jpeg: return decode_jpeg(bytes, size, source);
+    default: throw InputError(source, "cannot read image: neither PNG nor JPEG");
     }
-    return img;
 }
 
 void write_image(const std::string& path, const Image& img, PixelDepth depth, int png_level)
 {
     if (img.width <= 0 || img.height <= 0 || img.channels <= 0) throw InputError(path, "refusing to write an empty image");
+    const bool png = ends_with_ci(path, ".png");
+    const bool jpeg = ends_with_ci(path, ".jpg") || ends_with_ci(path, ".jpeg");
+    if (!png && !jpeg) return oiio_write_image(path, img, depth);
+    const std::vector<unsigned char> bytes = png ? encode_png(img, png_level >= 0 ? png_level : 6, 64, depth == PixelDepth::u8 ? 8 : 16) : encode_jpeg(img);
     write_atomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create(path);   // format from the real name, not the temp one
-        if (!out) throw InputError(path, "cannot write this image format: " + one_line(OIIO::geterror()));
-        OIIO::TypeDesc t = depth == PixelDepth::u8 ? OIIO::TypeDesc::UINT8 : depth == PixelDepth::u16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT;
-        OIIO::ImageSpec spec(img.width, img.height, img.channels, t);
-        if (png_level >= 0) {
-            spec.attribute("png:compressionLevel", png_level);
-            // One filter (Sub, libpng's PNG_FILTER_SUB) instead of libpng's adaptive choice among
-            // all five per row: on the head's 4096x4000 page 1.21 s against 1.60, and 1% smaller.
-            spec.attribute("png:filter", 0x10);
-        }
-        if (!out->open(tmp, spec)) throw InputError(path, "cannot write image: " + one_line(out->geterror()));
-        if (!out->write_image(OIIO::TypeDesc::FLOAT, img.pixels.data()))
-            throw InputError(path, "cannot write image data: " + one_line(out->geterror()));
-        if (!out->close()) throw InputError(path, "cannot finish image: " + one_line(out->geterror()));
+        std::ofstream f(tmp, std::ios::binary);
+        f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        if (!f.flush()) throw InputError(path, "cannot write");
     });
 }
 

@@ -2,9 +2,8 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/image.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 #include <tiny_gltf.h>
 
 #include <Eigen/Geometry>
@@ -22,36 +21,25 @@ struct Decoded {
     std::string first_error;
 };
 
-// tinygltf's image callback: the bytes decoded by OpenImageIO from memory into float pixels, kept
+// tinygltf's image callback: the PNG or JPEG bytes decoded (core/image.h) into float pixels, kept
 // beside the model (tinygltf's own copy stays empty).
 bool decode_image(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes, int size, void* user)
 {
     auto* out = static_cast<Decoded*>(user);
-    const bool png = size >= 8 && std::memcmp(bytes, "\x89PNG", 4) == 0;
-    const bool jpeg = size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8;
-    const std::string name = png ? "texture.png" : jpeg ? "texture.jpg" : "texture";
-    OIIO::Filesystem::IOMemReader mem(bytes, std::size_t(size));
-    auto in = OIIO::ImageInput::open(name, nullptr, &mem);
-    auto fail = [&](const std::string& why) {
-        if (err) *err = "image " + std::to_string(index) + ": " + why;
-        return false;
-    };
-    if (!in) return fail("cannot decode (" + OIIO::geterror() + ")");
-    const OIIO::ImageSpec& spec = in->spec();
     Image img;
-    img.width = spec.width;
-    img.height = spec.height;
-    img.channels = std::min(spec.nchannels, 4);
-    if (img.width <= 0 || img.height <= 0 || img.channels <= 0) return fail("has no pixels");
-    img.pixels.resize(std::size_t(img.width) * std::size_t(img.height) * std::size_t(img.channels));
-    if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data())) return fail("cannot decode (" + in->geterror() + ")");
+    try {
+        img = homotex::decode_image(bytes, size > 0 ? std::size_t(size) : 0, "image " + std::to_string(index));
+    } catch (const InputError& e) {
+        if (err) *err = e.what();
+        return false;
+    }
     if (std::size_t(index) >= out->images.size()) out->images.resize(std::size_t(index) + 1);
-    out->images[std::size_t(index)] = std::move(img);
-    image->width = spec.width;
-    image->height = spec.height;
-    image->component = spec.nchannels;
+    image->width = img.width;
+    image->height = img.height;
+    image->component = img.channels;
     image->bits = 8;
     image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+    out->images[std::size_t(index)] = std::move(img);
     return true;
 }
 

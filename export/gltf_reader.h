@@ -1,4 +1,4 @@
-// glTF 2.0 input through tinygltf, images decoded by OpenImageIO: what `homotex render` draws.
+// glTF 2.0 input through tinygltf, images decoded by libspng / libjpeg-turbo (core/image.h): what `homotex render` draws.
 // Reads any triangle asset (ours or another tool's) and, when the asset carries homotex's
 // extras.world_to_gltf, takes it back to the volume's world units and frame.
 #pragma once
@@ -28,7 +28,7 @@ struct GltfScene {
 // Reads .glb or .gltf: every TRIANGLES primitive of the default scene's mesh nodes, node
 // transforms applied, POSITION (required), NORMAL and TEXCOORD_0 (float, or normalized integers),
 // indices of any unsigned type (or none), the baseColorTexture's image. Throws InputError naming
-// the file for anything it cannot read (with tinygltf's or OpenImageIO's message).
+// the file for anything it cannot read (with tinygltf's, libspng's or libjpeg-turbo's message).
 GltfScene read_gltf(const std::string& path);
 
 }  // namespace homotex

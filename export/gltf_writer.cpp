@@ -2,7 +2,8 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
-#include "export/png_encode.h"
+#include "core/jpeg.h"
+#include "core/png.h"
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -98,43 +99,10 @@ tinygltf::Value to_value(const nlohmann::json& j)
     }
 }
 
-// The image encoded as PNG or JPEG (JPEG drops alpha). PNG without alpha: encode_png (zlib level
-// 1, 2% larger than 6 on the head's atlas and faster; the bands deflated on all threads: the
-// head's page 0.5 s faster than through OpenImageIO, the same pixels). With alpha, and JPEG:
-// OpenImageIO through a temporary file beside `path`, which also turns the colour it read
-// premultiplied by alpha back into the straight colour PNG stores.
-std::vector<unsigned char> encode(const std::string& path, const Image& img, bool jpeg)
-{
-    if (!jpeg && (img.channels == 1 || img.channels == 3)) return encode_png(img, 1);
-    const std::string tmp = temp_path_for(path + (jpeg ? ".jpg" : ".png"));
-    std::vector<unsigned char> bytes;
-    try {
-        if (jpeg && img.channels == 4) {   // a copy without alpha only where JPEG needs one
-            Image rgb;
-            rgb.width = img.width;
-            rgb.height = img.height;
-            rgb.channels = 3;
-            rgb.pixels.resize(std::size_t(img.width) * std::size_t(img.height) * 3);
-            for (std::size_t i = 0; i < std::size_t(img.width) * std::size_t(img.height); ++i)
-                for (int c = 0; c < 3; ++c) rgb.pixels[3 * i + std::size_t(c)] = img.pixels[4 * i + std::size_t(c)];
-            write_image(tmp, rgb, PixelDepth::u8, 1);
-        } else {
-            write_image(tmp, img, PixelDepth::u8, 1);
-        }
-        std::ifstream f(tmp, std::ios::binary | std::ios::ate);
-        bytes.resize(std::size_t(f.tellg()));
-        f.seekg(0);
-        f.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
-    } catch (...) {
-        std::error_code ec;
-        std::filesystem::remove(tmp, ec);
-        throw;
-    }
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    if (bytes.empty()) throw InputError(path, "cannot encode the texture");
-    return bytes;
-}
+// The image encoded as PNG or JPEG (JPEG drops alpha): PNG by encode_png (zlib level 1, 2% larger
+// than 6 on the head's atlas and faster; the bands deflated on all threads: the head's page 0.5 s
+// faster than through OpenImageIO's libpng, the same pixels), JPEG by libjpeg-turbo at quality 98.
+std::vector<unsigned char> encode(const Image& img, bool jpeg) { return jpeg ? encode_jpeg(img) : encode_png(img, 1); }
 
 // Writes bytes to path through a temporary name.
 void write_bytes(const std::string& path, const unsigned char* data, std::size_t size)
@@ -160,10 +128,10 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     check_output_folder(path);
     HOMOTEX_CHECK(asset.textures.empty() || asset.textures.size() == asset.parts.size(), "one texture per part");
     const bool textured = !asset.textures.empty();
-    // The pages encoded side by side first (zlib runs on one thread per image).
+    // The pages encoded first (each in bands on all threads, core/png.h).
     std::vector<std::vector<unsigned char>> encoded(asset.textures.size());
     tbb::parallel_for(std::size_t(0), encoded.size(), [&](std::size_t pi) {
-        if (asset.parts[pi].triangle_count() > 0) encoded[pi] = encode(path, asset.textures[pi], opt.jpeg);
+        if (asset.parts[pi].triangle_count() > 0) encoded[pi] = encode(asset.textures[pi], opt.jpeg);
     });
     std::vector<std::size_t> image_part;   // the part each image shows
     const Mat3 R = opt.to_gltf * opt.axes;

@@ -1,7 +1,7 @@
 // export/: glTF through tinygltf, checked by the Khronos validator and read back.
 #include "core/volume_io.h"
 #include "export/gltf_writer.h"
-#include "export/png_encode.h"
+#include "core/png.h"
 #include "extract/components.h"
 #include "extract/marching_cubes.h"
 #include "extract/mesh_analysis.h"
@@ -114,52 +114,3 @@ TEST_CASE("the MRI head as .glb: valid, upright and life-sized", "[export][mri]"
     CHECK(analyze_mesh(back).volume > 0);
 }
 
-TEST_CASE("encode_png: the pixels OpenImageIO writes, the same bytes at 1 and 2 threads", "[export]")
-{
-    test::TempDir dir("png_encode");
-    for (int channels = 1; channels <= 4; ++channels) {
-        // 301 x 203: bands of 64 rows and a short last one; values on and between the 8-bit
-        // levels' rounding boundaries, out of range too, and noise (what Sub filters badly).
-        Image img;
-        img.width = 301;
-        img.height = 203;
-        img.channels = channels;
-        img.pixels.resize(std::size_t(img.width) * img.height * channels);
-        models::SplitMix64 rng{std::uint64_t(channels)};
-        for (std::size_t i = 0; i < img.pixels.size(); ++i) {
-            const double u = rng.uniform();
-            img.pixels[i] = i % 3 == 0 ? float((std::floor(u * 256) + 0.5) / 255) : i % 7 == 0 ? float(2.5 * u - 0.75) : float(u);
-        }
-        std::vector<unsigned char> one, two;
-        {
-            tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
-            one = encode_png(img);
-        }
-        {
-            tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
-            two = encode_png(img);
-        }
-        CHECK(one == two);
-        const std::string mine = dir.file("mine" + std::to_string(channels) + ".png"), theirs = dir.file("oiio" + std::to_string(channels) + ".png");
-        {
-            std::ofstream f(mine, std::ios::binary);
-            f.write(reinterpret_cast<const char*>(one.data()), std::streamsize(one.size()));
-        }
-        write_image(theirs, img, PixelDepth::u8, 1);
-        PixelDepth d1 = PixelDepth::f32, d2 = PixelDepth::f32;
-        const Image a = read_image(mine, &d1), b = read_image(theirs, &d2);
-        CHECK(d1 == PixelDepth::u8);
-        CHECK(d2 == PixelDepth::u8);
-        REQUIRE((a.width == 301 && a.height == 203 && a.channels == channels));
-        // What they hold: the 8-bit levels of the clamped values (with alpha, OpenImageIO reads
-        // colour premultiplied: the alpha channel alone is compared, and bake writes such pages
-        // through OpenImageIO as before, see gltf_writer.cpp).
-        const bool alpha = channels == 2 || channels == 4;
-        if (!alpha) CHECK(a.pixels == b.pixels);
-        long off = 0;
-        for (std::size_t i = 0; i < img.pixels.size(); ++i)
-            if (!alpha || int(i % std::size_t(channels)) == channels - 1)
-                off += std::lround(a.pixels[i] * 255.f) != std::lround(std::clamp(img.pixels[i], 0.f, 1.f) * 255.f);
-        CHECK(off == 0);
-    }
-}

@@ -1,4 +1,5 @@
-// MATH.md §6: the sampling convention and the edge condition; image I/O through OpenImageIO.
+// MATH.md §6: the sampling convention and the edge condition; image round trips and bad images
+// (tests/test_image_io.cpp compares the readers with OpenImageIO).
 #include "core/error.h"
 #include "core/pattern.h"
 #include "models/patterns.h"
