@@ -14,6 +14,7 @@
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -225,28 +226,51 @@ public:
     {
     }
 
+    // The modules as multiple_choice_to_faces asks them: the priority (quadric) one for every
+    // candidate, the binary ones (normal flipping, level set: costly) in this order for the best
+    // candidates only, until one passes.
+    void set_modules(Module* priority, std::vector<Module*> binary)
+    {
+        priority_ = priority;
+        binary_ = std::move(binary);
+    }
+
     // Multiple choice until the mesh has at most nf faces or no step in 21 found a legal collapse;
     // the candidates drawn from `from` where given, those of them that still leave a selected
     // vertex (a collapse hands the removed vertex's halfedges to the kept one), else from all
-    // halfedges, garbage collected as they go so that draws keep finding live ones.
+    // halfedges, garbage collected as they go so that draws keep finding live ones. A step
+    // collapses the candidate of least energy that every module allows (among equal energies the
+    // first drawn), as OpenMesh's McDecimaterT does; the binary modules are asked in order of
+    // energy and only until one candidate passes, not for all ten.
     void multiple_choice_to_faces(std::size_t nf_target, std::span<const OMesh::HalfedgeHandle> from = {})
     {
         OMesh& m = mesh();
+        HOMOTEX_CHECK(priority_ != nullptr, "Decimater::set_modules first");
         std::size_t& nf = faces_;   // m.n_faces() counts the deleted ones until garbage collection
         int idle = 0;
+        struct Candidate {
+            float energy;
+            OMesh::HalfedgeHandle h;
+        };
         while (nf > nf_target && idle <= 20) {
             if (from.empty() && 2 * nf < m.n_faces()) m.garbage_collection();
             const std::uint64_t n = from.empty() ? m.n_halfedges() : from.size();
-            OMesh::HalfedgeHandle best;
-            float best_energy = std::numeric_limits<float>::max();
+            std::array<Candidate, 10> drawn;
+            int count = 0;
             for (int i = 0; i < 10; ++i) {
                 const std::size_t k = std::size_t((std::uint64_t(next()) * n) >> 32);
                 const OMesh::HalfedgeHandle h = from.empty() ? OMesh::HalfedgeHandle(int(k)) : from[k];
                 if (m.status(h).deleted() || (!from.empty() && !m.status(m.from_vertex_handle(h)).selected())) continue;
                 const CollapseInfo ci(m, h);
-                if (!is_collapse_legal(ci) || !keeps_seams(ci)) continue;
-                const float e = collapse_priority(ci);
-                if (e != float(Module::ILLEGAL_COLLAPSE) && e < best_energy) best_energy = e, best = h;
+                if (!legal(ci) || !keeps_seams(ci)) continue;
+                const float e = priority_->collapse_priority(ci);
+                if (e != float(Module::ILLEGAL_COLLAPSE) && e < std::numeric_limits<float>::max()) drawn[std::size_t(count++)] = {e, h};
+            }
+            std::stable_sort(drawn.begin(), drawn.begin() + count, [](const Candidate& a, const Candidate& b) { return a.energy < b.energy; });
+            OMesh::HalfedgeHandle best;
+            for (int i = 0; i < count && !best.is_valid(); ++i) {
+                const CollapseInfo ci(m, drawn[std::size_t(i)].h);
+                if (std::all_of(binary_.begin(), binary_.end(), [&](Module* b) { return b->collapse_priority(ci) >= 0; })) best = drawn[std::size_t(i)].h;
             }
             if (!best.is_valid()) {
                 ++idle;
@@ -266,6 +290,62 @@ public:
     }
 
 private:
+    // OpenMesh's BaseDecimaterT::is_collapse_legal and TriConnectivity::is_collapse_ok, the same
+    // tests in the same order, here in full: Debian builds libOpenMeshCore with its assertions on,
+    // and there every status() call compares two type names as freshly built strings (the
+    // library's is_collapse_ok took 17% of the head's extraction, mostly in malloc and memcmp).
+    // This code, built with NDEBUG, reads the flags directly; no flag is written (OpenMesh's
+    // one-ring test tags vertices; nothing here reads tags).
+    bool legal(const CollapseInfo& ci)
+    {
+        const OMesh& m = mesh();
+        if (m.status(ci.v0).locked() || !link_condition(ci.v0v1)) return false;
+        if (ci.vl.is_valid() && ci.vr.is_valid() && adjacent(ci.vl, ci.vr) && valence(ci.vl) == 3 && valence(ci.vr) == 3) return false;
+        if (m.status(ci.v0).feature() && !m.status(m.edge_handle(ci.v0v1)).feature()) return false;
+        if (m.is_boundary(ci.v0) && (!m.is_boundary(ci.v1) || (ci.vl.is_valid() && ci.vr.is_valid()))) return false;
+        return m.cw_rotated_halfedge_handle(m.cw_rotated_halfedge_handle(ci.v0v1)) != ci.v0v1;   // v0 has two faces at least
+    }
+
+    // Whether collapsing v0 -> v1 keeps the mesh a manifold: neither the edge nor its ends
+    // deleted, no triangle beside it with both other edges on the boundary, the two opposite
+    // vertices distinct, the one-rings of v0 and v1 meeting only there, and an edge between two
+    // boundary vertices a boundary edge itself.
+    bool link_condition(OMesh::HalfedgeHandle v0v1)
+    {
+        const OMesh& m = mesh();
+        if (m.status(m.edge_handle(v0v1)).deleted()) return false;
+        const OMesh::HalfedgeHandle v1v0 = m.opposite_halfedge_handle(v0v1);
+        const OMesh::VertexHandle v0 = m.to_vertex_handle(v1v0), v1 = m.to_vertex_handle(v0v1);
+        if (m.status(v0).deleted() || m.status(v1).deleted()) return false;
+        auto apex = [&](OMesh::HalfedgeHandle h, OMesh::VertexHandle& v) {   // false: both other edges on the boundary
+            if (m.is_boundary(h)) return true;
+            const OMesh::HalfedgeHandle h1 = m.next_halfedge_handle(h), h2 = m.next_halfedge_handle(h1);
+            v = m.to_vertex_handle(h1);
+            return !(m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2)));
+        };
+        OMesh::VertexHandle vl, vr;
+        if (!apex(v0v1, vl) || !apex(v1v0, vr) || vl == vr) return false;
+        ring_.clear();
+        for (auto w : m.vv_range(v1)) ring_.push_back(w);
+        for (auto w : m.vv_range(v0))
+            if (w != vl && w != vr && std::find(ring_.begin(), ring_.end(), w) != ring_.end()) return false;
+        return !(m.is_boundary(v0) && m.is_boundary(v1) && !m.is_boundary(v0v1) && !m.is_boundary(v1v0));
+    }
+
+    bool adjacent(OMesh::VertexHandle a, OMesh::VertexHandle b)
+    {
+        for (auto w : mesh().vv_range(a))
+            if (w == b) return true;
+        return false;
+    }
+
+    std::size_t valence(OMesh::VertexHandle v)
+    {
+        std::size_t n = 0;
+        for ([[maybe_unused]] auto w : mesh().vv_range(v)) ++n;
+        return n;
+    }
+
     // A collapse onto a locked vertex (one a part shares with others) must not join it to another
     // locked one it had no edge to: another part may make the same edge, and the two put together
     // would give it four faces.
@@ -274,7 +354,7 @@ private:
         OMesh& m = mesh();
         if (!m.status(ci.v1).locked()) return true;
         for (auto w : m.vv_range(ci.v0))
-            if (w != ci.v1 && w != ci.vl && w != ci.vr && m.status(w).locked() && !m.find_halfedge(ci.v1, w).is_valid()) return false;
+            if (w != ci.v1 && w != ci.vl && w != ci.vr && m.status(w).locked() && !adjacent(ci.v1, w)) return false;
         return true;
     }
 
@@ -287,6 +367,9 @@ private:
     }
     std::size_t faces_;
     std::uint64_t state_;
+    Module* priority_ = nullptr;
+    std::vector<Module*> binary_;
+    std::vector<OMesh::VertexHandle> ring_;   // link_condition's scratch
     Tally& tally_;
     std::size_t unreported_ = 0;   // faces removed since the last report
 };
@@ -369,6 +452,7 @@ std::vector<std::uint32_t> decimate_part(const Mesh& in, const Part& part, std::
     dec.module(flipping).set_max_normal_deviation(b.max_normal_deviation);
     dec.module(level).configure(&b.dist, b.max_error);
     HOMOTEX_CHECK(dec.initialize(), "OpenMesh decimater did not initialise");
+    dec.set_modules(&dec.module(quadric), {&dec.module(flipping), &dec.module(level)});
     if (!first.empty()) dec.multiple_choice_to_faces(std::max(first_target, nf_target), first);
     dec.multiple_choice_to_faces(nf_target);
     om.garbage_collection();   // the heap counts faces with the deleted ones
