@@ -618,7 +618,7 @@ public:
     GapFiller(int width, int height)
         : width_(width), height_(height), taken_(std::size_t(width) * std::size_t(height), 0), run_(taken_.size()), longest_(std::size_t(height))
     {
-        for (int y = 0; y < height; ++y) update(y);
+        tbb::parallel_for(0, height, [&](int y) { update(y); });   // rows are independent
     }
 
     void occupy(const Mask& mk, int x0, int y0)
@@ -861,7 +861,7 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
     // each chart drops onto the skyline at the column offset where it ends lowest, so its column
     // profile (first and last row its mask covers in every column) nests against the ones below.
     std::vector<std::vector<int>> lo(masks.size()), hi(masks.size());
-    for (std::size_t ci = 0; ci < masks.size(); ++ci) {
+    tbb::parallel_for(std::size_t(0), masks.size(), [&](std::size_t ci) {
         const Mask& mk = masks[ci];
         lo[ci].assign(std::size_t(mk.width), mk.height);
         hi[ci].assign(std::size_t(mk.width), -1);
@@ -871,7 +871,7 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
                     lo[ci][std::size_t(x)] = std::min(lo[ci][std::size_t(x)], r);
                     hi[ci][std::size_t(x)] = r;
                 }
-    }
+    });
     std::vector<std::size_t> order(at.charts.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return at.charts[a].height > at.charts[b].height; });
