@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cstdio>
+#include <fcntl.h>
 #include <system_error>
 #include <unistd.h>
 
@@ -53,6 +55,21 @@ void write_atomically(const std::string& target, const std::function<void(const 
         std::filesystem::remove(tmp, ec);
         throw InputError(target, "cannot write: " + ec.message());
     }
+}
+
+QuietStderr::QuietStderr()
+{
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+}
+
+QuietStderr::~QuietStderr()
+{
+    std::fflush(stderr);
+    if (saved_ >= 0) ::dup2(saved_, 2), ::close(saved_);
 }
 
 }  // namespace homotex

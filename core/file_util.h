@@ -22,4 +22,18 @@ void check_output_folder(const std::string& target);
 
 bool ends_with_ci(const std::string& s, const std::string& suffix);
 
+// While alive, the process's stderr (fd 2) goes to /dev/null: for the calls into libraries that
+// print their own lines (nifticlib's "** ERROR", teem's warnings, libtiff's) before they return
+// the error homotex reports in one line. Not for threads that print meanwhile.
+class QuietStderr {
+public:
+    QuietStderr();
+    ~QuietStderr();
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+
+private:
+    int saved_ = -1;
+};
+
 }  // namespace homotex

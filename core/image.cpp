@@ -8,42 +8,14 @@
 
 #include <dlfcn.h>
 
-#include <cstdio>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <unistd.h>
 
 namespace homotex {
 
 namespace {
-// Some of OpenImageIO's format libraries (libtiff, libwebp ...) print their own lines to stderr
-// before OpenImageIO reports the same error; silence fd 2 while a file goes through the module so
-// the user sees homotex's one line only.
-class QuietStderr {
-public:
-    QuietStderr()
-    {
-        std::fflush(stderr);
-        saved_ = ::dup(2);
-        const int null = ::open("/dev/null", O_WRONLY);
-        if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
-        if (null >= 0) ::close(null);
-    }
-    ~QuietStderr()
-    {
-        std::fflush(stderr);
-        if (saved_ >= 0) ::dup2(saved_, 2), ::close(saved_);
-    }
-    QuietStderr(const QuietStderr&) = delete;
-    QuietStderr& operator=(const QuietStderr&) = delete;
-
-private:
-    int saved_ = -1;
-};
-
 enum class Kind { png, jpeg, other };
 
 Kind kind_of(const unsigned char* b, std::size_t n)
@@ -113,7 +85,7 @@ Image oiio_read_image(const std::string& path, PixelDepth* stored_depth)
     Image img;
     PixelDepth depth = PixelDepth::u8;
     std::string error;
-    QuietStderr quiet;
+    QuietStderr quiet;   // (libtiff, libwebp ... print their own lines before OpenImageIO reports them)
     if (!m.read(path.c_str(), &img, &depth, &error)) throw InputError(path, error.rfind("image ", 0) == 0 || error.rfind("is a ", 0) == 0 ? error : "cannot read image: " + error);
     if (stored_depth) *stored_depth = depth;
     return img;

@@ -4,11 +4,13 @@
 #include "core/volume_io.h"
 
 #include <nifti2_io.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <vector>
 
 namespace homotex::detail {
@@ -53,34 +55,99 @@ static int units_code(const std::string& u)
     return NIFTI_UNITS_UNKNOWN;
 }
 
-// pixdim[1..3] exactly as the file's header has them (nifti_read_header swaps to native order).
-static Vec3 stored_pixdim(const std::string& path)
+// What nifticlib changes on reading, exactly as the file's header has it (nifti_read_header swaps
+// to native order): pixdim[1..3] (a zero spacing becomes 1) and vox_offset (an invalid one becomes
+// 348); and whether the voxels are in the same file (magic "n+1" / "n+2") or a separate .img.
+struct StoredHeader {
+    Vec3 pixdim;
+    double vox_offset = 0;
+    bool single_file = true;
+};
+static StoredHeader stored_header(const std::string& path)
 {
     int version = 0;
-    void* h = nifti_read_header(path.c_str(), &version, 0);
+    void* h = nullptr;
+    {
+        QuietStderr quiet;   // nifticlib prints "** ERROR ..." itself
+        h = nifti_read_header(path.c_str(), &version, 0);
+    }
     if (!h) throw InputError(path, "not a readable NIfTI file (bad or truncated header)");
-    Vec3 p;
+    StoredHeader s;
     if (version == 2) {
         const auto* n2 = static_cast<const nifti_2_header*>(h);
-        p = Vec3(n2->pixdim[1], n2->pixdim[2], n2->pixdim[3]);
+        s.pixdim = Vec3(n2->pixdim[1], n2->pixdim[2], n2->pixdim[3]);
+        s.vox_offset = double(n2->vox_offset);
+        s.single_file = n2->magic[1] == '+';
     } else {
         const auto* n1 = static_cast<const nifti_1_header*>(h);
-        p = Vec3(n1->pixdim[1], n1->pixdim[2], n1->pixdim[3]);
+        s.pixdim = Vec3(n1->pixdim[1], n1->pixdim[2], n1->pixdim[3]);
+        s.vox_offset = double(n1->vox_offset);
+        s.single_file = n1->magic[1] == '+';
     }
     std::free(h);
-    return p;
+    return s;
+}
+
+// The voxel bytes of a NIfTI file: read here, not by nifti_image_load (nifticlib silently replaces
+// NaN and Inf floats by 0; homotex reports them, check_finite). Compressed files go through zlib
+// itself, whose errors znzread would hide (it returns (size_t)-1, which a count compares as huge),
+// and are read one byte past the voxels so that zlib checks the stream's CRC and length.
+static std::vector<unsigned char> read_voxel_bytes(const std::string& path, const nifti_image& nim)
+{
+    const std::uint64_t bytes = std::uint64_t(nim.nvox) * std::uint64_t(nim.nbyper);
+    std::vector<unsigned char> raw(bytes);
+    auto truncated = [&](std::uint64_t got) {
+        return InputError(path, "truncated: voxel data has " + std::to_string(got) + " of " + std::to_string(bytes) + " bytes (" + std::to_string(nim.nvox) +
+                                    " voxels of " + std::to_string(nim.nbyper) + " bytes)");
+    };
+    if (!nifti_is_gzfile(nim.iname)) {
+        znzFile fp = znzopen(nim.iname, "rb", 0);
+        if (znz_isnull(fp)) throw InputError(path, std::string("cannot open voxel data ") + nim.iname);
+        std::uint64_t got = 0;
+        if (znzseek(fp, znz_off_t(nim.iname_offset), SEEK_SET) >= 0) got = znzread(raw.data(), 1, bytes, fp);
+        znzclose(fp);
+        if (got == std::uint64_t(-1) || got < bytes) throw truncated(got == std::uint64_t(-1) ? 0 : got);
+        return raw;
+    }
+    std::unique_ptr<gzFile_s, int (*)(gzFile)> gz(gzopen(nim.iname, "rb"), gzclose);
+    if (!gz) throw InputError(path, std::string("cannot open voxel data ") + nim.iname);
+    auto zlib_error = [&](std::uint64_t got) {
+        int code = 0;
+        const char* msg = gzerror(gz.get(), &code);
+        if (code == Z_BUF_ERROR) return truncated(got);   // the compressed stream ends early
+        std::string what = msg && *msg ? msg : "zlib error";
+        if (const std::string prefix = std::string(nim.iname) + ": "; what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());   // (zlib names the file)
+        return InputError(path, "corrupt compressed data: " + what + (got > 0 ? " after " + std::to_string(got) + " of " + std::to_string(bytes) + " voxel bytes" : ""));
+    };
+    if (gzseek(gz.get(), z_off_t(nim.iname_offset), SEEK_SET) != z_off_t(nim.iname_offset)) throw zlib_error(0);
+    std::uint64_t got = 0;
+    while (got < bytes) {
+        const unsigned chunk = unsigned(std::min<std::uint64_t>(bytes - got, std::uint64_t(1) << 30));
+        const int r = gzread(gz.get(), raw.data() + got, chunk);
+        if (r < 0) throw zlib_error(got);
+        if (r == 0) throw truncated(got);
+        got += std::uint64_t(r);
+    }
+    unsigned char past = 0;
+    if (gzread(gz.get(), &past, 1) < 0) throw zlib_error(got);
+    return raw;
 }
 
 Volume read_nifti(const std::string& path, const ReadOptions& opt)
 {
     nifti_set_debug_level(0);
     // Header first: every check that needs no data runs before any data is read.
-    NimPtr nim(nifti_image_read(path.c_str(), 0));
+    NimPtr nim;
+    {
+        QuietStderr quiet;   // nifticlib prints "** ERROR ..." itself, before homotex's line
+        nim.reset(nifti_image_read(path.c_str(), 0));
+    }
     if (!nim) {
         std::error_code ec;
         const auto size = std::filesystem::file_size(path, ec);
-        if (!ec && size < 348) throw InputError(path, "truncated: " + std::to_string(size) + " bytes, shorter than a NIfTI header (348)");
-        throw InputError(path, "not a readable NIfTI file (bad or truncated header)");
+        const bool gz = nifti_is_gzfile(path.c_str());
+        if (!ec && size < 348 && !gz) throw InputError(path, "truncated: " + std::to_string(size) + " bytes, shorter than a NIfTI header (348)");
+        throw InputError(path, gz ? "not a readable NIfTI file (bad or truncated header, or corrupt compressed data)" : "not a readable NIfTI file (bad or truncated header)");
     }
     VoxelType type;
     if (!voxel_type_of(nim->datatype, type))
@@ -91,9 +158,17 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
             throw InputError(path, "has " + std::to_string(nim->dim[0]) + " dimensions (dim[" + std::to_string(d) + "] = " +
                                        std::to_string(nim->dim[d]) + "); homotex reads single 3-D volumes");
     const std::int64_t dims[3] = {nim->nx, nim->ny, nim->nz};
-    // pixdim is checked as stored in the file: nifticlib replaces a zero spacing by 1 on reading.
-    const Vec3 pixdim = stored_pixdim(path);
+    // pixdim and vox_offset are checked as stored in the file: nifticlib replaces a zero spacing
+    // by 1 and an invalid offset by 348 on reading (which would shift every voxel).
+    const StoredHeader stored = stored_header(path);
+    const Vec3 pixdim = stored.pixdim;
     check_header(path, dims, pixdim, opt);
+    const double min_offset = stored.single_file ? (nim->nifti_type == NIFTI_FTYPE_NIFTI2_1 ? 544 : 352) : 0;
+    if (!std::isfinite(stored.vox_offset) || stored.vox_offset < min_offset || stored.vox_offset > 9.0e18) {
+        std::ostringstream m;
+        m << "invalid vox_offset " << stored.vox_offset << " (the voxels' place in the file; at least " << min_offset << " in a single-file NIfTI)";
+        throw InputError(path, m.str());
+    }
 
     // Orientation: sform if present, else qform, else pixdim alone. The matrix's columns are the
     // i, j, k steps in scanner space; their lengths are the spacing, their directions `axes`.
@@ -102,6 +177,11 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
     v.units = units_name(nim->xyz_units);
     const nifti_dmat44* m = nim->sform_code > 0 ? &nim->sto_xyz : nim->qform_code > 0 ? &nim->qto_xyz : nullptr;
     if (m) {
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c)
+                if (!std::isfinite(m->m[r][c]))
+                    throw InputError(path, std::string("the ") + (nim->sform_code > 0 ? "sform" : "qform") + " orientation has a NaN or Inf entry (row " + std::to_string(r) +
+                                               ", column " + std::to_string(c) + ")");
         Mat3 M;
         Vec3 offset;
         for (int r = 0; r < 3; ++r) {
@@ -119,20 +199,7 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
         v.spacing = pixdim;
     }
 
-    // The samples are read here, not by nifti_image_load: nifticlib silently replaces NaN and Inf
-    // floats by 0, and homotex reports them instead (check_finite).
-    const std::uint64_t bytes = std::uint64_t(nim->nvox) * std::uint64_t(nim->nbyper);
-    std::vector<unsigned char> raw(bytes);
-    {
-        znzFile fp = znzopen(nim->iname, "rb", nifti_is_gzfile(nim->iname));
-        if (znz_isnull(fp)) throw InputError(path, std::string("cannot open voxel data ") + nim->iname);
-        std::uint64_t got = 0;
-        if (znzseek(fp, znz_off_t(nim->iname_offset), SEEK_SET) >= 0) got = znzread(raw.data(), 1, bytes, fp);
-        znzclose(fp);
-        if (got < bytes)
-            throw InputError(path, "truncated: voxel data has " + std::to_string(got) + " of " + std::to_string(bytes) + " bytes (" +
-                                       std::to_string(nim->nvox) + " voxels of " + std::to_string(nim->nbyper) + " bytes)");
-    }
+    std::vector<unsigned char> raw = read_voxel_bytes(path, *nim);
     if (nim->nbyper > 1 && nim->byteorder != nifti_short_order()) nifti_swap_Nbytes(nim->nvox, nim->nbyper, raw.data());
     double slope = nim->scl_slope, inter = nim->scl_inter;
     if (!std::isfinite(slope) || slope == 0.0) slope = 1.0, inter = 0.0;   // NIfTI: slope 0 means unscaled

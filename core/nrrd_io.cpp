@@ -64,7 +64,8 @@ struct NrrdGeometry {
     std::string units = "unknown";
 };
 
-NrrdGeometry geometry(const std::string& path, const Nrrd* n)
+// spacings_given: the header has a "spacings" field (where "nan" means the axis has none).
+NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_given)
 {
     NrrdGeometry g;
     if (n->dim == 4 && n->axis[0].size == 1) g.first = 1;
@@ -75,6 +76,11 @@ NrrdGeometry geometry(const std::string& path, const Nrrd* n)
     for (unsigned a = 0; a < 3; ++a) {
         const NrrdAxisInfo& ax = n->axis[g.first + a];
         g.dims[a] = std::int64_t(ax.size);
+        if (ax.kind != nrrdKindUnknown && !nrrdKindIsDomain(ax.kind))
+            throw InputError(path, "axis " + std::to_string(g.first + a) + " is of kind " + airEnumStr(nrrdKind, ax.kind) +
+                                       ", not a spatial axis; homotex reads single 3-D scalar volumes");
+        if (spacings_given && std::isnan(ax.spacing) && n->spaceDim == 0)
+            throw InputError(path, "spacings: axis " + std::to_string(g.first + a) + " has none (nan); give every spatial axis its spacing");
         double sp = 1.0;
         double vec[NRRD_SPACE_DIM_MAX];
         const int status = nrrdSpacingCalculate(n, g.first + a, &sp, vec);
@@ -114,16 +120,25 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt)
     std::unique_ptr<Nrrd, NrrdDeleter> hdr(nrrdNew());
     std::unique_ptr<NrrdIoState, NioDeleter> nio(nrrdIoStateNew());
     nrrdIoStateSet(nio.get(), nrrdIoStateSkipData, AIR_TRUE);
-    if (nrrdLoad(hdr.get(), path.c_str(), nio.get())) throw InputError(path, "NRRD header: " + teem_error());
+    int failed = 0;
+    {
+        QuietStderr quiet;   // teem prints warnings itself ("finished reading raw data, but file not at EOF")
+        failed = nrrdLoad(hdr.get(), path.c_str(), nio.get());
+    }
+    if (failed) throw InputError(path, "NRRD header: " + teem_error());
     VoxelType type;
     if (!voxel_type_of(hdr->type, type))
         throw InputError(path, std::string("unsupported NRRD type ") + airEnumStr(nrrdType, hdr->type) + "; homotex reads scalar integer and float volumes");
-    NrrdGeometry g = geometry(path, hdr.get());
+    NrrdGeometry g = geometry(path, hdr.get(), nio->seen[nrrdField_spacings] != 0);
     check_header(path, g.dims, g.spacing, opt);
     if (std::abs(g.axes.determinant()) < 1e-6) throw InputError(path, "space directions are not independent");
 
     std::unique_ptr<Nrrd, NrrdDeleter> n(nrrdNew());
-    if (nrrdLoad(n.get(), path.c_str(), nullptr)) {
+    {
+        QuietStderr quiet;
+        failed = nrrdLoad(n.get(), path.c_str(), nullptr);
+    }
+    if (failed) {
         const std::string e = teem_error();
         const bool short_read = e.find("got only") != std::string::npos || e.find("hit EOF") != std::string::npos;
         throw InputError(path, std::string(short_read ? "truncated: " : "") + "NRRD data: " + e);

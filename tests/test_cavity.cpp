@@ -76,7 +76,7 @@ double torus_depth(const Vec3& x)
 
 }  // namespace
 
-TEST_CASE("carving: p = 0 leaves the surface, p = 1 moves it by the full depth (ball, torus; depth and intensity modes)", "[cavity]")
+TEST_CASE("carving: p = 0 leaves the surface, p = 1 moves it by the full depth (ball, torus, depth and intensity modes)", "[cavity]")
 {
     const Model ball(models::ball(101)), torus(models::torus(101));
     CarveOptions co;

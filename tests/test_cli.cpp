@@ -156,9 +156,17 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
         std::ofstream(junk) << "not an image";
         std::ofstream(dir.file("junk.nii")) << "not a volume";
     }
+    {
+        // dim[0] = 9 (byte 40): nifticlib prints "** ERROR: ... bad dim[0]" itself; the user sees one line.
+        std::ifstream in(ball, std::ios::binary);
+        std::string b((std::istreambuf_iterator<char>(in)), {});
+        b[40] = 9, b[41] = 0;
+        std::ofstream(dir.file("dim9.nii"), std::ios::binary) << b;
+    }
     const std::string out = dir.file("out.png");
     const std::vector<BadInput> cases = {
         {"info '" + dir.file("nope.nii") + "'", "", dir.file("nope.nii") + ": no such file"},
+        {"info '" + dir.file("dim9.nii") + "'", "", dir.file("dim9.nii") + ": not a readable NIfTI file (bad or truncated header)"},
         {"info '" + dir.file("junk.nii") + "'", "", dir.file("junk.nii") + ": truncated: 12 bytes"},
         {"info '" + ball + "' --raw-dims 2,2", "", "--raw-dims: expected 3 numbers"},
         {"info '" + ball + "' --raw-dims 40,40,40", "", ball + ": truncated: "},
@@ -178,6 +186,15 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
         {"probe '" + ball + "' --iso 0 --pattern-size 5 --box 0,0,0,20,20,20", "1 2\n", "stdin line 1: expected three numbers"},
     };
     check_bad_input(cases, dir);
+    // A good NRRD whose raw data file runs on past its samples: read without teem's warning.
+    {
+        std::ofstream(dir.file("long.raw"), std::ios::binary) << std::string(8 * 8 * 8 + 100, '\1');
+        std::ofstream(dir.file("long.nhdr")) << "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\ndata file: long.raw\n\n";
+        const auto r = run_homotex("info '" + dir.file("long.nhdr") + "'");
+        CHECK(r.exit_code == 0);
+        CHECK(r.err.find("WARNING") == std::string::npos);   // teem's ("finished reading raw data, but file not at EOF")
+        CHECK(r.err.find("homotex: warning: ") == 0);         // (homotex's own: a constant volume has no background)
+    }
     // The edge-condition check fails (exit 3) on the ramp, which is not edge-compatible.
     REQUIRE(run_homotex("models ramp --size 64 -o '" + dir.file("ramp.png") + "'").exit_code == 0);
     const auto chk = run_homotex("pattern check '" + dir.file("ramp.png") + "'");
@@ -239,13 +256,14 @@ TEST_CASE("extract writes a closed mesh and reports it, bad input gets one line"
     check_bad_input(cases, dir);
 }
 
-TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a warning", "[cli][bake]")
+TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get a warning", "[cli][bake]")
 {
     TempDir dir("bake");
     const std::string ball = dir.file("ball.nii.gz"), ramp = dir.file("ramp.png"), out = dir.file("ball.glb"), report = dir.file("ball.json");
     REQUIRE(run_homotex("models ball --size 41 -o '" + ball + "'").exit_code == 0);
     REQUIRE(run_homotex("models ramp --size 128 -o '" + ramp + "'").exit_code == 0);
-    const auto r = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + ramp + "' --pattern-size 3 -o '" + out + "' --report '" + report +
+    // (Pattern size 2 on the ball of radius 16: the ratio of MATH.md §7's ball, where the size holds.)
+    const auto r = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + ramp + "' --pattern-size 2 -o '" + out + "' --report '" + report +
                                "' --unlit --camera eye=20,-40,20:target=20,20,20:fov=35 --threads 1");
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
@@ -256,8 +274,11 @@ TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a w
     test::check_validator_clean(out);
     std::ifstream in(report);
     const nlohmann::json j = nlohmann::json::parse(in);
-    CHECK(j["parameters"]["pattern_size"] == 3.0);
-    CHECK(j["parameters"]["texel_size"] == Approx(3.0 / 64));
+    CHECK(j["parameters"]["pattern_size"] == 2.0);
+    // The automatic texel: the page-filling size, within 64 texels per instance and the pattern's
+    // own 128 pixels.
+    CHECK(j["parameters"]["texel_size"].get<double>() >= 2.0 / 128 * (1 - 1e-9));
+    CHECK(j["parameters"]["texel_size"].get<double>() <= 2.0 / 64 * (1 + 1e-9));
     CHECK(j["parameters"]["mapping"] == "homotopy");
     CHECK(j["mesh"]["closed_manifold"] == true);
     CHECK(j["atlas"]["pages"].size() == 1);
@@ -268,7 +289,7 @@ TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a w
     CHECK(j["scale"]["area_median"].get<double>() == Approx(1).margin(0.05));
     for (const char* stage : {"read", "extract", "decimate", "atlas", "bake", "write", "total"}) CHECK(j["seconds"].contains(stage));
     // --fix-edges reconciles instead, and says so on stdout.
-    const auto f = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + ramp + "' --pattern-size 3 --fix-edges -o '" + dir.file("fixed.gltf") + "'");
+    const auto f = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + ramp + "' --pattern-size 2 --fix-edges -o '" + dir.file("fixed.gltf") + "'");
     CHECK(f.exit_code == 0);
     CHECK(f.err.empty());
     CHECK(f.out.find("reconciled (--fix-edges)") != std::string::npos);
@@ -276,7 +297,7 @@ TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a w
     // An atlas that would need more than 4 small pages at 64 texels per instance: the texel size
     // is raised, with a warning, until it fits.
     REQUIRE(run_homotex("models skin --size 64 -o '" + dir.file("skin.png") + "'").exit_code == 0);
-    const auto w = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 3 --max-texture 256 -o '" +
+    const auto w = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 -o '" +
                                dir.file("small.glb") + "' --report '" + dir.file("small.json") + "'");
     INFO(w.err);
     REQUIRE(w.exit_code == 0);
@@ -285,11 +306,11 @@ TEST_CASE("bake writes a validated glTF and its report; the ramp's edges get a w
     std::ifstream sin(dir.file("small.json"));
     const nlohmann::json sj = nlohmann::json::parse(sin);
     CHECK(sj["atlas"]["pages"].size() <= 4);
-    CHECK(sj["parameters"]["texel_size"].get<double>() > 3.0 / 64);
+    CHECK(sj["parameters"]["texel_size"].get<double>() > 2.0 / 64);
     // The same as .gltf: one image file per page (encoded side by side), each of its page's size,
     // and the same pixels as the .glb's.
     REQUIRE(sj["atlas"]["pages"].size() > 1);
-    const auto wg = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 3 --max-texture 256 -o '" +
+    const auto wg = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 -o '" +
                                 dir.file("small.gltf") + "'");
     REQUIRE(wg.exit_code == 0);
     tinygltf::TinyGLTF loader;

@@ -369,7 +369,7 @@ TEST_CASE("fill_cavities: a grid longer than 2^21 samples along x is walked to i
     CHECK(out.data[v.index(cavity - 2, 1, 1)] == 0.0f);
 }
 
-TEST_CASE("fill_cavities: a distance field's outside is all exterior; a hollow ball's hollow is filled, its outside is not", "[extract]")
+TEST_CASE("fill_cavities: a distance field's outside is all exterior, a hollow ball's hollow is filled, its outside is not", "[extract]")
 {
     // The air level comes from the value next to the surface (two steps outside it on rays from the
     // faces), not from the field's extreme: on a signed distance nothing of the real outside is

@@ -175,7 +175,7 @@ TEST_CASE("measure_scale sees the slope on the measured point's side of a fold o
         }
 }
 
-TEST_CASE("the smoothing width, chosen: the ball needs no smoothing; a noisy ball gets the smallest width that holds the bounds", "[mapping]")
+TEST_CASE("the smoothing width, chosen: the ball needs no smoothing, a noisy ball gets the smallest width that holds the bounds", "[mapping]")
 {
     // The ball of MATH.md §7 at 5 units per instance: the volume itself holds (p5 0.89, p95 1.13).
     const models::VolumeModel ball = models::ball(101);

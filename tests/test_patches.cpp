@@ -127,7 +127,7 @@ TEST_CASE("patches: the tessellation stays within its chordal error and is welde
     }
 }
 
-TEST_CASE("patches: with the curvature blended across joins the pattern is continuous there; without, it steps", "[patches]")
+TEST_CASE("patches: with the curvature blended across joins the pattern is continuous there, without it steps", "[patches]")
 {
     std::vector<BezierPatch> P = models::utah_teapot();
     const PatchTopology topo = orient_patches(P, 1e-9);

@@ -241,6 +241,16 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
              patch<float>(b, 352 + 4 * 7, nan), patch<float>(b, 352 + 4 * 9, inf);
          }),
          ": 2 voxels are NaN or Inf (first at voxel 2,1,0); fix the data or mask them before use"},
+        // vox_offset (byte 108) as stored: nifticlib would read 348 instead, every voxel one off.
+        {variant("offset0.nii", [](std::string& b) { patch<float>(b, 108, 0.f); }), ": invalid vox_offset 0 (the voxels' place in the file; at least 352"},
+        {variant("offset_neg.nii", [](std::string& b) { patch<float>(b, 108, -16.f); }), ": invalid vox_offset -16 "},
+        {variant("offset_nan.nii", [](std::string& b) { patch<float>(b, 108, std::numeric_limits<float>::quiet_NaN()); }), ": invalid vox_offset nan "},
+        {variant("offset_far.nii", [](std::string& b) { patch<float>(b, 108, 1e30f); }), ": invalid vox_offset 1e+30 "},
+        // srow_x[0] (byte 280) of the sform homotex writes.
+        {variant("sform_nan.nii", [](std::string& b) { patch<float>(b, 280, std::numeric_limits<float>::quiet_NaN()); }),
+         ": the sform orientation has a NaN or Inf entry (row 0, column 0)"},
+        {variant("sform_inf.nii", [](std::string& b) { patch<float>(b, 312 + 12, std::numeric_limits<float>::infinity()); }),
+         ": the sform orientation has a NaN or Inf entry (row 2, column 3)"},
     };
     for (const Case& c : cases) {
         INFO(c.path);
@@ -253,6 +263,39 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
             CHECK(m.find('\n') == std::string::npos);
         }
     }
+    // Compressed NIfTI: a deflate stream broken mid-file, a wrong CRC, a stream cut short (a
+    // volume of noise, 64 KB compressed: the header's read does not reach the damage).
+    Volume noise;
+    noise.nx = noise.ny = noise.nz = 40;
+    noise.data.resize(noise.size());
+    std::uint32_t state = 12345;
+    for (float& x : noise.data) x = float((state = state * 1664525u + 1013904223u) >> 8);
+    write_nifti(dir.file("good.nii.gz"), noise);
+    write_nifti(dir.file("good_noise.nii"), noise);
+    const std::string gz = read_bytes(dir.file("good.nii.gz"));
+    REQUIRE(gz.size() > 100);
+    std::string broken = gz, crc = gz, cut = gz;
+    for (std::size_t i = gz.size() / 2; i < gz.size() / 2 + 8; ++i) broken[i] = char(~broken[i]);
+    crc[gz.size() - 8] = char(crc[gz.size() - 8] ^ 0x5a);   // the trailer: CRC-32, then the length
+    cut.resize(gz.size() - 20);
+    const struct {
+        std::string name, data, message;
+    } gz_cases[] = {{"broken.nii.gz", broken, ": corrupt compressed data: "}, {"crc.nii.gz", crc, ": corrupt compressed data: incorrect data check"},
+                    {"cutgz.nii.gz", cut, ": truncated: voxel data has "}};
+    for (const auto& c : gz_cases) {
+        write_bytes(dir.file(c.name), c.data);
+        INFO(c.name);
+        CHECK_THROWS_WITH(read_volume(dir.file(c.name)), Catch::StartsWith(dir.file(c.name) + c.message));
+    }
+    CHECK(read_volume(dir.file("good.nii.gz")).data == read_volume(dir.file("good_noise.nii")).data);
+    // NRRD: a spatial axis with no spacing ("nan", which teem would read as 1), a colour axis
+    // taken for a spatial one.
+    write_bytes(dir.file("long.raw"), std::string(3 * 8 * 8, '\1'));
+    write_bytes(dir.file("nan.nhdr"), "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3 8 8\nspacings: nan 1 1\nencoding: raw\ndata file: long.raw\n\n");
+    CHECK_THROWS_WITH(read_volume(dir.file("nan.nhdr")), dir.file("nan.nhdr") + ": spacings: axis 0 has none (nan); give every spatial axis its spacing");
+    write_bytes(dir.file("rgb.nhdr"), "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3 8 8\nkinds: RGB-color domain domain\nencoding: raw\ndata file: long.raw\n\n");
+    CHECK_THROWS_WITH(read_volume(dir.file("rgb.nhdr")),
+                      dir.file("rgb.nhdr") + ": axis 0 is of kind RGB-color, not a spatial axis; homotex reads single 3-D scalar volumes");
     // NRRD: a truncated data file, a zero spacing, an unsupported type, a missing detached file.
     write_bytes(dir.file("cut.raw"), std::string(10, '\0'));
     write_bytes(dir.file("cut.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
@@ -322,7 +365,7 @@ TEST_CASE("the suggested iso: a scan's outer edge, a smooth field's zero level, 
     CHECK(one.percentiles == two.percentiles);
 }
 
-TEST_CASE("the suggested iso of a label map is the boundary between background and all labels; a crop with no background is cautioned", "[io]")
+TEST_CASE("the suggested iso of a label map is the boundary between background and all labels, and a crop with no background is cautioned", "[io]")
 {
     // Background 0 around three blocks labelled 3, 5 and 9, touching each other: the boundary
     // between background and every label is midway to the smallest label, 1.5, not a step between
