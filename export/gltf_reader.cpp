@@ -4,17 +4,22 @@
 #include "core/file_util.h"
 #include "core/image.h"
 
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
 #include <Eigen/Geometry>
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 
 namespace homotex {
 
 namespace {
+
+// The most elements an accessor may have to be read (2^28: 4 GB of float positions).
+constexpr std::size_t max_gltf_elements = std::size_t(1) << 28;
 
 struct Decoded {
     std::vector<Image> images;
@@ -43,6 +48,57 @@ bool decode_image(tinygltf::Image* image, const int index, std::string* err, std
     return true;
 }
 
+// What tinygltf lets pass as if absent: a bufferView's byteStride that is no unsigned number
+// (negative, fractional) is read as "tightly packed". Checked in the file's own JSON (a .glb's
+// first chunk), which is not trusted either: a chunk length past the file is refused.
+void check_strides(const std::string& path, bool binary)
+{
+    std::ifstream f(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(f)), {});
+    std::string json = bytes;
+    if (binary) {
+        if (bytes.size() < 20) return;   // tinygltf has refused it already
+        std::uint32_t length = 0;
+        std::memcpy(&length, bytes.data() + 12, 4);
+        if (length > bytes.size() - 20) throw InputError(path, "its JSON chunk's length runs past the end of the file");
+        json = bytes.substr(20, length);
+    }
+    const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("bufferViews") || !j["bufferViews"].is_array()) return;
+    for (std::size_t i = 0; i < j["bufferViews"].size(); ++i) {
+        const nlohmann::json& v = j["bufferViews"][i];
+        if (!v.is_object() || !v.contains("byteStride")) continue;
+        const nlohmann::json& s = v["byteStride"];
+        if (!s.is_number_unsigned()) throw InputError(path, "bufferView " + std::to_string(i) + ": byteStride " + s.dump() + " (glTF: a multiple of 4 from 4 to 252)");
+    }
+}
+
+// Where an accessor's elements start in their buffer, and the stride between them, with every
+// size, offset and count the file gives checked before use (none may wrap a size_t): the view
+// within its buffer, the accessor within its view, a stride of glTF's 4 to 252 bytes, the last
+// element within the view. `element`: the bytes of one element.
+struct Span {
+    std::size_t start = 0, stride = 0;
+};
+Span accessor_span(const tinygltf::Model& m, const tinygltf::Accessor& a, std::size_t element, const std::string& path, const std::string& what)
+{
+    if (a.bufferView < 0 || std::size_t(a.bufferView) >= m.bufferViews.size()) throw InputError(path, what + ": its bufferView does not exist");
+    const tinygltf::BufferView& v = m.bufferViews[std::size_t(a.bufferView)];
+    if (v.buffer < 0 || std::size_t(v.buffer) >= m.buffers.size()) throw InputError(path, what + ": its buffer does not exist");
+    const std::size_t size = m.buffers[std::size_t(v.buffer)].data.size();
+    if (v.byteOffset > size || v.byteLength > size - v.byteOffset) throw InputError(path, what + ": its bufferView reaches past the end of its buffer");
+    if (v.byteStride != 0 && (v.byteStride < 4 || v.byteStride > 252 || v.byteStride % 4 != 0))
+        throw InputError(path, what + ": byteStride " + std::to_string(static_cast<long long>(v.byteStride)) + " (glTF: a multiple of 4 from 4 to 252)");
+    const std::size_t stride = v.byteStride ? v.byteStride : element;
+    if (v.byteStride != 0 && v.byteStride < element) throw InputError(path, what + ": byteStride " + std::to_string(v.byteStride) + " is shorter than an element");
+    if (a.byteOffset > v.byteLength || element > v.byteLength - a.byteOffset) {
+        if (a.count == 0) return {v.byteOffset, stride};
+        throw InputError(path, what + " reaches past the end of its bufferView");
+    }
+    if (a.count > 0 && (a.count - 1) > (v.byteLength - a.byteOffset - element) / stride) throw InputError(path, what + " reaches past the end of its bufferView");
+    return {v.byteOffset + a.byteOffset, stride};
+}
+
 // The float values of an accessor, `comps` per element (normalized integers scaled to 0..1 or
 // -1..1 as glTF defines).
 std::vector<float> read_floats(const tinygltf::Model& m, int accessor, int comps, const std::string& path, const char* what)
@@ -50,16 +106,13 @@ std::vector<float> read_floats(const tinygltf::Model& m, int accessor, int comps
     const tinygltf::Accessor& a = m.accessors.at(std::size_t(accessor));
     const int n_comps = tinygltf::GetNumComponentsInType(std::uint32_t(a.type));
     if (n_comps != comps) throw InputError(path, std::string(what) + " has " + std::to_string(n_comps) + " components, expected " + std::to_string(comps));
-    std::vector<float> out(a.count * std::size_t(comps), 0.0f);
-    if (a.bufferView < 0) return out;   // all zeros (sparse accessors are not read)
-    const tinygltf::BufferView& v = m.bufferViews.at(std::size_t(a.bufferView));
-    const tinygltf::Buffer& b = m.buffers.at(std::size_t(v.buffer));
+    if (a.count > max_gltf_elements) throw InputError(path, std::string(what) + ": count " + std::to_string(a.count) + " is past what homotex reads (" + std::to_string(max_gltf_elements) + ")");
+    if (a.bufferView < 0) return std::vector<float>(a.count * std::size_t(comps), 0.0f);   // all zeros (sparse accessors are not read)
     const int csize = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
     if (csize <= 0) throw InputError(path, std::string(what) + " has an unknown component type");
-    const std::size_t stride = v.byteStride ? v.byteStride : std::size_t(csize * comps);
-    const std::size_t start = v.byteOffset + a.byteOffset;
-    if (a.count && start + (a.count - 1) * stride + std::size_t(csize * comps) > b.data.size())
-        throw InputError(path, std::string(what) + " reaches past the end of its buffer");
+    const auto [start, stride] = accessor_span(m, a, std::size_t(csize * comps), path, what);
+    const tinygltf::Buffer& b = m.buffers[std::size_t(m.bufferViews[std::size_t(a.bufferView)].buffer)];
+    std::vector<float> out(a.count * std::size_t(comps), 0.0f);
     for (std::size_t i = 0; i < a.count; ++i)
         for (int c = 0; c < comps; ++c) {
             const unsigned char* p = b.data.data() + start + i * stride + std::size_t(c * csize);
@@ -91,12 +144,11 @@ std::vector<std::uint32_t> read_indices(const tinygltf::Model& m, int accessor, 
 {
     const tinygltf::Accessor& a = m.accessors.at(std::size_t(accessor));
     if (a.type != TINYGLTF_TYPE_SCALAR || a.bufferView < 0) throw InputError(path, "indices are not a scalar accessor with data");
-    const tinygltf::BufferView& v = m.bufferViews.at(std::size_t(a.bufferView));
-    const tinygltf::Buffer& b = m.buffers.at(std::size_t(v.buffer));
+    if (a.count > max_gltf_elements) throw InputError(path, "indices: count " + std::to_string(a.count) + " is past what homotex reads (" + std::to_string(max_gltf_elements) + ")");
     const int csize = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
-    const std::size_t stride = v.byteStride ? v.byteStride : std::size_t(csize);
-    const std::size_t start = v.byteOffset + a.byteOffset;
-    if (a.count && start + (a.count - 1) * stride + std::size_t(csize) > b.data.size()) throw InputError(path, "indices reach past the end of their buffer");
+    if (csize <= 0) throw InputError(path, "indices must be unsigned byte, short or int");
+    const auto [start, stride] = accessor_span(m, a, std::size_t(csize), path, "indices");
+    const tinygltf::Buffer& b = m.buffers[std::size_t(m.bufferViews[std::size_t(a.bufferView)].buffer)];
     std::vector<std::uint32_t> out(a.count);
     for (std::size_t i = 0; i < a.count; ++i) {
         const unsigned char* p = b.data.data() + start + i * stride;
@@ -156,6 +208,7 @@ GltfScene read_gltf(const std::string& path)
     std::string err, warn;
     const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
     if (!ok) throw InputError(path, "cannot read glTF: " + one_line(err.empty() ? warn : err));
+    check_strides(path, binary);
 
     GltfScene s;
     const tinygltf::Value& extras = model.asset.extras;
@@ -184,8 +237,13 @@ GltfScene read_gltf(const std::string& path)
     const int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;
     if (model.scenes.empty()) throw InputError(path, "has no scene");
     if (std::size_t(scene_index) >= model.scenes.size()) throw InputError(path, "its default scene does not exist");
+    // glTF's nodes form strict trees: a node reached twice (a cycle, or two parents) is refused
+    // before it could be walked exponentially often.
+    std::vector<char> reached(model.nodes.size(), 0);
     std::function<void(int, const Eigen::Affine3d&, int)> visit = [&](int ni, const Eigen::Affine3d& parent, int depth) {
-        if (ni < 0 || std::size_t(ni) >= model.nodes.size() || depth > 64) throw InputError(path, "has a node tree that is not a tree");
+        if (ni < 0 || std::size_t(ni) >= model.nodes.size()) throw InputError(path, "node " + std::to_string(ni) + " does not exist");
+        if (reached[std::size_t(ni)] || depth > 64) throw InputError(path, "has a node tree that is not a tree (node " + std::to_string(ni) + " is reached twice)");
+        reached[std::size_t(ni)] = 1;
         const tinygltf::Node& n = model.nodes[std::size_t(ni)];
         const Eigen::Affine3d t = parent * node_transform(n);
         const Eigen::Affine3d T = to_out * t;

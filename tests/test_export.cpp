@@ -1,5 +1,7 @@
 // export/: glTF through tinygltf, checked by the Khronos validator and read back.
 #include "core/volume_io.h"
+#include "core/error.h"
+#include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
 #include "core/png.h"
 #include "extract/components.h"
@@ -114,3 +116,75 @@ TEST_CASE("the MRI head as .glb: valid, upright and life-sized", "[export][mri]"
     CHECK(analyze_mesh(back).volume > 0);
 }
 
+
+TEST_CASE("glTF reader: sizes, offsets, strides and node graphs from the file are checked before use", "[export]")
+{
+    test::TempDir dir("gltf_bad");
+    // One triangle: three float positions (36 bytes) then three unsigned short indices (6 bytes),
+    // in a base64 data URI.
+    std::string bin(44, '\0');
+    const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    const std::uint16_t idx[3] = {0, 1, 2};
+    std::memcpy(bin.data(), pos, 36);
+    std::memcpy(bin.data() + 36, idx, 6);
+    static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string enc;
+    for (std::size_t i = 0; i < bin.size(); i += 3) {
+        const std::uint32_t v = std::uint32_t(std::uint8_t(bin[i])) << 16 | (i + 1 < bin.size() ? std::uint32_t(std::uint8_t(bin[i + 1])) << 8 : 0) |
+                                (i + 2 < bin.size() ? std::uint32_t(std::uint8_t(bin[i + 2])) : 0);
+        enc += b64[v >> 18 & 63];
+        enc += b64[v >> 12 & 63];
+        enc += i + 1 < bin.size() ? b64[v >> 6 & 63] : '=';
+        enc += i + 2 < bin.size() ? b64[v & 63] : '=';
+    }
+    auto gltf = [&](const std::string& pos_accessor, const std::string& pos_view, const std::string& nodes, const std::string& scene_nodes) {
+        return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":)" + scene_nodes + R"(}],"nodes":)" + nodes +
+               R"(,"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"accessors":[)" + pos_accessor +
+               R"(,{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],"bufferViews":[)" + pos_view +
+               R"(,{"buffer":0,"byteOffset":36,"byteLength":6}],"buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,)" + enc + R"("}]})";
+    };
+    const std::string acc = R"({"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]})";
+    const std::string view = R"({"buffer":0,"byteLength":36})";
+    const std::string one_node = R"([{"mesh":0}])";
+    auto write = [&](const std::string& name, const std::string& text) {
+        std::ofstream(dir.file(name)) << text;
+        return dir.file(name);
+    };
+    const GltfScene good = read_gltf(write("good.gltf", gltf(acc, view, one_node, "[0]")));
+    REQUIRE(good.asset.parts.size() == 1);
+    CHECK(good.asset.parts[0].triangle_count() == 1);
+    const struct {
+        std::string name, text, says;
+    } cases[] = {
+        // A count whose size wraps 2^64 (x 12 bytes), past the reader's limit.
+        {"count.gltf", gltf(R"({"bufferView":0,"componentType":5126,"count":1537228672809129302,"type":"VEC3"})", view, one_node, "[0]"),
+         "POSITION: count 1537228672809129302 is past what homotex reads"},
+        {"long.gltf", gltf(R"({"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"})", view, one_node, "[0]"), "POSITION reaches past the end of its bufferView"},
+        // An accessor offset near 2^64: start + length would wrap.
+        {"offset.gltf", gltf(R"({"bufferView":0,"byteOffset":18446744073709551600,"componentType":5126,"count":3,"type":"VEC3"})", view, one_node, "[0]"),
+         "POSITION reaches past the end of its bufferView"},
+        {"view.gltf", gltf(acc, R"({"buffer":0,"byteOffset":40,"byteLength":36})", one_node, "[0]"), "POSITION: its bufferView reaches past the end of its buffer"},
+        // (tinygltf reads a negative stride as none, and refuses one under 4 itself.)
+        {"stride.gltf", gltf(acc, R"({"buffer":0,"byteLength":36,"byteStride":-4})", one_node, "[0]"), "bufferView 0: byteStride -4 (glTF: a multiple of 4 from 4 to 252)"},
+        {"stride6.gltf", gltf(acc, R"({"buffer":0,"byteLength":36,"byteStride":6})", one_node, "[0]"), "cannot read glTF: Invalid `byteStride' value"},
+        // A node graph that reuses nodes (children [1, 1]): glTF's nodes are strict trees.
+        {"dag.gltf", gltf(acc, view, R"([{"children":[1,1]},{"mesh":0}])", "[0]"), "has a node tree that is not a tree (node 1 is reached twice)"},
+        {"cycle.gltf", gltf(acc, view, R"([{"children":[1]},{"children":[0],"mesh":0}])", "[0]"), "has a node tree that is not a tree (node 0 is reached twice)"},
+    };
+    for (const auto& c : cases) {
+        INFO(c.name);
+        const std::string file = write(c.name, c.text);
+        try {
+            read_gltf(file);
+            FAIL("no error");
+        } catch (const InputError& e) {
+            const std::string m = e.what();
+            INFO(m);
+            CHECK(m.rfind(file + ": ", 0) == 0);
+            CHECK(m.find(c.says) != std::string::npos);
+            CHECK(m.find('\n') == std::string::npos);
+        } catch (const std::exception& e) {
+            FAIL(std::string("not an InputError: ") + e.what());
+        }
+    }
+}
