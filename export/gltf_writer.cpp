@@ -10,6 +10,7 @@
 
 #include <oneapi/tbb/parallel_for.h>
 
+#include <cctype>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -103,6 +104,19 @@ tinygltf::Value to_value(const nlohmann::json& j)
 // than 6 on the head's atlas and faster; the bands deflated on all threads: the head's page 0.5 s
 // faster than through OpenImageIO's libpng, the same pixels), JPEG by libjpeg-turbo at quality 98.
 std::vector<unsigned char> encode(const Image& img, bool jpeg) { return jpeg ? encode_jpeg(img) : encode_png(img, 1); }
+
+// A file name as a URI reference (RFC 3986): every byte but the unreserved ones percent-encoded,
+// so that "%", "#", "?", "+" and spaces in an output's name survive a reader's decoding.
+std::string uri_of(const std::string& name)
+{
+    static const char* hex = "0123456789ABCDEF";
+    std::string u;
+    for (const unsigned char c : name) {
+        if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') u += char(c);
+        else u += '%', u += hex[c >> 4], u += hex[c & 15];
+    }
+    return u;
+}
 
 // Writes bytes to path through a temporary name.
 void write_bytes(const std::string& path, const unsigned char* data, std::size_t size)
@@ -226,7 +240,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
                 im.bufferView = add_view(model, append(buf, bytes.data(), bytes.size()), bytes.size(), 0);
                 model.bufferViews.back().target = 0;
             } else {
-                im.uri = im.name + (opt.jpeg ? ".jpg" : ".png");
+                im.uri = uri_of(im.name + (opt.jpeg ? ".jpg" : ".png"));
             }
             model.images.push_back(im);
             image_part.push_back(pi);
@@ -300,14 +314,14 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         write_bytes((dir / bin).string(), buf.data(), buf.size());
         written.push_back(dir / bin);
         for (std::size_t i = 0; i < model.images.size(); ++i) {
-            const std::filesystem::path img = dir / model.images[i].uri;
+            const std::filesystem::path img = dir / (model.images[i].name + (opt.jpeg ? ".jpg" : ".png"));
             const std::vector<unsigned char>& bytes = encoded[image_part[i]];
             write_bytes(img.string(), bytes.data(), bytes.size());
             written.push_back(img);
         }
         // tinygltf writes a buffer with a uri to that file itself: give it the data and the name,
         // and let it write into a scratch copy we then discard.
-        model.buffers[0].uri = bin;
+        model.buffers[0].uri = uri_of(bin);
         write_atomically(path, [&](const std::string& tmp) {
             const std::filesystem::path scratch = std::filesystem::path(tmp).parent_path() / ("." + stem + ".scratch" + std::to_string(::getpid()));
             std::filesystem::create_directory(scratch);

@@ -335,6 +335,15 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
                 differ += int(gi.image[px * std::size_t(gi.component) + std::size_t(c)]) != int(std::lround(page.pixels[px * std::size_t(page.channels) + std::size_t(c)] * 255));
         CHECK(differ == 0);
     }
+    // A .gltf whose name holds characters a URI reserves ("%", "#", "+", a space): its .bin and
+    // pages are written under the plain name, referred to percent-encoded, and read back.
+    const std::string odd = dir.file("odd %41#+ name.gltf");
+    REQUIRE(run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 -o '" + odd + "'").exit_code == 0);
+    CHECK(std::filesystem::exists(dir.file("odd %41#+ name.bin")));
+    CHECK(std::filesystem::exists(dir.file("odd %41#+ name_0.png")));
+    const GltfScene back = read_gltf(odd);
+    CHECK(back.asset.parts.size() == sj["atlas"]["pages"].size());
+    CHECK(back.asset.textures.size() == sj["atlas"]["pages"].size());
 }
 
 TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and no output", "[cli][bake]")
