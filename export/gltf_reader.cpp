@@ -48,10 +48,42 @@ bool decode_image(tinygltf::Image* image, const int index, std::string* err, std
     return true;
 }
 
-// What tinygltf lets pass as if absent: a bufferView's byteStride that is no unsigned number
-// (negative, fractional) is read as "tightly packed". Checked in the file's own JSON (a .glb's
-// first chunk), which is not trusted either: a chunk length past the file is refused.
-void check_strides(const std::string& path, bool binary)
+// tinygltf's file access for a .gltf's external buffers and images: only files inside the asset's
+// own folder (its canonical path, the user data) are read. A URI that leads out of it ("../",
+// percent-encoded or not, which tinygltf decodes first; a symbolic link) or is absolute is
+// refused by name, not reported as a missing file.
+bool exists_for_reader(const std::string&, void*) { return true; }   // (read_inside tells what is wrong)
+std::string expand_nothing(const std::string& p, void*) { return p; }
+bool read_inside(std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user)
+{
+    const std::filesystem::path& folder = *static_cast<const std::filesystem::path*>(user);
+    std::error_code ec;
+    const std::filesystem::path real = std::filesystem::weakly_canonical(file, ec);
+    const auto [f, r] = std::mismatch(folder.begin(), folder.end(), real.begin(), real.end());
+    if (ec || f != folder.end() || r == real.end()) {
+        if (err) *err += "the URI of " + file + " leads outside the asset's folder";
+        return false;
+    }
+    std::ifstream in(real, std::ios::binary);
+    if (!in) {
+        if (err) *err += "file not found: " + real.string();
+        return false;
+    }
+    out->assign(std::istreambuf_iterator<char>(in), {});
+    return true;
+}
+bool write_nowhere(std::string* err, const std::string&, const std::vector<unsigned char>&, void*)
+{
+    if (err) *err += "the reader writes no files";
+    return false;
+}
+
+// What tinygltf lets pass or misreports, checked in the file's own JSON (a .glb's first chunk,
+// whose length is not trusted either) before tinygltf reads it: a bufferView's byteStride that is
+// no unsigned number (negative, fractional; tinygltf reads it as "tightly packed"), and an
+// absolute URI or one with a scheme other than data: (tinygltf looks for it inside the folder
+// and says "File not found").
+void check_json(const std::string& path, bool binary)
 {
     std::ifstream f(path, std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(f)), {});
@@ -70,6 +102,18 @@ void check_strides(const std::string& path, bool binary)
         if (!v.is_object() || !v.contains("byteStride")) continue;
         const nlohmann::json& s = v["byteStride"];
         if (!s.is_number_unsigned()) throw InputError(path, "bufferView " + std::to_string(i) + ": byteStride " + s.dump() + " (glTF: a multiple of 4 from 4 to 252)");
+    }
+    for (const char* kind : {"buffers", "images"}) {
+        if (!j.contains(kind) || !j[kind].is_array()) continue;
+        for (std::size_t i = 0; i < j[kind].size(); ++i) {
+            const nlohmann::json& e = j[kind][i];
+            if (!e.is_object() || !e.contains("uri") || !e["uri"].is_string()) continue;
+            const std::string uri = e["uri"].get<std::string>();
+            if (uri.rfind("data:", 0) == 0) continue;
+            const std::size_t colon = uri.find(':'), slash = uri.find('/');
+            if (!uri.empty() && (uri[0] == '/' || uri[0] == '\\' || (colon != std::string::npos && (slash == std::string::npos || colon < slash))))
+                throw InputError(path, std::string(kind) + " " + std::to_string(i) + ": the URI " + uri + " is absolute; homotex reads files beside the asset only");
+        }
     }
 }
 
@@ -204,11 +248,15 @@ GltfScene read_gltf(const std::string& path)
     tinygltf::TinyGLTF loader;
     Decoded decoded;
     loader.SetImageLoader(decode_image, &decoded);
+    std::error_code fec;
+    std::filesystem::path folder = std::filesystem::canonical(std::filesystem::absolute(path).parent_path(), fec);
+    if (fec) folder = std::filesystem::absolute(path).parent_path();
+    loader.SetFsCallbacks({&exists_for_reader, &expand_nothing, &read_inside, &write_nowhere, &folder});
+    check_json(path, binary);
     tinygltf::Model model;
     std::string err, warn;
     const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
     if (!ok) throw InputError(path, "cannot read glTF: " + one_line(err.empty() ? warn : err));
-    check_strides(path, binary);
 
     GltfScene s;
     const tinygltf::Value& extras = model.asset.extras;

@@ -17,9 +17,11 @@
 #include <oneapi/tbb/global_control.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 using namespace homotex;
@@ -117,7 +119,7 @@ TEST_CASE("the MRI head as .glb: valid, upright and life-sized", "[export][mri]"
 }
 
 
-TEST_CASE("glTF reader: sizes, offsets, strides and node graphs from the file are checked before use", "[export]")
+TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the file are checked before use", "[export]")
 {
     test::TempDir dir("gltf_bad");
     // One triangle: three float positions (36 bytes) then three unsigned short indices (6 bytes),
@@ -171,6 +173,35 @@ TEST_CASE("glTF reader: sizes, offsets, strides and node graphs from the file ar
         {"dag.gltf", gltf(acc, view, R"([{"children":[1,1]},{"mesh":0}])", "[0]"), "has a node tree that is not a tree (node 1 is reached twice)"},
         {"cycle.gltf", gltf(acc, view, R"([{"children":[1]},{"children":[0],"mesh":0}])", "[0]"), "has a node tree that is not a tree (node 0 is reached twice)"},
     };
+    // External buffers: beside the asset it reads; out of its folder (plain or percent-encoded
+    // "../") or absolute it refuses by name.
+    std::filesystem::create_directory(dir.path / "sub");
+    std::ofstream(dir.file("outside.bin"), std::ios::binary) << bin;
+    std::ofstream(dir.file("sub/inside.bin"), std::ios::binary) << bin;
+    const std::string data_uri = "data:application/octet-stream;base64," + enc;
+    auto external = [&](const std::string& uri) {
+        std::string t = gltf(acc, view, one_node, "[0]");
+        t.replace(t.find(data_uri), data_uri.size(), uri);
+        return t;
+    };
+    CHECK(read_gltf(write("sub/inside.gltf", external("inside.bin"))).asset.parts[0].triangle_count() == 1);
+    for (const auto& [name, uri, says] : std::vector<std::array<std::string, 3>>{{"sub/up.gltf", "../outside.bin", "leads outside the asset's folder"},
+                                                                                {"sub/up_encoded.gltf", "..%2Foutside.bin", "leads outside the asset's folder"},
+                                                                                {"sub/absolute.gltf", dir.file("outside.bin"), "buffers 0: the URI " + dir.file("outside.bin") + " is absolute"},
+                                                                                {"sub/scheme.gltf", "file:///etc/hostname", "is absolute"}}) {
+        INFO(name);
+        const std::string file = write(name, external(uri));
+        try {
+            read_gltf(file);
+            FAIL("no error");
+        } catch (const InputError& e) {
+            const std::string m = e.what();
+            INFO(m);
+            CHECK(m.rfind(file + ": ", 0) == 0);
+            CHECK(m.find(says) != std::string::npos);
+            CHECK(m.find('\n') == std::string::npos);
+        }
+    }
     for (const auto& c : cases) {
         INFO(c.name);
         const std::string file = write(c.name, c.text);
