@@ -4,6 +4,21 @@
 
 #include <cstdio>
 #include <exception>
+#include <new>
+#include <stdexcept>
+#include <string>
+
+namespace {
+// The input the command was given (its first positional argument), to name in errors that reach
+// main without one: an allocation that failed, an index a library found out of range.
+std::string input_of(const CLI::App& app)
+{
+    for (const CLI::App* sub : app.get_subcommands())
+        for (const CLI::Option* o : sub->get_options())
+            if (o->get_positional() && o->count() > 0 && !o->results().empty()) return o->results().front();
+    return "homotex";
+}
+}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -25,6 +40,13 @@ int main(int argc, char** argv)
         return app.exit(e);
     } catch (const homotex::InputError& e) {
         std::fprintf(stderr, "homotex: %s\n", e.what());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "homotex: %s: out of memory: the input needs more than this machine can give (--max-voxels, --max-triangles and --max-texture bound it)\n",
+                     input_of(app).c_str());
+        return 1;
+    } catch (const std::out_of_range& e) {
+        std::fprintf(stderr, "homotex: %s: an index or count in the input is out of range (%s)\n", input_of(app).c_str(), homotex::one_line(e.what()).c_str());
         return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "homotex: %s\n", e.what());
