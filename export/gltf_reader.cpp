@@ -96,8 +96,8 @@ void check_json(const std::string& path, bool binary)
         json = bytes.substr(20, length);
     }
     const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
-    if (j.is_discarded() || !j.is_object() || !j.contains("bufferViews") || !j["bufferViews"].is_array()) return;
-    for (std::size_t i = 0; i < j["bufferViews"].size(); ++i) {
+    if (j.is_discarded() || !j.is_object()) return;   // (tinygltf says what is wrong)
+    for (std::size_t i = 0; j.contains("bufferViews") && j["bufferViews"].is_array() && i < j["bufferViews"].size(); ++i) {
         const nlohmann::json& v = j["bufferViews"][i];
         if (!v.is_object() || !v.contains("byteStride")) continue;
         const nlohmann::json& s = v["byteStride"];
