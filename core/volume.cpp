@@ -51,6 +51,61 @@ constexpr std::size_t stats_chunk = std::size_t(1) << 20;   // samples per chunk
 
 // Otsu's threshold over a 1024-bin histogram of the values above `exclude_at_or_below`: the split
 // that maximises the between-class variance. Returns lo when there is nothing to split.
+// The samples of the given ranks (each < data.size()) in ascending order of value, exactly, in two
+// passes over the data instead of a copy and a selection per rank: a histogram of 2^16 bins over
+// [lo, hi] (the data's range; the bin is monotone in the value, so a lower bin holds only lower
+// values), counted per chunk on all threads; the bins that hold the ranks found by the running
+// count; their samples alone gathered and selected. The values, not their order, are returned, so
+// the result does not depend on the thread count.
+std::vector<float> values_at_ranks(const std::vector<float>& data, float lo, float hi, const std::vector<std::size_t>& ranks)
+{
+    std::vector<float> out(ranks.size(), lo);
+    if (data.empty() || !(hi > lo)) return out;
+    constexpr int bins = 1 << 16;
+    const double scale = bins / (double(hi) - double(lo));
+    auto bin_of = [&](float x) { return std::min(bins - 1, std::max(0, int((double(x) - double(lo)) * scale))); };
+    const std::size_t chunks = (data.size() + stats_chunk - 1) / stats_chunk;
+    std::vector<std::vector<std::uint32_t>> counts(chunks);
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+        std::vector<std::uint32_t>& h = counts[c];
+        h.assign(bins, 0);
+        const std::size_t end = std::min(data.size(), (c + 1) * stats_chunk);
+        for (std::size_t i = c * stats_chunk; i < end; ++i) ++h[std::size_t(bin_of(data[i]))];
+    });
+    std::vector<std::uint64_t> below(bins + 1, 0);   // samples in the bins before b
+    for (int b = 0; b < bins; ++b) {
+        std::uint64_t n = 0;
+        for (const auto& h : counts) n += h[std::size_t(b)];
+        below[std::size_t(b) + 1] = below[std::size_t(b)] + n;
+    }
+    std::vector<int> wanted;   // the bins holding a rank, ascending
+    for (const std::size_t k : ranks) wanted.push_back(int(std::upper_bound(below.begin(), below.end(), std::uint64_t(k)) - below.begin()) - 1);
+    std::vector<int> distinct = wanted;
+    std::sort(distinct.begin(), distinct.end());
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+    std::vector<char> is_wanted(bins, 0);
+    for (const int b : distinct) is_wanted[std::size_t(b)] = 1;
+    std::vector<std::vector<float>> gathered(chunks);
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+        const std::size_t end = std::min(data.size(), (c + 1) * stats_chunk);
+        for (std::size_t i = c * stats_chunk; i < end; ++i)
+            if (is_wanted[std::size_t(bin_of(data[i]))]) gathered[c].push_back(data[i]);
+    });
+    for (const int b : distinct) {
+        std::vector<float> in_bin;
+        for (const auto& g : gathered)
+            for (const float x : g)
+                if (bin_of(x) == b) in_bin.push_back(x);
+        for (std::size_t r = 0; r < ranks.size(); ++r) {
+            if (wanted[r] != b) continue;
+            const std::size_t local = ranks[r] - std::size_t(below[std::size_t(b)]);
+            std::nth_element(in_bin.begin(), in_bin.begin() + std::ptrdiff_t(local), in_bin.end());
+            out[r] = in_bin[local];
+        }
+    }
+    return out;
+}
+
 float otsu_threshold(const std::vector<float>& data, float lo, float hi, float exclude_at_or_below)
 {
     constexpr int bins = 1024;
@@ -99,8 +154,10 @@ std::optional<std::pair<float, float>> label_background(const Volume& v, float l
     std::vector<std::size_t> equal(chunks, 0), pairs(chunks, 0);
     std::vector<float> smallest(chunks, std::numeric_limits<float>::infinity());
     tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
-        const std::size_t end = std::min(v.data.size(), (c + 1) * stats_chunk);
-        for (std::size_t i = c * stats_chunk; i < end; ++i) {
+        const std::size_t end = std::min(v.data.size(), (c + 1) * stats_chunk), nx = std::size_t(v.nx);
+        std::size_t to_row_end = nx - c * stats_chunk % nx;   // samples from i to its row's end (a count, not a division per sample)
+        for (std::size_t i = c * stats_chunk; i < end; ++i, --to_row_end) {
+            if (to_row_end == 0) to_row_end = nx;
             const float x = v.data[i];
             if (x != std::floor(x)) {
                 whole[c] = 0;
@@ -108,7 +165,7 @@ std::optional<std::pair<float, float>> label_background(const Volume& v, float l
             }
             if (x == lo) continue;
             smallest[c] = std::min(smallest[c], x);
-            if (i + 1 < v.data.size() && (i + 1) % std::size_t(v.nx) != 0 && v.data[i + 1] != lo) ++pairs[c], equal[c] += v.data[i + 1] == x;
+            if (to_row_end > 1 && v.data[i + 1] != lo) ++pairs[c], equal[c] += v.data[i + 1] == x;   // (the next sample in the row)
         }
     });
     std::size_t eq = 0, pr = 0;
@@ -242,13 +299,10 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
     for (const Part& p : part) sum += p.sum, at_min += p.at_min;
     s.mean = sum / double(v.data.size());
 
-    std::vector<float> sorted;   // (a copy of the data only where percentiles are asked for)
-    if (!percents.empty()) sorted = v.data;
-    for (double p : percents) {
-        std::size_t k = std::size_t(std::llround(p / 100.0 * double(sorted.size() - 1)));
-        std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(k), sorted.end());
-        s.percentiles.emplace_back(p, sorted[k]);
-    }
+    std::vector<std::size_t> ranks;   // percentile p: the sample of rank round(p / 100 (n - 1))
+    for (const double p : percents) ranks.push_back(std::size_t(std::llround(p / 100.0 * double(v.data.size() - 1))));
+    const std::vector<float> at = values_at_ranks(v.data, s.min, s.max, ranks);
+    for (std::size_t i = 0; i < percents.size(); ++i) s.percentiles.emplace_back(percents[i], at[i]);
 
     s.otsu = otsu_threshold(v.data, s.min, s.max, s.min - 1.0f);
     // A background of one exact value (zero-filled scans) would dominate the histogram and pull

@@ -363,6 +363,26 @@ TEST_CASE("the suggested iso: a scan's outer edge, a smooth field's zero level, 
     CHECK(one.otsu == two.otsu);
     CHECK(one.suggested_iso == two.suggested_iso);
     CHECK(one.percentiles == two.percentiles);
+    // The percentiles are the samples of rank round(p / 100 (n - 1)), exactly: against a sorted
+    // copy, on the ball and on a volume of ties, a huge range and values packed near one end (many
+    // in one bin of the selection's histogram).
+    Volume odd = big;
+    models::SplitMix64 rng5{5};
+    for (float& x : odd.data) {
+        const double u = rng5.uniform();
+        x = u < 0.3 ? 7.0f : u < 0.31 ? -1e30f : u < 0.32 ? 3e30f : float(7 + 1e-3 * rng5.uniform());
+    }
+    for (const Volume* vol : {&big, static_cast<const Volume*>(&odd)}) {
+        std::vector<float> sorted = vol->data;
+        std::sort(sorted.begin(), sorted.end());
+        const std::vector<double> ps = {0, 1, 5, 25, 50, 75, 95, 99, 100};
+        const VolumeStats st = volume_stats(*vol, ps);
+        REQUIRE(st.percentiles.size() == ps.size());
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+            INFO("p" << ps[i]);
+            CHECK(st.percentiles[i].second == sorted[std::size_t(std::llround(ps[i] / 100 * double(sorted.size() - 1)))]);
+        }
+    }
 }
 
 TEST_CASE("the suggested iso of a label map is the boundary between background and all labels, and a crop with no background is cautioned", "[io]")
