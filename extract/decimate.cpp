@@ -293,7 +293,7 @@ private:
     // OpenMesh's BaseDecimaterT::is_collapse_legal and TriConnectivity::is_collapse_ok, the same
     // tests in the same order, here in full: Debian builds libOpenMeshCore with its assertions on,
     // and there every status() call compares two type names as freshly built strings (the
-    // library's is_collapse_ok took 17% of the head's extraction, mostly in malloc and memcmp).
+    // library's is_collapse_ok took 12% of the head's extraction, malloc, free and memcmp under it 9% more).
     // This code, built with NDEBUG, reads the flags directly; no flag is written (OpenMesh's
     // one-ring test tags vertices; nothing here reads tags).
     bool legal(const CollapseInfo& ci)
