@@ -77,6 +77,18 @@ Kind kind_of_file(const std::string& path)
     f.read(reinterpret_cast<char*>(head), sizeof head);
     return kind_of(head, std::size_t(f.gcount()));
 }
+
+// A PNG or JPEG in memory (kind as kind_of tells), as read_image and decode_image read it.
+Image decode(const unsigned char* bytes, std::size_t size, Kind kind, const std::string& source, PixelDepth* stored_depth)
+{
+    switch (kind) {
+    case Kind::png: return decode_png(bytes, size, source, stored_depth);
+    case Kind::jpeg:
+        if (stored_depth) *stored_depth = PixelDepth::u8;
+        return decode_jpeg(bytes, size, source);
+    default: throw InputError(source, "cannot read image: neither PNG nor JPEG");
+    }
+}
 }  // namespace
 
 Image oiio_read_image(const std::string& path, PixelDepth* stored_depth)
@@ -86,7 +98,7 @@ Image oiio_read_image(const std::string& path, PixelDepth* stored_depth)
     PixelDepth depth = PixelDepth::u8;
     std::string error;
     QuietStderr quiet;   // (libtiff, libwebp ... print their own lines before OpenImageIO reports them)
-    if (!m.read(path.c_str(), &img, &depth, &error)) throw InputError(path, error.rfind("image ", 0) == 0 || error.rfind("is a ", 0) == 0 ? error : "cannot read image: " + error);
+    if (!m.read(path.c_str(), &img, &depth, &error)) throw InputError(path, error);
     if (stored_depth) *stored_depth = depth;
     return img;
 }
@@ -97,7 +109,7 @@ void oiio_write_image(const std::string& path, const Image& img, PixelDepth dept
     write_atomically(path, [&](const std::string& tmp) {
         std::string error;
         QuietStderr quiet;
-        if (!m.write(path.c_str(), tmp.c_str(), &img, depth, &error)) throw InputError(path, "cannot write image: " + error);
+        if (!m.write(path.c_str(), tmp.c_str(), &img, depth, &error)) throw InputError(path, error);
     });
 }
 
@@ -109,18 +121,12 @@ Image read_image(const std::string& path, PixelDepth* stored_depth)
     const Kind kind = kind_of_file(path);
     if (kind == Kind::other) return oiio_read_image(path, stored_depth);
     const std::vector<unsigned char> bytes = read_bytes(path);
-    if (kind == Kind::png) return decode_png(bytes.data(), bytes.size(), path, stored_depth);
-    if (stored_depth) *stored_depth = PixelDepth::u8;
-    return decode_jpeg(bytes.data(), bytes.size(), path);
+    return decode(bytes.data(), bytes.size(), kind, path, stored_depth);
 }
 
 Image decode_image(const unsigned char* bytes, std::size_t size, const std::string& source)
 {
-    switch (kind_of(bytes, size)) {
-    case Kind::png: return decode_png(bytes, size, source);
-    case Kind::jpeg: return decode_jpeg(bytes, size, source);
-    default: throw InputError(source, "cannot read image: neither PNG nor JPEG");
-    }
+    return decode(bytes, size, kind_of(bytes, size), source, nullptr);
 }
 
 void write_image(const std::string& path, const Image& img, PixelDepth depth, int png_level)

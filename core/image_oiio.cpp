@@ -14,7 +14,7 @@ bool read(const char* path, homotex::Image* img, homotex::PixelDepth* stored_dep
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);   // colour as stored, not premultiplied
     auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) return *error = first_line(OIIO::geterror()), false;
+    if (!in) return *error = "cannot read image: " + first_line(OIIO::geterror()), false;
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return *error = "image has no pixels", false;
     if (spec.depth > 1) return *error = "is a volume image; a pattern must be 2-D", false;
@@ -26,7 +26,7 @@ bool read(const char* path, homotex::Image* img, homotex::PixelDepth* stored_dep
     img->height = spec.height;
     img->channels = std::min(spec.nchannels, 4);   // extra channels (depth, masks) are not colour
     img->pixels.resize(std::size_t(img->width) * std::size_t(img->height) * std::size_t(img->channels));
-    if (!in->read_image(0, 0, 0, img->channels, OIIO::TypeDesc::FLOAT, img->pixels.data())) return *error = first_line(in->geterror()), false;
+    if (!in->read_image(0, 0, 0, img->channels, OIIO::TypeDesc::FLOAT, img->pixels.data())) return *error = "cannot read image: " + first_line(in->geterror()), false;
     in->close();
     const OIIO::TypeDesc f = spec.format;
     *stored_depth = f.is_floating_point() ? homotex::PixelDepth::f32 : f.size() <= 1 ? homotex::PixelDepth::u8 : homotex::PixelDepth::u16;
@@ -40,9 +40,8 @@ bool write(const char* format_name, const char* file, const homotex::Image* img,
     const OIIO::TypeDesc t = depth == homotex::PixelDepth::u8 ? OIIO::TypeDesc::UINT8 : depth == homotex::PixelDepth::u16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT;
     OIIO::ImageSpec spec(img->width, img->height, img->channels, t);
     spec.attribute("oiio:UnassociatedAlpha", 1);
-    if (!out->open(file, spec)) return *error = first_line(out->geterror()), false;
-    if (!out->write_image(OIIO::TypeDesc::FLOAT, img->pixels.data())) return *error = first_line(out->geterror()), false;
-    if (!out->close()) return *error = first_line(out->geterror()), false;
+    if (!out->open(file, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, img->pixels.data()) || !out->close())
+        return *error = "cannot write image: " + first_line(out->geterror()), false;
     return true;
 }
 

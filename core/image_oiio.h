@@ -13,7 +13,8 @@ namespace homotex {
 
 // What the module exports under the C name "homotex_oiio_api". `abi` is the size of Image and of
 // std::string as the module was built, checked by the loader. Both functions return false and set
-// *error to OpenImageIO's first line on failure. Colour is straight (not premultiplied) both ways.
+// *error to the problem, ready to follow "PATH: " (OpenImageIO's first line behind "cannot read
+// image: " or "cannot write image: "). Colour is straight (not premultiplied) both ways.
 struct OiioModule {
     std::size_t abi;
     bool (*read)(const char* path, Image* out, PixelDepth* stored_depth, std::string* error);

@@ -89,18 +89,14 @@ Image decode_png(const unsigned char* bytes, std::size_t size, const std::string
     img.pixels.resize(pixels * std::size_t(channels));
     // Which of R, G, B, A each kept channel is: grey is R (= G = B), its alpha A.
     const int from[4] = {0, channels == 2 ? 3 : 1, 2, 3};
-    if (wide) {
-        const auto* src = reinterpret_cast<const std::uint16_t*>(rgba.data());   // host order (spng's contract)
+    auto keep = [&](const auto* src, float unit) {   // samples of 8 or 16 bits, host order (spng's contract)
         tbb::parallel_for(std::size_t(0), std::size_t(ihdr.height), [&](std::size_t y) {
             for (std::size_t i = y * ihdr.width; i < (y + 1) * ihdr.width; ++i)
-                for (int c = 0; c < channels; ++c) img.pixels[i * std::size_t(channels) + std::size_t(c)] = float(src[4 * i + std::size_t(from[c])]) * (1.f / 65535.f);
+                for (int c = 0; c < channels; ++c) img.pixels[i * std::size_t(channels) + std::size_t(c)] = float(src[4 * i + std::size_t(from[c])]) * unit;
         });
-    } else {
-        tbb::parallel_for(std::size_t(0), std::size_t(ihdr.height), [&](std::size_t y) {
-            for (std::size_t i = y * ihdr.width; i < (y + 1) * ihdr.width; ++i)
-                for (int c = 0; c < channels; ++c) img.pixels[i * std::size_t(channels) + std::size_t(c)] = float(rgba[4 * i + std::size_t(from[c])]) * (1.f / 255.f);
-        });
-    }
+    };
+    if (wide) keep(reinterpret_cast<const std::uint16_t*>(rgba.data()), 1.f / 65535.f);
+    else keep(rgba.data(), 1.f / 255.f);
     if (stored_depth) *stored_depth = wide ? PixelDepth::u16 : PixelDepth::u8;
     return img;
 }

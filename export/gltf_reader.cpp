@@ -86,17 +86,22 @@ bool write_nowhere(std::string* err, const std::string&, const std::vector<unsig
 void check_json(const std::string& path, bool binary)
 {
     std::ifstream f(path, std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(f)), {});
-    std::string json = bytes;
-    if (binary) {
-        if (bytes.size() < 20) return;   // tinygltf has refused it already
+    std::string json;
+    if (binary) {   // the header and the first chunk's, then that chunk alone (not the pages after it)
+        char head[20];
+        if (!f.read(head, sizeof head)) return;   // (tinygltf will say what is wrong)
         std::uint32_t length = 0;
-        std::memcpy(&length, bytes.data() + 12, 4);
-        if (length > bytes.size() - 20) throw InputError(path, "its JSON chunk's length runs past the end of the file");
-        json = bytes.substr(20, length);
+        std::memcpy(&length, head + 12, 4);
+        std::error_code ec;
+        const std::uintmax_t size = std::filesystem::file_size(path, ec);
+        if (ec || length > size - 20) throw InputError(path, "its JSON chunk's length runs past the end of the file");
+        json.resize(length);
+        if (!f.read(json.data(), std::streamsize(length))) return;
+    } else {
+        json.assign(std::istreambuf_iterator<char>(f), {});
     }
     const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) return;   // (tinygltf says what is wrong)
+    if (j.is_discarded() || !j.is_object()) return;   // (tinygltf will say what is wrong)
     for (std::size_t i = 0; j.contains("bufferViews") && j["bufferViews"].is_array() && i < j["bufferViews"].size(); ++i) {
         const nlohmann::json& v = j["bufferViews"][i];
         if (!v.is_object() || !v.contains("byteStride")) continue;
