@@ -51,6 +51,26 @@ constexpr std::size_t stats_chunk = std::size_t(1) << 20;   // samples per chunk
 
 // Otsu's threshold over a 1024-bin histogram of the values above `exclude_at_or_below`: the split
 // that maximises the between-class variance. Returns lo when there is nothing to split.
+// The histogram of bin(x) over the samples (bin(x) < 0: not counted), per chunk of samples on all
+// threads, added up after (integers: the same at any thread count).
+template <class Bin>
+std::vector<std::uint64_t> histogram(const std::vector<float>& data, int bins, const Bin& bin)
+{
+    const std::size_t chunks = (data.size() + stats_chunk - 1) / stats_chunk;
+    std::vector<std::vector<std::uint32_t>> counts(chunks);
+    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+        std::vector<std::uint32_t>& h = counts[c];
+        h.assign(std::size_t(bins), 0);
+        const std::size_t end = std::min(data.size(), (c + 1) * stats_chunk);
+        for (std::size_t i = c * stats_chunk; i < end; ++i)
+            if (const int b = bin(data[i]); b >= 0) ++h[std::size_t(b)];
+    });
+    std::vector<std::uint64_t> total(std::size_t(bins), 0);
+    for (const std::vector<std::uint32_t>& h : counts)
+        for (int b = 0; b < bins; ++b) total[std::size_t(b)] += h[std::size_t(b)];
+    return total;
+}
+
 // The samples of the given ranks (each < data.size()) in ascending order of value, exactly, in two
 // passes over the data instead of a copy and a selection per rank: a histogram of 2^16 bins over
 // [lo, hi] (the data's range; the bin is monotone in the value, so a lower bin holds only lower
@@ -64,20 +84,10 @@ std::vector<float> values_at_ranks(const std::vector<float>& data, float lo, flo
     constexpr int bins = 1 << 16;
     const double scale = bins / (double(hi) - double(lo));
     auto bin_of = [&](float x) { return std::min(bins - 1, std::max(0, int((double(x) - double(lo)) * scale))); };
-    const std::size_t chunks = (data.size() + stats_chunk - 1) / stats_chunk;
-    std::vector<std::vector<std::uint32_t>> counts(chunks);
-    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
-        std::vector<std::uint32_t>& h = counts[c];
-        h.assign(bins, 0);
-        const std::size_t end = std::min(data.size(), (c + 1) * stats_chunk);
-        for (std::size_t i = c * stats_chunk; i < end; ++i) ++h[std::size_t(bin_of(data[i]))];
-    });
+    const std::vector<std::uint64_t> counts = histogram(data, bins, bin_of);
     std::vector<std::uint64_t> below(bins + 1, 0);   // samples in the bins before b
-    for (int b = 0; b < bins; ++b) {
-        std::uint64_t n = 0;
-        for (const auto& h : counts) n += h[std::size_t(b)];
-        below[std::size_t(b) + 1] = below[std::size_t(b)] + n;
-    }
+    for (int b = 0; b < bins; ++b) below[std::size_t(b) + 1] = below[std::size_t(b)] + counts[std::size_t(b)];
+    const std::size_t chunks = (data.size() + stats_chunk - 1) / stats_chunk;
     std::vector<int> wanted;   // the bins holding a rank, ascending
     for (const std::size_t k : ranks) wanted.push_back(int(std::upper_bound(below.begin(), below.end(), std::uint64_t(k)) - below.begin()) - 1);
     std::vector<int> distinct = wanted;
@@ -111,19 +121,9 @@ float otsu_threshold(const std::vector<float>& data, float lo, float hi, float e
     constexpr int bins = 1024;
     if (!(hi > lo)) return lo;
     const double scale = bins / (double(hi) - double(lo));
-    // Per chunk of samples its own counts, added up after (integers: the same at any thread count).
-    const std::size_t chunks = (data.size() + stats_chunk - 1) / stats_chunk;
-    std::vector<std::vector<std::uint32_t>> counts(chunks);
-    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
-        std::vector<std::uint32_t>& h = counts[c];
-        h.assign(bins, 0);
-        const std::size_t end = std::min(data.size(), (c + 1) * stats_chunk);
-        for (std::size_t i = c * stats_chunk; i < end; ++i)
-            if (const float x = data[i]; x > exclude_at_or_below) ++h[std::size_t(std::min(bins - 1, int((double(x) - lo) * scale)))];
-    });
-    std::vector<double> hist(bins, 0.0);
-    for (const std::vector<std::uint32_t>& h : counts)
-        for (int b = 0; b < bins; ++b) hist[std::size_t(b)] += h[std::size_t(b)];
+    const std::vector<std::uint64_t> counts =
+        histogram(data, bins, [&](float x) { return x > exclude_at_or_below ? std::min(bins - 1, int((double(x) - lo) * scale)) : -1; });
+    const std::vector<double> hist(counts.begin(), counts.end());
     double total = 0, sum_all = 0;
     for (int b = 0; b < bins; ++b) total += hist[b], sum_all += b * hist[b];
     double w0 = 0, sum0 = 0, best = -1;

@@ -152,6 +152,21 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
         std::ofstream(dir.file(name)) << text;
         return dir.file(name);
     };
+    // The file is refused with one line that names it and says `says`.
+    auto refuses = [](const std::string& file, const std::string& says) {
+        try {
+            read_gltf(file);
+            FAIL("no error");
+        } catch (const InputError& e) {
+            const std::string m = e.what();
+            INFO(m);
+            CHECK(m.rfind(file + ": ", 0) == 0);
+            CHECK(m.find(says) != std::string::npos);
+            CHECK(m.find('\n') == std::string::npos);
+        } catch (const std::exception& e) {
+            FAIL(std::string("not an InputError: ") + e.what());
+        }
+    };
     const GltfScene good = read_gltf(write("good.gltf", gltf(acc, view, one_node, "[0]")));
     REQUIRE(good.asset.parts.size() == 1);
     CHECK(good.asset.parts[0].triangle_count() == 1);
@@ -190,32 +205,10 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
                                                                                 {"sub/absolute.gltf", dir.file("outside.bin"), "buffers 0: the URI " + dir.file("outside.bin") + " is absolute"},
                                                                                 {"sub/scheme.gltf", "file:///etc/hostname", "is absolute"}}) {
         INFO(name);
-        const std::string file = write(name, external(uri));
-        try {
-            read_gltf(file);
-            FAIL("no error");
-        } catch (const InputError& e) {
-            const std::string m = e.what();
-            INFO(m);
-            CHECK(m.rfind(file + ": ", 0) == 0);
-            CHECK(m.find(says) != std::string::npos);
-            CHECK(m.find('\n') == std::string::npos);
-        }
+        refuses(write(name, external(uri)), says);
     }
     for (const auto& c : cases) {
         INFO(c.name);
-        const std::string file = write(c.name, c.text);
-        try {
-            read_gltf(file);
-            FAIL("no error");
-        } catch (const InputError& e) {
-            const std::string m = e.what();
-            INFO(m);
-            CHECK(m.rfind(file + ": ", 0) == 0);
-            CHECK(m.find(c.says) != std::string::npos);
-            CHECK(m.find('\n') == std::string::npos);
-        } catch (const std::exception& e) {
-            FAIL(std::string("not an InputError: ") + e.what());
-        }
+        refuses(write(c.name, c.text), c.says);
     }
 }
