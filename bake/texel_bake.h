@@ -1,5 +1,5 @@
 // Texel evaluation: every texel of every chart, gutter included, carried from its triangle's plane
-// to the surface (onto the level set, MATH.md §2, or to its (u, v) on a Bezier patch), mapped
+// to the surface (onto the level set, docs/mapping.md §2, or to its (u, v) on a Bezier patch), mapped
 // (§3-6) and written as colour.
 #pragma once
 
@@ -22,10 +22,10 @@ struct TexelBakeOptions {
     const Field* mapping_field = nullptr;
     // true: texel points are moved onto the level set first (the mesh is an extracted level set).
     // false: they are mapped where they are, with the frame of the level set through them (a
-    // carved surface, which is no level set of the field: MATH.md §8).
+    // carved surface, which is no level set of the field: docs/mapping.md §8).
     bool project = true;
     double join_blend = 0;  // patches: world units over which curvature is blended across smooth joins (joined_frame)
-    int scale_every = 64;   // one inside texel in this many also gets MATH.md §7's scale measured
+    int scale_every = 64;   // one inside texel in this many also gets docs/mapping.md §7's scale measured
     std::function<void(double)> progress;   // fraction done; called from worker threads, one at a time
 };
 
@@ -35,7 +35,7 @@ struct TexelBakeResult {
     long gutter_texels = 0;             // evaluated outside every triangle, within the gutter
     long planar_texels = 0;             // off the surface (caps at the grid's border): mapped with their triangle's plane
     double max_move = 0;                // farthest an inside texel moved from its triangle to the surface, world units (gutter texels' points lie off the triangle)
-    std::vector<ScaleSample> scale;     // MATH.md §7 at a deterministic sample of inside texels
+    std::vector<ScaleSample> scale;     // docs/mapping.md §7 at a deterministic sample of inside texels
 };
 
 // Bakes the pattern into the atlas's pages. `pattern` is sampled as is: prefilter it for the

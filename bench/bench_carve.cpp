@@ -1,4 +1,4 @@
-// Carving the MRI head (MATH.md §8): the skin pattern's intensity carves the outer skin
+// Carving the MRI head (docs/mapping.md §8): the skin pattern's intensity carves the outer skin
 // (--outer, largest component) DEPTH mm deep in depth mode at supersample K, 12 mm per instance,
 // mapping variables from the 16 mm smoothed volume. Reports the carve's time and counts, whether
 // the result is closed and manifold, and how well the carved depth follows the pattern: at every

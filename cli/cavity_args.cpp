@@ -7,7 +7,7 @@ namespace homotex::cli {
 
 void CavityArgs::add_options(CLI::App* app)
 {
-    app->add_option("--cavity", image, "Carve the object with this image's intensity (MATH.md §8), placed by the same mapping as the pattern");
+    app->add_option("--cavity", image, "Carve the object with this image's intensity (docs/mapping.md §8), placed by the same mapping as the pattern");
     app->add_option("--cavity-mode", mode, "intensity (the transition zone normalised to 0..1, the paper's) or depth (world units below the surface)")
         ->capture_default_str();
     app->add_option("--cavity-depth", depth, "depth mode: world units carved where the intensity is 1");

@@ -1,4 +1,4 @@
-// The cavity options `bake` and `raycast` share (MATH.md §8).
+// The cavity options `bake` and `raycast` share (docs/mapping.md §8).
 #pragma once
 
 #include "core/cavity.h"

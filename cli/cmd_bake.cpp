@@ -54,7 +54,7 @@ double now_since(std::chrono::steady_clock::time_point t0) { return std::chrono:
 
 nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
-// The pattern, with the edge check of MATH.md §6 (warned about, or reconciled with --fix-edges).
+// The pattern, with the edge check of docs/mapping.md §6 (warned about, or reconciled with --fix-edges).
 Image read_pattern(const BakeArgs& a, EdgeMismatch& em)
 {
     PixelDepth depth;
@@ -365,7 +365,7 @@ void add_bake(CLI::App& app)
     sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
     sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width at which the pattern keeps its size")->capture_default_str();
-    sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (MATH.md §6)");
+    sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (docs/mapping.md §6)");
     sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
     sub->add_flag("--jpeg", a->jpeg, "Store the atlas as JPEG instead of PNG");
     sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();

@@ -16,7 +16,7 @@ struct PatternArgs {
 
 void print_mismatch(const std::string& path, const Image& img, const EdgeMismatch& m)
 {
-    std::printf("%s: %dx%d, %d channel%s; bottom row vs left column (MATH.md 6): max %.4f (%.1f/255), mean %.4f, p99 %.4f over %d points\n",
+    std::printf("%s: %dx%d, %d channel%s; bottom row vs left column (docs/mapping.md §6): max %.4f (%.1f/255), mean %.4f, p99 %.4f over %d points\n",
                 path.c_str(), img.width, img.height, img.channels, img.channels > 1 ? "s" : "", m.max, m.max * 255, m.mean, m.p99, m.samples);
 }
 }  // namespace

@@ -34,7 +34,7 @@ void add_probe(CLI::App& app)
     sub->add_option("--box", a->box, "Mapping box x0,y0,z0,x1,y1,z1 in world units (default: the level set's bounds grown by one voxel)");
     sub->add_option("--mapping", a->mapping, "homotopy, envmap or triplanar")->capture_default_str();
     sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
-    sub->add_option("--eps", a->eps, "Jacobian clamp (MATH.md 4)")->capture_default_str();
+    sub->add_option("--eps", a->eps, "Jacobian clamp (docs/mapping.md §4)")->capture_default_str();
     sub->callback([a] {
         if (!(a->size > 0)) throw InputError("--pattern-size", "must be positive, got " + std::to_string(a->size));
         if (!(a->eps > 0)) throw InputError("--eps", "must be positive");

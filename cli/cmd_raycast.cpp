@@ -1,5 +1,5 @@
 // homotex raycast VOLUME -o OUT.png --pattern IMG --pattern-size L [...]: the reference image,
-// the pattern evaluated per ray (MATH.md §9) with the mapping the baker uses.
+// the pattern evaluated per ray (docs/mapping.md §9) with the mapping the baker uses.
 #include "cli/cavity_args.h"
 #include "cli/commands.h"
 #include "cli/progress.h"

@@ -1,4 +1,4 @@
-// Bezier patches (the paper's §3, MATH.md §2 for parametric surfaces): evaluation with first and
+// Bezier patches (the paper's §3, docs/mapping.md §2 for parametric surfaces): evaluation with first and
 // second derivatives, the frame from the surface itself (no volume), and the classic .bpt file.
 #pragma once
 

@@ -1,4 +1,4 @@
-// MATH.md §3 (exit wall, hit, wall coordinates) and §4 (Jacobian of the hit, R and S with the
+// docs/mapping.md §3 (exit wall, hit, wall coordinates) and §4 (Jacobian of the hit, R and S with the
 // clamp); paper §3 Eq. 7-11 and its epsilon clamp where "the derivative of Hit is zero".
 #include "core/box.h"
 

@@ -1,4 +1,4 @@
-// The box of MATH.md §3-4: where the normal hits it, and the ratio of wall step to surface step
+// The box of docs/mapping.md §3-4: where the normal hits it, and the ratio of wall step to surface step
 // that gives the instance counts S_a, S_b (paper Eq. 1, 5, 7-11).
 #pragma once
 
@@ -42,10 +42,10 @@ struct WallRatios {
     Vec2 R = Vec2::Zero();   // wall length per surface length along D_a, D_b
     Vec2 S = Vec2::Zero();   // instance counts F_a * density / R_a, F_b * density / R_b
     Eigen::Matrix2d J = Eigen::Matrix2d::Zero();   // columns: (dHit_a, dHit_b) per unit tangent step
-    bool clamped = false;    // the eps clamp of MATH.md §4 was active on either axis
+    bool clamped = false;    // the eps clamp of docs/mapping.md §4 was active on either axis
 };
 
-// MATH.md §4 from a frame's tangents and dN along them. Non-orthonormal tangents (patches) are
+// docs/mapping.md §4 from a frame's tangents and dN along them. Non-orthonormal tangents (patches) are
 // first replaced by an orthonormal pair of the same plane, with dN transformed linearly, so the
 // clamp means the same thing for volumes and patches. density: pattern instances per world unit.
 WallRatios wall_ratios(const Box& box, const WallHit& hit, const SurfaceFrame& fr, double density, double eps = 1e-3);

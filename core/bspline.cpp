@@ -1,4 +1,4 @@
-// MATH.md §1; paper §4.1 (the C2 member of the Mitchell-Netravali BC family, B=1, C=0).
+// docs/mapping.md §1; paper §4.1 (the C2 member of the Mitchell-Netravali BC family, B=1, C=0).
 #include "core/bspline.h"
 
 #include "core/error.h"
@@ -45,7 +45,7 @@ inline V4 fma(const V4& a, const V4& b, const V4& c)
 inline V4 splat(double x) { return V4{x, x, x, x}; }
 
 // The four weights of one axis, and their first and second derivatives with respect to tau, as
-// vectors: each weight is a cubic in tau (MATH.md §1's table), evaluated for all four at once by
+// vectors: each weight is a cubic in tau (docs/mapping.md §1's table), evaluated for all four at once by
 // Horner's rule with these coefficients (highest power first).
 struct AxisWeights {
     V4 w, d, dd;

@@ -1,4 +1,4 @@
-// The C2 cubic B-spline field over a Volume (MATH.md §1): value, gradient and Hessian in world
+// The C2 cubic B-spline field over a Volume (docs/mapping.md §1): value, gradient and Hessian in world
 // units from one pass over the 4x4x4 neighbourhood, samples clamped to the nearest edge sample
 // outside the grid.
 #pragma once
@@ -17,7 +17,7 @@ struct FieldSample {
     Mat3 hess = Mat3::Zero();   // symmetric, value per world unit squared
 };
 
-// Cubic B-spline weights for tau in [0,1) from sample 1 of a 4-sample run (MATH.md §1 table):
+// Cubic B-spline weights for tau in [0,1) from sample 1 of a 4-sample run (docs/mapping.md §1 table):
 // w[0..3], first derivatives d[0..3] and second derivatives dd[0..3] with respect to tau.
 struct BSplineWeights {
     double w[4], d[4], dd[4];

@@ -1,4 +1,4 @@
-// Cavity mapping (MATH.md §8, the paper's §4.3): the pattern's intensity p(x), evaluated with the
+// Cavity mapping (docs/mapping.md §8, the paper's §4.3): the pattern's intensity p(x), evaluated with the
 // mapping throughout the transition zone, carves the object. The carved solid is the set where
 // the continuous field g below is >= 0; its zero set is the carved surface.
 #pragma once

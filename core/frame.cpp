@@ -1,4 +1,4 @@
-// MATH.md §2: the normal, the shape operator, and projection onto the level set.
+// docs/mapping.md §2: the normal, the shape operator, and projection onto the level set.
 #include "core/frame.h"
 
 #include "core/error.h"
@@ -10,7 +10,7 @@
 namespace homotex {
 
 namespace {
-// One Newton step of MATH.md §2 from the sample s at P. The tests are written without square
+// One Newton step of docs/mapping.md §2 from the sample s at P. The tests are written without square
 // roots and with one division (|r| < tol |g| h as r^2 < (tol h)^2 |g|^2; the step's length
 // against h squared): this loop is most of a texel's time, and each square root or division
 // would wait for the one before.

@@ -1,4 +1,4 @@
-// The surface frame at a point of the level set (MATH.md §2): position P, unit outward normal N,
+// The surface frame at a point of the level set (docs/mapping.md §2): position P, unit outward normal N,
 // shape operator W (dN = W dP for tangent dP), and an orthonormal tangent pair with dN along each.
 #pragma once
 
@@ -28,7 +28,7 @@ struct ProjectOptions {
 };
 
 // Moves P onto {f = iso} by Newton steps along the gradient, P <- P - (f - iso) g / |g|^2
-// (MATH.md §2). Returns nothing when the gradient vanishes, the steps do not converge, or the
+// (docs/mapping.md §2). Returns nothing when the gradient vanishes, the steps do not converge, or the
 // point would travel farther than max_distance.
 std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P, const ProjectOptions& opt = {});
 // The most points the batched projection (and mapping_samples, core/mapping.h) takes at once.
@@ -39,7 +39,7 @@ constexpr std::size_t project_batch_most = 64;
 void project_to_level(const Field& f, double iso, std::span<const Vec3> P, std::span<const ProjectOptions* const> opt, std::span<std::optional<Vec3>> out);
 
 // An orthonormal tangent pair for unit normal N, chosen deterministically (T1 lies in the plane of N
-// and the coordinate axis least aligned with it). Any pair gives the same mapping (MATH.md §4).
+// and the coordinate axis least aligned with it). Any pair gives the same mapping (docs/mapping.md §4).
 void tangent_basis(const Vec3& N, Vec3& T1, Vec3& T2);
 
 // The faces of a volume's sample box, numbered 2 axis + side (side 1: the high one). beyond_face:
@@ -63,7 +63,7 @@ inline Vec3 outward_normal(const Vec3& grad, Inside inside = Inside::greater)
 // Requires |g| > 0.
 SurfaceFrame frame_from_sample(const Vec3& P, const FieldSample& s, Inside inside = Inside::greater);
 
-// Builds a frame from a parametric surface's derivatives at one point (MATH.md §2, patches):
+// Builds a frame from a parametric surface's derivatives at one point (docs/mapping.md §2, patches):
 // N = Su x Sv / |Su x Sv|, with dN along Su and Sv given.
 SurfaceFrame frame_from_tangents(const Vec3& P, const Vec3& Su, const Vec3& Sv, const Vec3& Nu, const Vec3& Nv);
 

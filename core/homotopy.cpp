@@ -1,4 +1,4 @@
-// MATH.md §5. The 1:3 homotopy is written in closed form over the unit's own coordinate u, with the
+// docs/mapping.md §5. The 1:3 homotopy is written in closed form over the unit's own coordinate u, with the
 // turning points at a = 1/Su and b = a(1+t); this is the paper's Equation 4, S = 3/(3-2t), without
 // inverting it. The arithmetic is kernel::homotopy (core/mapping_kernel.h), shared with the
 // baker's lanes.

@@ -1,4 +1,4 @@
-// The homotopy h(w, S) of MATH.md §5 (paper §2, Figures 3-4, Equation 4).
+// The homotopy h(w, S) of docs/mapping.md §5 (paper §2, Figures 3-4, Equation 4).
 #pragma once
 
 namespace homotex {

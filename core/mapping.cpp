@@ -1,4 +1,4 @@
-// MATH.md §3-6 composed: exit wall and wall coordinates (§3), instance counts (§4), the homotopy
+// docs/mapping.md §3-6 composed: exit wall and wall coordinates (§3), instance counts (§4), the homotopy
 // (§5), the image lookup (§6). Paper §1.2 and §3.
 #include "core/mapping.h"
 

@@ -1,5 +1,5 @@
 // The whole pattern mapping as one function: a surface frame in, pattern coordinates and colour
-// out (MATH.md §3-6). Beside it the two baselines the project is compared against.
+// out (docs/mapping.md §3-6). Beside it the two baselines the project is compared against.
 #pragma once
 
 #include "core/box.h"
@@ -23,7 +23,7 @@ const char* mapping_name(MappingKind k);
 struct MappingParams {
     Box box;                    // world units; every evaluated point must lie inside
     double density = 0.1;       // pattern instances per world unit (1 / pattern size); > 0
-    double eps = 1e-3;          // Jacobian clamp of MATH.md §4
+    double eps = 1e-3;          // Jacobian clamp of docs/mapping.md §4
     MappingKind kind = MappingKind::homotopy;
     double triplanar_sharpness = 4;   // blend exponent; larger = narrower blend zones
 };
@@ -54,7 +54,7 @@ void mapping_samples(const LevelSet& surface, const Field* mapping_field, const 
 
 // The frame at X itself, without moving it: the level set of the mapping field (or, where its
 // gradient vanishes, the surface's field) through X, position clamped into `box`. For surfaces
-// that are not a level set of the field (carved ones, MATH.md §8), whose points are mapped where
+// that are not a level set of the field (carved ones, docs/mapping.md §8), whose points are mapped where
 // they are. Nothing where both gradients vanish.
 std::optional<SurfaceFrame> mapping_frame_at(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X);
 

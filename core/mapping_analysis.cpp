@@ -1,4 +1,4 @@
-// MATH.md §7.
+// docs/mapping.md §7.
 #include "core/mapping_analysis.h"
 
 #include <Eigen/SVD>

@@ -1,4 +1,4 @@
-// The mapping's quality measures of MATH.md §7: area scale and anisotropy of the pattern on the
+// The mapping's quality measures of docs/mapping.md §7: area scale and anisotropy of the pattern on the
 // surface, from the Jacobian d(px,py)/ds over an orthonormal tangent frame.
 #pragma once
 

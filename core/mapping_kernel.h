@@ -1,4 +1,4 @@
-// The arithmetic of MATH.md §2-5 once, as templates over the number type T (double, or the four
+// The arithmetic of docs/mapping.md §2-5 once, as templates over the number type T (double, or the four
 // lanes of lanes::D4): the frame from a field sample (§2), the exit wall (§3), the instance counts
 // (§4) and the homotopy (§5). frame_from_sample, wall_hit, wall_ratios and homotopy (core/)
 // instantiate them with double; map_lanes (core/mapping_lanes.h) with D4, for the baker's

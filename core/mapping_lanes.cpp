@@ -1,4 +1,4 @@
-// MATH.md §2-5 in four lanes: the kernels of core/mapping_kernel.h instantiated with lanes::D4.
+// docs/mapping.md §2-5 in four lanes: the kernels of core/mapping_kernel.h instantiated with lanes::D4.
 #include "core/mapping_lanes.h"
 
 #include "core/error.h"

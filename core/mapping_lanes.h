@@ -1,4 +1,4 @@
-// The homotopy mapping (MATH.md §2-5) for several surface points at once, the baker's batches of
+// The homotopy mapping (docs/mapping.md §2-5) for several surface points at once, the baker's batches of
 // texels: the points sit in the lanes of vectors (core/lanes.h), so one point's chain of square
 // roots and divisions overlaps the others' and each instruction serves four. The arithmetic is
 // the kernels frame_from_sample, wall_hit, wall_ratios and homotopy run (core/mapping_kernel.h),

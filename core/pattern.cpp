@@ -1,4 +1,4 @@
-// MATH.md §6: the pattern image's orientation (py up) and its edge-compatibility condition.
+// docs/mapping.md §6: the pattern image's orientation (py up) and its edge-compatibility condition.
 #include "core/pattern.h"
 
 #include "core/error.h"

@@ -1,4 +1,4 @@
-// Pattern images under the mapping's conventions (MATH.md §6): sampling, and the edge condition
+// Pattern images under the mapping's conventions (docs/mapping.md §6): sampling, and the edge condition
 // I(h, 0) = I(0, h) that makes the box's edges seamless.
 #pragma once
 

@@ -9,7 +9,7 @@ namespace homotex {
 
 // How a blur reads beyond the grid's faces.
 enum class SmoothEdges {
-    clamped,     // the edge samples repeated (MATH.md §1's clamp): a surface continues at right angles to the face
+    clamped,     // the edge samples repeated (docs/mapping.md §1's clamp): a surface continues at right angles to the face
     continued,   // continue_line: each line along its own trend, so a surface keeps the slope it meets the face with
 };
 
@@ -19,7 +19,7 @@ enum class SmoothEdges {
 // k = max(1, floor(sigma / (2 spacing))): the blur removes what the finer grid could hold, and the
 // B-spline field over the coarser grid stays smooth at the scale of sigma. The result covers the
 // same world box from the same origin with spacing k * spacing, and then 3 more samples beyond
-// every face, the edge samples repeated (clamped: the same field, as MATH.md §1 clamps outside the
+// every face, the edge samples repeated (clamped: the same field, as docs/mapping.md §1 clamps outside the
 // grid) or continue_beyond_faces' (trends over 2 samples), so the points of the original box and a
 // little beyond are evaluated from whole rows in memory, not through clamped indices (a third of
 // the smoothed head's evaluations were). sigma <= 0 returns a copy. oneTBB-parallel; the result
@@ -41,7 +41,7 @@ void continue_line(const float* line, std::size_t stride, int len, int n, int w,
 
 // The volume continued n samples beyond every face by continue_line along each axis in turn (trends
 // over w samples): origin moved n samples back, the same spacing, units and axes. For the mapping's
-// field only; the surface itself is MATH.md §1's clamped one. oneTBB-parallel.
+// field only; the surface itself is docs/mapping.md §1's clamped one. oneTBB-parallel.
 Volume continue_beyond_faces(const Volume& v, int n, int w);
 
 }  // namespace homotex

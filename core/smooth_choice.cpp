@@ -130,7 +130,7 @@ SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const Sm
         else
             while (++w < widths.size() && !holds(w, edges)) {}
     };
-    // MATH.md's clamped edges first; where none held and the surface meets the grid's border, the
+    // docs/mapping.md §1's clamped edges first; where none held and the surface meets the grid's border, the
     // same search with the edges continued along their trends (smooth.h says when each is better).
     search(SmoothEdges::clamped);
     const bool clamped_held = std::any_of(c.tried.begin(), c.tried.end(), [&](const SmoothCandidate& t) { return o.bounds.holds(t.scale); });

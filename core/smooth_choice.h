@@ -1,7 +1,7 @@
 // --pattern-smooth auto: the smallest smoothing of the volume at which the mapping keeps the
 // pattern's size (docs/mapping.md, "Choosing the smoothing"). The paper's §4.2 takes the normal and
 // curvature from a blurred copy of the volume; how blurred depends on the scan's noise and on the
-// pattern's size, so the choice is measured, not guessed: MATH.md §7's area scale at a fixed sample
+// pattern's size, so the choice is measured, not guessed: docs/mapping.md §7's area scale at a fixed sample
 // of surface points, for a few candidate widths, smallest first.
 #pragma once
 
@@ -17,7 +17,7 @@
 
 namespace homotex {
 
-// What "the pattern keeps its size" means, for this choice and for the bake's verdict: MATH.md §7's
+// What "the pattern keeps its size" means, for this choice and for the bake's verdict: docs/mapping.md §7's
 // area scale between these percentiles.
 struct SizeBounds {
     double p5_min = 0.85;

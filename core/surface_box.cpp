@@ -1,4 +1,4 @@
-// MATH.md §3, the default box. The extremes are found on the continuous level set, not on the
+// docs/mapping.md §3, the default box. The extremes are found on the continuous level set, not on the
 // grid, so the box is tight to within the projection tolerance before the one-voxel growth.
 #include "core/surface_box.h"
 

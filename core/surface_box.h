@@ -1,4 +1,4 @@
-// The default box of MATH.md §3: the bounding box of the level set, grown by one voxel.
+// The default box of docs/mapping.md §3: the bounding box of the level set, grown by one voxel.
 #pragma once
 
 #include "core/box.h"
@@ -11,7 +11,7 @@ struct SurfaceBoxInfo {
     long crossing_edges = 0;   // grid edges where the sampled field crosses iso
 };
 
-// Finds the grid edges where the field (sampled at the voxels, MATH.md §1) crosses iso, takes
+// Finds the grid edges where the field (sampled at the voxels, docs/mapping.md §1) crosses iso, takes
 // those nearest each side of the grid, projects them onto the level set and pushes each outwards
 // along the surface until the surface's extreme in that direction is reached. Throws InputError
 // naming `source` when no edge crosses iso (the surface is empty).

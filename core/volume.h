@@ -12,7 +12,7 @@ namespace homotex {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
-// Sample (i,j,k) sits at world position origin + (i,j,k) .* spacing (MATH.md §1) and is stored at
+// Sample (i,j,k) sits at world position origin + (i,j,k) .* spacing (docs/mapping.md §1) and is stored at
 // data[i + nx*(j + ny*k)]. World units are the file's (`units`, usually "mm").
 struct Volume {
     int nx = 0, ny = 0, nz = 0;
@@ -42,7 +42,7 @@ struct Volume {
 
 // The volume with its edge samples repeated n times beyond every face (n >= 0): origin moved n
 // samples back, the same spacing, units and axes. The B-spline field over it is the field over v
-// (MATH.md §1 clamps outside the grid), and its evaluations up to n - 1 samples beyond v's faces
+// (docs/mapping.md §1 clamps outside the grid), and its evaluations up to n - 1 samples beyond v's faces
 // read whole rows. oneTBB-parallel, the samples in huge pages (core/huge_pages.h).
 Volume pad_edges(const Volume& v, int n);
 

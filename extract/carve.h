@@ -1,4 +1,4 @@
-// The carved surface as real geometry (MATH.md §8): Marching Cubes on the carved field g sampled
+// The carved surface as real geometry (docs/mapping.md §8): Marching Cubes on the carved field g sampled
 // on a grid `supersample` times finer than the volume, so a pattern finer than the voxels still
 // carves (the paper's Figure 8). g is evaluated only where the surface's field cannot decide its
 // sign (ValueBlocks over the volume), and the fine grid is streamed plane by plane through

@@ -1,5 +1,5 @@
 // Garland and Heckbert's quadric error decimation (through OpenMesh), with a binary module that
-// measures each collapse against the field's level set (MATH.md §1-2).
+// measures each collapse against the field's level set (docs/mapping.md §1-2).
 #include "extract/decimate.h"
 
 #include "core/error.h"

@@ -1,7 +1,7 @@
 // Marching Cubes (Lorensen and Cline 1987) with the asymptotic decider on faces (Nielson and
 // Hamann 1991), counted, prefix-summed and filled per z slab so that the output is deterministic.
-// The grid is the B-spline field sampled at the voxels (MATH.md §1), vertices then projected onto
-// the continuous level set (MATH.md §2).
+// The grid is the B-spline field sampled at the voxels (docs/mapping.md §1), vertices then projected onto
+// the continuous level set (docs/mapping.md §2).
 #include "extract/marching_cubes.h"
 
 #include "core/bspline.h"
@@ -408,7 +408,7 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     mesh.positions.resize(3 * (std::size_t(edge_vertices) + centers_total));   // centre vertices, placed below
     if (opt.project) info.resize(std::size_t(edge_vertices) + centers_total, std::uint64_t(3) << 48);
 
-    // Onto the level set (MATH.md §2), normals from the gradient. An edge vertex moves along its
+    // Onto the level set (docs/mapping.md §2), normals from the gradient. An edge vertex moves along its
     // own edge: f equals the grid's values at the samples, so f - iso changes sign along the edge
     // and a safeguarded Newton iteration inside that bracket finds the root. The vertex never
     // leaves its edge, so projection cannot fold the mesh. Cap vertices keep their place and the

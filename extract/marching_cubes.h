@@ -1,4 +1,4 @@
-// Marching Cubes on the B-spline field (MATH.md §1-2): the grid of the field's values at the
+// Marching Cubes on the B-spline field (docs/mapping.md §1-2): the grid of the field's values at the
 // voxels is triangulated, then every vertex is moved onto the field's exact level set.
 #pragma once
 
@@ -16,7 +16,7 @@ struct MarchingCubesOptions {
     // closed by a cap half a voxel outside the grid (normal: the boundary plane's). false: such
     // surfaces stay open.
     bool pad = true;
-    // Move vertices onto the exact level set (MATH.md §2) and take normals from the gradient.
+    // Move vertices onto the exact level set (docs/mapping.md §2) and take normals from the gradient.
     // false: the bare pass, vertices at the grid's linear crossings and no normals (cap_vertices
     // is not counted then).
     bool project = true;

@@ -51,7 +51,7 @@ PatchTopology orient_patches(std::vector<BezierPatch>& patches, double tolerance
 
 // The frame the mapping sees at (u, v) of patch p. Bicubic patches that meet with C1 (even G1)
 // continuity still differ in curvature across the join, and the mapping's instance counts follow
-// the curvature (MATH.md §4), so the pattern would step there. Within `blend` world units of a
+// the curvature (docs/mapping.md §4), so the pattern would step there. Within `blend` world units of a
 // smooth join (no crease) the shape operator is therefore moved towards the neighbour's:
 // W + (phi / 2) (W_other(j) - W_self(j)), j the join point across from (u, v), phi falling
 // smoothly from 1 at the join to 0 at `blend` (3 x^2 - 2 x^3 of the distance's complement), so

@@ -8,7 +8,7 @@
 namespace homotex::models {
 
 // Black and white squares, `cells` per side, the bottom-left cell white. Satisfies the edge
-// condition I(h,0) = I(0,h) exactly (MATH.md §6).
+// condition I(h,0) = I(0,h) exactly (docs/mapping.md §6).
 Image checker(int n = 512, int cells = 8);
 
 // A smooth full-contrast pattern: red 0.5 + 0.5 cos(6 pi x) cos(6 pi y) (black to full, 3 x 3

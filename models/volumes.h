@@ -17,7 +17,7 @@ struct VolumeModel {
 };
 
 // Signed distance to a sphere of radius 0.3 (n-1) centred in the grid, positive inside; iso 0.
-// At n = 101: radius 30 in a 100 mm domain (the ball of MATH.md §7).
+// At n = 101: radius 30 in a 100 mm domain (the ball of docs/mapping.md §7).
 VolumeModel ball(int n = 101);
 // Signed distance to a torus about z through the centre: major radius 0.25 (n-1), minor 0.1 (n-1).
 VolumeModel torus(int n = 101);

@@ -1,4 +1,4 @@
-// The reference ray-caster (MATH.md §9): the paper's own method, the pattern evaluated per ray.
+// The reference ray-caster (docs/mapping.md §9): the paper's own method, the pattern evaluated per ray.
 // `surface` finds the first crossing of the B-spline level set along each ray and colours it with
 // the mapping the baker calls (mapping_frame, shade_frame); `paint` composites samples through a
 // transfer function with the pattern modulating every sample's colour (the paper's §4.1).
@@ -47,7 +47,7 @@ struct RaycastOptions {
     const Field* mapping_field = nullptr;   // --pattern-smooth's field, or nothing
     double step = 0;                 // world units between samples; 0: half the smallest spacing
     PaintOptions paint;
-    // Set: render the carved surface {g = 0} (MATH.md §8) instead of the level set, its points
+    // Set: render the carved surface {g = 0} (docs/mapping.md §8) instead of the level set, its points
     // mapped where they are (mapping_frame_at), as a carved bake maps its texels. Surface mode only.
     const CarvedField* carved = nullptr;
     std::function<void(double)> progress;   // fraction done; from worker threads, one at a time

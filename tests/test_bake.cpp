@@ -76,7 +76,7 @@ void texels_near(const Atlas& a, std::size_t t, double g, F&& f)
         }
 }
 
-// MATH.md §7 read from a baked ramp texture alone: at texels inside a triangle whose four
+// docs/mapping.md §7 read from a baked ramp texture alone: at texels inside a triangle whose four
 // neighbours are inside it too, the pattern coordinates (red, green) differenced across texels,
 // divided by the texel size (the layout is isometric to within AtlasOptions::max_stretch), give
 // the Jacobian d(px,py)/ds. Texels near
@@ -207,7 +207,7 @@ TEST_CASE("an atlas that cannot fit is one clear error", "[bake]")
     CHECK_THROWS_WITH(build_atlas(m, ao, "ball.nii"), "ball.nii: the atlas needs more than 2 pages of 64 texels at texel size 0.05; raise --texel-size or --max-texture");
 }
 
-TEST_CASE("the ball with the ramp: the size read from the texture alone is MATH.md's, the baselines are worse", "[bake]")
+TEST_CASE("the ball with the ramp: the size read from the texture alone is the specification's, the baselines are worse", "[bake]")
 {
     const Scene s(models::ball());   // radius 30 in a 101^3 grid at 1 mm
     const Image ramp = models::ramp(512);
@@ -218,7 +218,7 @@ TEST_CASE("the ball with the ramp: the size read from the texture alone is MATH.
                      << " / " << t.aniso_p95 << "; frames: area " << h.stats.scale.area_p5 << " / " << h.stats.scale.area_median << " / "
                      << h.stats.scale.area_p95);
     REQUIRE(t.count > 20000);
-    // The acceptance: median area scale within 3% of 1; and MATH.md §7's row for 5 units per
+    // The acceptance: median area scale within 3% of 1; and docs/mapping.md §7's row for 5 units per
     // instance (0.89 / 1.02 / 1.13, anisotropy 1.21).
     CHECK(std::abs(t.area_median - 1) < 0.03);
     CHECK(t.area_median == Approx(1.02).margin(0.02));
@@ -434,7 +434,7 @@ TEST_CASE("the head with the coordinate ramp at the defaults: the size read from
 {
     // bake's default pipeline on the MRI head (the suggested iso, the visible surface, decimation to
     // 200,000 triangles, the smoothing width chosen, the automatic texel), the ramp at 12 mm per
-    // instance; MATH.md §7 read from the float texels alone. Issue 22's acceptance: median within 3%
+    // instance; docs/mapping.md §7 read from the float texels alone. Issue 22's acceptance: median within 3%
     // of 1, p5 >= 0.85, p95 <= 1.20.
     const Volume head = read_volume(std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz");
     const VolumeStats st = volume_stats(head, {});

@@ -1,4 +1,4 @@
-// MATH.md §1: the C2 cubic B-spline field.
+// docs/mapping.md §1: the C2 cubic B-spline field.
 #include "core/bspline.h"
 #include "core/smooth.h"
 #include "models/volumes.h"

@@ -1,4 +1,4 @@
-// Cavity mapping (MATH.md §8): where the pattern is 0 the surface stays, where it is 1 it moves by
+// Cavity mapping (docs/mapping.md §8): where the pattern is 0 the surface stays, where it is 1 it moves by
 // the full depth, and in between the carved mesh follows the pattern to within half a fine voxel;
 // the carved mesh is closed and manifold, the same at any thread count, and the ray-caster and the
 // baked asset agree on it.

@@ -262,7 +262,7 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
     const std::string ball = dir.file("ball.nii.gz"), ramp = dir.file("ramp.png"), out = dir.file("ball.glb"), report = dir.file("ball.json");
     REQUIRE(run_homotex("models ball --size 41 -o '" + ball + "'").exit_code == 0);
     REQUIRE(run_homotex("models ramp --size 128 -o '" + ramp + "'").exit_code == 0);
-    // (Pattern size 2 on the ball of radius 16: the ratio of MATH.md §7's ball, where the size holds.)
+    // (Pattern size 2 on the ball of radius 16: the ratio of docs/mapping.md §7's ball, where the size holds.)
     const auto r = run_homotex("bake '" + ball + "' --iso 0 --pattern '" + ramp + "' --pattern-size 2 -o '" + out + "' --report '" + report +
                                "' --unlit --camera eye=20,-40,20:target=20,20,20:fov=35 --threads 1");
     INFO(r.out << r.err);

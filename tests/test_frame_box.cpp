@@ -1,4 +1,4 @@
-// MATH.md §2-4: the surface frame, projection, the box hit, J and S against closed forms.
+// docs/mapping.md §2-4: the surface frame, projection, the box hit, J and S against closed forms.
 #include "core/box.h"
 #include "core/frame.h"
 #include "core/mapping_analysis.h"

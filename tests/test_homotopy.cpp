@@ -1,4 +1,4 @@
-// MATH.md §5: every listed property of h(w, S), and the paper's worked example.
+// docs/mapping.md §5: every listed property of h(w, S), and the paper's worked example.
 #include "core/homotopy.h"
 
 #include <catch2/catch.hpp>

@@ -82,7 +82,7 @@ TEST_CASE("map_lanes gives map_frame's bits for every lane, whatever the lanes h
         }
     }
     // The comparisons reached every part of the mapping: several homotopy levels, the clamp of
-    // MATH.md §4, and frames given as such beside frames made from samples.
+    // docs/mapping.md §4, and frames given as such beside frames made from samples.
     CHECK(compared == 10000);
     for (int k = 0; k < 4; ++k) CHECK(levels[k] > 100);
     CHECK(clamped > 10);

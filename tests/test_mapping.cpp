@@ -1,4 +1,4 @@
-// MATH.md §3-7 composed: the mapping on a ball, through the analytic frame and through the volume
+// docs/mapping.md §3-7 composed: the mapping on a ball, through the analytic frame and through the volume
 // path, and the statistics of §7 for the method and its two baselines.
 #include "core/mapping.h"
 #include "core/smooth_choice.h"
@@ -46,7 +46,7 @@ void print(const char* what, const ScaleStats& s)
 }
 }  // namespace
 
-// MATH.md §7's table (an independent implementation; 2 decimals): size, area p5/median/p95,
+// docs/mapping.md §7's reference figures (an independent implementation; 2 decimals): size, area p5/median/p95,
 // anisotropy median/p95. Tolerances: 0.01 on area (rounding and sampling), 0.01 on the anisotropy
 // median and 0.03 on its p95 (a tail statistic over a different point set).
 struct Row {
@@ -64,7 +64,7 @@ void check_row(const Row& r, const ScaleStats& s)
     CHECK(s.aniso_p95 == Approx(r.an_p95).margin(0.03));
 }
 
-TEST_CASE("MATH.md §7 ball statistics, analytic frame", "[mapping][stats]")
+TEST_CASE("docs/mapping.md §7 ball statistics, analytic frame", "[mapping][stats]")
 {
     for (const Row& r : kTable) {
         const ScaleStats s = stats_over_ball(analytic_ball(30), MappingKind::homotopy, r.size);
@@ -73,7 +73,7 @@ TEST_CASE("MATH.md §7 ball statistics, analytic frame", "[mapping][stats]")
     }
 }
 
-TEST_CASE("MATH.md §7 ball statistics through the volume path, the baselines do worse", "[mapping][stats]")
+TEST_CASE("docs/mapping.md §7 ball statistics through the volume path, the baselines do worse", "[mapping][stats]")
 {
     const models::VolumeModel m = models::ball(101);
     const Field f(m.volume);
@@ -177,7 +177,7 @@ TEST_CASE("measure_scale sees the slope on the measured point's side of a fold o
 
 TEST_CASE("the smoothing width, chosen: the ball needs no smoothing, a noisy ball gets the smallest width that holds the bounds", "[mapping]")
 {
-    // The ball of MATH.md §7 at 5 units per instance: the volume itself holds (p5 0.89, p95 1.13).
+    // The ball of docs/mapping.md §7 at 5 units per instance: the volume itself holds (p5 0.89, p95 1.13).
     const models::VolumeModel ball = models::ball(101);
     const Field f(ball.volume);
     const LevelSet ls{f, 0, Inside::greater};

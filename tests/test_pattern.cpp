@@ -1,4 +1,4 @@
-// MATH.md §6: the sampling convention and the edge condition; image round trips and bad images
+// docs/mapping.md §6: the sampling convention and the edge condition; image round trips and bad images
 // (tests/test_image_io.cpp compares the readers with OpenImageIO).
 #include "core/error.h"
 #include "core/pattern.h"
