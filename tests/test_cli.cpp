@@ -571,6 +571,38 @@ TEST_CASE("raycast, render and compare: one view three ways, bad input gets one 
     CHECK(bad.err.find("the images differ in size (120x100 and 64x64)") != std::string::npos);
 }
 
+TEST_CASE("usage errors: one line naming what was wrong with the nearest valid word, exit 2, no output", "[cli]")
+{
+    TempDir dir("usage");
+    const std::string ball = dir.file("ball.nii"), out = " -o '" + dir.file("x.glb") + "'";
+    REQUIRE(run_homotex("models ball --size 21 -o '" + ball + "'").exit_code == 0);
+    REQUIRE(run_homotex("models skin --size 32 -o '" + dir.file("skin.png") + "'").exit_code == 0);
+    const std::string pat = " --pattern '" + dir.file("skin.png") + "'";
+    const std::vector<BadInput> cases{
+        // A typo in an option: named, with the option meant (not "--pattern-size is required").
+        {"bake '" + ball + "'" + pat + " --patern-size 5" + out, "bake: unknown option --patern-size (did you mean --pattern-size?); see 'homotex bake --help'"},
+        {"bake '" + ball + "'" + pat + " --pattern-size=5 --iso=0 --gutterr=2" + out, "bake: unknown option --gutterr (did you mean --gutter?)"},
+        {"pattern check '" + dir.file("skin.png") + "' --tol 3", "pattern check: unknown option --tol (did you mean --tolerance?)"},
+        {"render '" + ball + "' --verbose", "render: unknown option --verbose; see 'homotex render --help'"},
+        // Commands: unknown ones named with the nearest, a missing one listed.
+        {"bak '" + ball + "'", "unknown command 'bak' (did you mean 'bake'?); see 'homotex --help'"},
+        {"xyzzy", "unknown command 'xyzzy'; see 'homotex --help'"},
+        {"pattern chek x", "pattern: unknown command 'chek' (did you mean 'check'?)"},
+        {"pattern", "pattern: a command is required (check, fix)"},
+        {"", "a command is required (info, models, pattern, probe, extract, bake, raycast, render, compare)"},
+        // Missing or malformed values: CLI11's words, on one line, with where the help is.
+        {"bake '" + ball + "'" + pat + out, "bake: --pattern-size is required; see 'homotex bake --help'"},
+        {"bake '" + ball + "'" + pat + " --pattern-size abc" + out, "bake: Could not convert: --pattern-size = abc"},
+    };
+    check_bad_input(cases, dir);
+    for (const BadInput& c : cases) CHECK(run_homotex(c.args).exit_code == 2);
+    // Help and version still print and succeed.
+    const auto help = run_homotex("bake --help");
+    CHECK(help.exit_code == 0);
+    CHECK(help.out.find("--pattern-size") != std::string::npos);
+    CHECK(run_homotex("--version").exit_code == 0);
+}
+
 TEST_CASE("out of memory: one line naming the input, exit 1, no output", "[cli]")
 {
     TempDir dir("oom");
