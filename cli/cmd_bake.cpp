@@ -106,8 +106,12 @@ nlohmann::ordered_json common_params(const BakeArgs& a, const BakeResult& br, Ma
     return params;
 }
 
-void write_asset(const BakeArgs& a, const BakeResult& br, const nlohmann::ordered_json& params, GltfOptions g)
+// Writes the asset; an open surface (a boundary edge anywhere: patches with open sides, a
+// surface left open at the grid's border) gets double-sided materials.
+void write_asset(const BakeArgs& a, const BakeResult& br, const Mesh& surface, const nlohmann::ordered_json& params, GltfOptions g)
 {
+    const std::vector<std::int64_t> nb = edge_neighbours(surface);
+    g.double_sided = std::find(nb.begin(), nb.end(), -1) != nb.end();
     g.generator = std::string("homotex ") + HOMOTEX_VERSION;
     g.unlit = a.unlit;
     g.jpeg = a.jpeg;
@@ -281,7 +285,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
     params["join_blend"] = bp.join_blend;
     params["box"] = {{"lo", vec(box.lo)}, {"hi", vec(box.hi)}};
     params["surface_box"] = {{"lo", vec(surface.lo)}, {"hi", vec(surface.hi)}};
-    write_asset(a, br, params, g);
+    write_asset(a, br, pm.mesh, params, g);
     seconds["write"] = now_since(t0);
     seconds["total"] = now_since(t_start);
 
@@ -544,7 +548,7 @@ void add_bake(CLI::App& app)
         }
         params["box"] = {{"lo", vec(sb.box.lo)}, {"hi", vec(sb.box.hi)}};
         params["surface_box"] = {{"lo", vec(sb.surface.lo)}, {"hi", vec(sb.surface.hi)}};   // what --view frames
-        write_asset(*a, br, params, g);
+        write_asset(*a, br, mesh, params, g);
         seconds["write"] = now_since(t0);
         seconds["total"] = now_since(t_start);
         std::size_t exported = 0;

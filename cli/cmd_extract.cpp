@@ -111,6 +111,7 @@ void add_extract(CLI::App& app)
             g.axes = v.axes;
             g.metres_per_unit = metres_per_unit(v.units);
             g.generator = std::string("homotex ") + HOMOTEX_VERSION + " (extract)";
+            g.double_sided = an.boundary_edges > 0;
             write_glb(a->out, mesh, g);
         } else {
             write_mesh_file(a->out, mesh);

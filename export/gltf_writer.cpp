@@ -226,6 +226,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         mat.name = textured ? "atlas " + std::to_string(pi) : "surface";
         mat.pbrMetallicRoughness.metallicFactor = 0.0;
         mat.pbrMetallicRoughness.roughnessFactor = 1.0;
+        mat.doubleSided = opt.double_sided;
         if (textured) {
             mat.pbrMetallicRoughness.baseColorTexture.index = int(model.textures.size());
             tinygltf::Texture tex;

@@ -24,6 +24,7 @@ struct GltfOptions {
     std::string generator = "homotex";
     bool unlit = false;              // adds KHR_materials_unlit
     bool jpeg = false;               // textures as JPEG instead of PNG
+    bool double_sided = false;       // the surface is open (has a boundary): materials doubleSided, so viewers draw its inside
     std::optional<Camera> camera;    // world units and frame, like the mesh
     std::string extras_json;         // a JSON object for asset.extras (the parameters used), or empty
     // asset.extras also gets "world_to_gltf": {"rotation": to_gltf * axes, 9 numbers row by row,

@@ -241,6 +241,7 @@ TEST_CASE("extract writes a closed mesh and reports it, bad input gets one line"
     CHECK(ba == bb);
     // .glb: binary glTF (validated in test_export.cpp).
     REQUIRE(run_homotex("extract '" + torus + "' --iso 0 -o '" + dir.file("torus.glb") + "'").exit_code == 0);
+    CHECK(!test::all_double_sided(dir.file("torus.glb")));   // closed
     std::ifstream g(dir.file("torus.glb"), std::ios::binary);
     char magic[4] = {};
     g.read(magic, 4);
@@ -344,6 +345,10 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
     const GltfScene back = read_gltf(odd);
     CHECK(back.asset.parts.size() == sj["atlas"]["pages"].size());
     CHECK(back.asset.textures.size() == sj["atlas"]["pages"].size());
+    // A closed surface: single-sided materials (viewers cull its inside).
+    CHECK(!test::gltf_json(odd)["materials"].empty());
+    CHECK(!test::all_double_sided(odd));
+    for (const auto& m : test::gltf_json(odd)["materials"]) CHECK(!m.value("doubleSided", false));
 }
 
 TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and no output", "[cli][bake]")

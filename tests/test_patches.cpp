@@ -316,6 +316,9 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
     REQUIRE(rf.exit_code == 0);
     CHECK(rf.out.find("patch.bpt: 1 patches in 1 connected set, 0 joins (0 creases), 0 poles, 4 open sides; ") != std::string::npos);
     test::check_validator_clean(dir.file("patch.glb"));
+    // Open surfaces are drawn from both sides: the patch and the teapot (open at its lid's rim).
+    CHECK(test::all_double_sided(dir.file("patch.glb")));
+    CHECK(test::all_double_sided(out));
 
     // A crease: two squares at right angles.
     const std::string hinge_file = dir.file("hinge.bpt");

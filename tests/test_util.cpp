@@ -5,7 +5,9 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -58,6 +60,28 @@ RunResult run_homotex(const std::string& args, const std::string& stdin_text)
     r.out = slurp(out);
     r.err = slurp(err);
     return r;
+}
+
+nlohmann::json gltf_json(const std::string& file)
+{
+    std::ifstream in(file, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    if (bytes.rfind("glTF", 0) != 0) return nlohmann::json::parse(bytes);
+    // .glb: a 12-byte header, then the JSON chunk: its length (4 bytes, little-endian), "JSON", the text.
+    REQUIRE(bytes.size() >= 20);
+    std::uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + 12, 4);
+    REQUIRE(bytes.size() >= 20 + std::size_t(length));
+    return nlohmann::json::parse(bytes.substr(20, length));
+}
+
+bool all_double_sided(const std::string& file)
+{
+    const nlohmann::json j = gltf_json(file);
+    if (!j.contains("materials") || j["materials"].empty()) return false;
+    for (const auto& m : j["materials"])
+        if (!m.value("doubleSided", false)) return false;
+    return true;
 }
 
 nlohmann::json validate_gltf(const std::string& file)

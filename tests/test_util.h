@@ -70,6 +70,12 @@ struct BadInput {
 // folder as it was (no output, no temporary).
 void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir);
 
+// A .gltf file's JSON, or a .glb's JSON chunk.
+nlohmann::json gltf_json(const std::string& file);
+
+// Whether every material of the asset is double-sided (false when it has none).
+bool all_double_sided(const std::string& file);
+
 // The Khronos glTF validator's report for a file: {"errors":..,"warnings":..,"messages":[..]}.
 nlohmann::json validate_gltf(const std::string& file);
 
