@@ -51,11 +51,7 @@ Color sample_page(const Image& page, double x, double y)
 }
 
 namespace {
-// sRGB transfer (IEC 61966-2-1), as a viewer decodes an sRGB texture before filtering it.
-double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
-double linear_to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
-
-// The transfer both ways by tables: decoding an 8-bit level; encoding a linear value to the 8-bit
+// The sRGB transfer (core/image.h) both ways by tables: decoding an 8-bit level; encoding a linear value to the 8-bit
 // level a viewer stores (exact: the level whose interval holds it) or to a continuous one (4096
 // steps, linearly interpolated: within a hundredth of a level).
 struct Srgb {

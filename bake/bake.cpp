@@ -105,6 +105,12 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
     r.texels = texels(r.atlas, filtered, to);
     r.stats.seconds_texels = since(t0);
 
+    if (p.solve_seams) {
+        t0 = std::chrono::steady_clock::now();
+        r.stats.seam_solve = solve_seams(m, r.atlas, r.texels.pages, grid);
+        r.stats.seconds_seams = since(t0);
+    }
+
     t0 = std::chrono::steady_clock::now();
     r.parts = atlas_meshes(m, r.atlas);
     r.stats.utilization = utilization(r.atlas, r.texels.inside_texels);

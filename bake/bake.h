@@ -4,6 +4,7 @@
 
 #include "bake/atlas.h"
 #include "bake/atlas_quality.h"
+#include "bake/seam_solve.h"
 #include "bake/texel_bake.h"
 
 #include <functional>
@@ -24,6 +25,7 @@ struct BakeParams {
     bool project = true;        // false: the mesh is not the level set (a carved surface); see TexelBakeOptions
     double join_blend = 0;      // patches: see TexelBakeOptions
     int scale_every = 64;
+    bool solve_seams = true;    // seam-aware texels after the evaluation (bake/seam_solve.h; off: --no-seam-solve)
     std::function<void(const std::string& stage, double fraction)> progress;
     std::function<void(const std::string& message)> warn;
 };
@@ -35,8 +37,9 @@ struct BakeStats {
     double utilization = 0;
     double density_min = 0, density_p5 = 0, density_median = 0, density_p95 = 0, density_max = 0;
     SeamStats seams;
+    SeamSolveStats seam_solve;   // zero when not solved
     ScaleStats scale;
-    double seconds_atlas = 0, seconds_texels = 0, seconds_quality = 0;
+    double seconds_atlas = 0, seconds_texels = 0, seconds_seams = 0, seconds_quality = 0;
 };
 
 struct BakeResult {

@@ -44,7 +44,7 @@ struct BakeArgs {
     std::optional<double> iso, join_blend;
     std::size_t max_triangles = 200000;
     int max_texture = 4096, gutter = 4, threads = 0;
-    bool unlit = false, fix_edges = false, jpeg = false;
+    bool unlit = false, fix_edges = false, jpeg = false, no_seam_solve = false;
     SurfacesOption surfaces{"outer"};
     SupersampleOption extract_supersample;
     CavityArgs cavity;
@@ -81,6 +81,7 @@ BakeParams bake_params(const BakeArgs& a, MappingKind kind, std::map<std::string
     bp.max_texture = a.max_texture;
     bp.gutter = a.gutter;
     bp.mapping = kind;
+    bp.solve_seams = !a.no_seam_solve;
     bp.progress = [&bars](const std::string& stage, double fr) {
         auto& b = bars[stage];
         if (!b) b = std::make_unique<Progress>(stage);
@@ -177,6 +178,14 @@ void report_bake(nlohmann::ordered_json& r, const BakeResult& br, const SizeVerd
     auto seam_figures = [](const SeamFigures& f) {
         return nlohmann::ordered_json{{"edges", f.edges}, {"samples", f.samples}, {"median", f.median}, {"p99", f.p99}, {"max", f.max}};
     };
+    const SeamSolveStats& ss = br.stats.seam_solve;
+    r["seam_solve"] = {{"solved", ss.seam_edges > 0},
+                       {"seam_edges", ss.seam_edges},
+                       {"rows_by_level", ss.rows},
+                       {"texels", ss.texels},
+                       {"changed", ss.changed},
+                       {"held_at_bounds", ss.held},
+                       {"rounds", ss.rounds}};
     r["seam_error_8bit"] = {{"edges", br.stats.seams.edges},
                             {"rim_edges_left_out", br.stats.seams.rim_edges},
                             {"samples", br.stats.seams.samples},
@@ -232,8 +241,10 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
                 br.stats.scale.area_p95, br.stats.scale.aniso_median);
     if (size.held) std::printf("size preserved: %s\n", size.figures.c_str());
     else std::fprintf(stderr, "homotex: warning: the pattern's size is not preserved: %s; %s\n", size.figures.c_str(), size.cause.c_str());
-    std::printf("wrote %s in %.2f s (%s %.2f, %s %.2f, atlas %.2f, bake %.2f) on %d thread%s\n", a.out.c_str(), seconds["total"], stages[0], seconds[stages[0]],
-                stages[1], seconds[stages[1]], seconds["atlas"], seconds["bake"], threads, threads > 1 ? "s" : "");
+    char seams[32] = "";
+    if (seconds.count("seams")) std::snprintf(seams, sizeof seams, ", seams %.2f", seconds["seams"]);
+    std::printf("wrote %s in %.2f s (%s %.2f, %s %.2f, atlas %.2f, bake %.2f%s) on %d thread%s\n", a.out.c_str(), seconds["total"], stages[0], seconds[stages[0]],
+                stages[1], seconds[stages[1]], seconds["atlas"], seconds["bake"], seams, threads, threads > 1 ? "s" : "");
 }
 
 
@@ -277,6 +288,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
     bars.clear();
     seconds["atlas"] = br.stats.seconds_atlas;
     seconds["bake"] = br.stats.seconds_texels;
+    if (!a.no_seam_solve) seconds["seams"] = br.stats.seconds_seams;
     seconds["quality"] = br.stats.seconds_quality;
 
     t0 = std::chrono::steady_clock::now();
@@ -372,6 +384,7 @@ void add_bake(CLI::App& app)
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (docs/mapping.md §6)");
     sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
     sub->add_flag("--jpeg", a->jpeg, "Store the atlas as JPEG instead of PNG");
+    sub->add_flag("--no-seam-solve", a->no_seam_solve, "Keep the evaluated texels as they are: no seam solve (by default the texels bilinear lookups read along the seams are moved so both sides agree: docs/bake.md, \"Seams\")");
     sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();
     sub->add_option("--units", a->units, "The input's units, overriding a volume file's: mm, cm, m, um or in (.bpt files have none: mm unless given)");
     sub->add_option("--camera", a->camera, "Add a camera: eye=x,y,z:target=x,y,z[:up=x,y,z][:fov=deg] (world units)");
@@ -507,6 +520,7 @@ void add_bake(CLI::App& app)
         bars.clear();
         seconds["atlas"] = br.stats.seconds_atlas;
         seconds["bake"] = br.stats.seconds_texels;
+        if (!a->no_seam_solve) seconds["seams"] = br.stats.seconds_seams;
             seconds["quality"] = br.stats.seconds_quality;
 
         // Write.

@@ -3,6 +3,7 @@
 // such a file is read or written (core/image_oiio.h says why).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -21,6 +22,11 @@ struct Image {
     float* at(int x, int y) { return &pixels[(std::size_t(y) * width + x) * channels]; }
     const float* at(int x, int y) const { return &pixels[(std::size_t(y) * width + x) * channels]; }
 };
+
+// The sRGB transfer functions (IEC 61966-2-1), on [0, 1]: the 8-bit pages are sRGB, which
+// viewers decode to linear light before they filter.
+inline double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+inline double linear_to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
 
 // The most pixels an image may have to be read (2^28: 16384 x 16384; as float RGBA, 4 GiB).
 constexpr std::size_t max_image_pixels = std::size_t(1) << 28;

@@ -470,3 +470,70 @@ TEST_CASE("the head with the coordinate ramp at the defaults: the size read from
     CHECK(t.area_p5 >= 0.85);
     CHECK(t.area_p95 <= 1.20);
 }
+
+TEST_CASE("seam solve: a checker's seams close at level 0, every texel stays in [0, 1], only the seams' texels move, the same bytes at 1 and 2 threads", "[bake]")
+{
+    const Scene s(models::ball(61));
+    const Image checker = models::checker(256);
+    BakeParams p;
+    p.pattern_size = 5;
+    p.box = s.box;
+    p.texel_size = 0.4;   // a coarse atlas: a quick test
+    p.solve_seams = false;
+    const BakeResult before = bake_surface(s.mesh, *s.ls, checker, p, "model");
+    p.solve_seams = true;
+    std::vector<BakeResult> after;
+    for (const int threads : {1, 2}) {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+        after.push_back(bake_surface(s.mesh, *s.ls, checker, p, "model"));
+    }
+    const BakeResult& a = after[0];
+    const SeamSolveStats& st = a.stats.seam_solve;
+    INFO("seams before: median " << before.stats.seams.median << ", p99 " << before.stats.seams.p99 << "; after: median " << a.stats.seams.median << ", p99 "
+                                 << a.stats.seams.p99 << "; " << st.texels << " texels, " << st.held << " held, " << st.rounds << " rounds");
+    REQUIRE(st.seam_edges == a.stats.seams.edges);
+    CHECK(st.texels > 0);
+    CHECK(before.stats.seams.p99 > 8);
+    CHECK(a.stats.seams.p99 < 0.5 * before.stats.seams.p99);
+    CHECK(a.stats.seams.median <= before.stats.seams.median + 0.01);
+    // The same atlas; texels move only where the seams' lookups read them, and stay in range.
+    REQUIRE(a.atlas.corners == before.atlas.corners);
+    long moved = 0;
+    for (std::size_t pg = 0; pg < a.texels.pages.size(); ++pg) {
+        const std::vector<float>& x = a.texels.pages[pg].pixels;
+        const std::vector<float>& y = before.texels.pages[pg].pixels;
+        REQUIRE(x.size() == y.size());
+        const int ch = a.texels.pages[pg].channels;
+        for (std::size_t i = 0; i < x.size(); i += std::size_t(ch)) {
+            bool differs = false;
+            for (int c = 0; c < ch; ++c) differs |= x[i + std::size_t(c)] != y[i + std::size_t(c)];
+            moved += differs;
+        }
+        CHECK(*std::min_element(x.begin(), x.end()) >= 0.f);
+        CHECK(*std::max_element(x.begin(), x.end()) <= 1.f);
+    }
+    CHECK(moved > 0);
+    CHECK(moved <= st.texels);
+    for (std::size_t pg = 0; pg < a.texels.pages.size(); ++pg) CHECK(a.texels.pages[pg].pixels == after[1].texels.pages[pg].pixels);
+    // Between the report's sample points too (a quarter and three quarters of the way through each
+    // texel of edge length, where neither the report nor the solve's quadrature samples): the mean
+    // largest channel difference at least halves.
+    auto between = [&](const BakeResult& r) {
+        double sum = 0;
+        long count = 0;
+        for (const SeamEdge& e : seam_edges(s.mesh, r.atlas, nullptr)) {   // the ball meets no face of its grid: no rims
+            const int k = std::max(2, int(std::ceil(e.length / r.atlas.texel_size)));
+            for (int j = 0; j < 2 * k; ++j) {
+                const double f = (j + 0.25 + 0.5 * (j % 2)) / (2 * k);
+                const Eigen::Vector2d x = e.a0 + f * (e.a1 - e.a0), y = e.b0 + f * (e.b1 - e.b0);
+                const Color ca = sample_page(r.texels.pages[std::size_t(e.pa)], x.x(), x.y()), cb = sample_page(r.texels.pages[std::size_t(e.pb)], y.x(), y.y());
+                sum += std::max({std::abs(ca[0] - cb[0]), std::abs(ca[1] - cb[1]), std::abs(ca[2] - cb[2])});
+                ++count;
+            }
+        }
+        return sum / double(std::max(1L, count));
+    };
+    const double mb = between(before), ma = between(a);
+    INFO("between the sample points: mean " << mb << " before, " << ma << " after");
+    CHECK(ma < 0.5 * mb);
+}

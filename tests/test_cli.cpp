@@ -511,12 +511,21 @@ TEST_CASE("bake on the MRI head, as the demo runs it (defaults only): valid, upr
     const Mat3 Ri = scene.world_to_gltf.inverse();
     const Camera cam = orbit_camera(*scene.surface_box, 0, 0, Ri * Vec3::UnitY(), Ri * Vec3::UnitZ());
     const test::Consistency k = test::check_consistency(scene, ls, &sf, map, pattern, cam, 3000);
-    REQUIRE(k.texel_vs_ray.size() > 1000);
-    CHECK(test::percentile_of(k.texel_vs_ray, 99) <= 0.51);
-    // Measured 0.50 (8-bit rounding): the caps' texels, mapped with the face's plane as the
-    // ray-caster maps the rays entering through the grid's border, agree too. (When cap texels
-    // near the rim were projected onto the clamped field's extruded rim it was 19.6, at x = 90.5.)
-    CHECK(test::percentile_of(k.texel_vs_ray, 100) <= 1);
+    // The texel side on the texels as evaluated (--no-seam-solve: the solve moves those along the
+    // seams by design; the same atlas and camera).
+    {
+        const std::string ev = dir.file("evaluated.glb");
+        const auto re = run_homotex("bake '" + head + "' --pattern '" + skin + "' --pattern-size 12 --no-seam-solve -o '" + ev + "'");
+        INFO(re.out << re.err);
+        REQUIRE(re.exit_code == 0);
+        const test::Consistency ke = test::check_consistency(read_gltf(ev), ls, &sf, map, pattern, cam, 3000);
+        REQUIRE(ke.texel_vs_ray.size() > 1000);
+        CHECK(test::percentile_of(ke.texel_vs_ray, 99) <= 0.51);
+        // Measured 0.50 (8-bit rounding): the caps' texels, mapped with the face's plane as the
+        // ray-caster maps the rays entering through the grid's border, agree too. (When cap texels
+        // near the rim were projected onto the clamped field's extruded rim it was 19.6, at x = 90.5.)
+        CHECK(test::percentile_of(ke.texel_vs_ray, 100) <= 1);
+    }
     REQUIRE(k.ray_vs_texture.size() > 300);
     CHECK(test::percentile_of(k.ray_vs_texture, 50) <= 1.5);
     CHECK(test::percentile_of(k.ray_vs_texture, 90) <= 4.0);

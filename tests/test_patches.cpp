@@ -176,6 +176,7 @@ TEST_CASE("patches: every texel is the mapping at its true (u, v) on the patch",
     bp.pattern_size = 5;
     bp.box = bounds_of(pm.mesh, 0.4);
     bp.max_texture = 1024;
+    bp.solve_seams = false;   // the texels as evaluated (the seam solve moves those along the seams)
     const BakeResult br = bake_patches(pm, P, topo, pattern, bp, "patch");
     CHECK(br.texels.planar_texels == 0);
     CHECK(br.texels.max_move > 0.1);   // texel points left their triangles for the patch
@@ -409,6 +410,7 @@ TEST_CASE("patches: the baked teapot's texture agrees across the joins of its pa
     bp.pattern_size = 0.5;
     bp.texel_size = 0.5 / 64;   // the figures below were measured at 64 texels per instance (the automatic size is finer)
     bp.box = bounds_of(pm.mesh, 0.065);
+    bp.solve_seams = false;     // the joins' blend as evaluated: the seam solve would close both
     std::vector<double> d[2];
     for (int blended = 0; blended < 2; ++blended) {
         bp.join_blend = blended ? 0.25 : 0;

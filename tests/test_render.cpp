@@ -56,7 +56,8 @@ struct Baked {
     Image pattern;    // as the bake sampled it
     GltfScene scene;  // read back from the .glb
 
-    Baked(models::VolumeModel m, const Image& skin, double size, const std::string& file) : model(std::move(m))
+    // solve_seams: as the bake's default (false: the texels as evaluated, no seam solve).
+    Baked(models::VolumeModel m, const Image& skin, double size, const std::string& file, bool solve_seams = true) : model(std::move(m))
     {
         field = std::make_unique<Field>(model.volume);
         ls = std::make_unique<LevelSet>(LevelSet{*field, model.iso, Inside::greater});
@@ -66,6 +67,7 @@ struct Baked {
         BakeParams p;
         p.pattern_size = size;
         p.box = surface_box(*ls, "model").box;
+        p.solve_seams = solve_seams;
         const BakeResult r = bake_surface(mesh, *ls, skin, p, "model");
         map.box = p.box;
         map.density = 1 / size;
@@ -295,14 +297,20 @@ TEST_CASE("consistency: texels against the ray-caster and rays against the textu
     Case cases[] = {{"ball", models::ball(101)}, {"torus", models::torus(101)}, {"dipole", models::dipole(101)}};
     for (Case& c : cases) {
         INFO(c.name);
+        // Texel side, on the texels as evaluated (the seam solve then moves those along the seams by
+        // design): the same mapping at nearly the same point, stored in 8 bits: within rounding.
+        {
+            const Baked e(c.model, skin, 10, dir.file(std::string(c.name) + "_evaluated.glb"), false);
+            const Consistency k = check_consistency(e.scene, *e.ls, nullptr, e.map, e.pattern, orbit_camera(surface_box(*e.ls, c.name).surface, 30, 20), 3000);
+            REQUIRE(k.texel_vs_ray.size() > 1000);
+            CHECK(percentile_of(k.texel_vs_ray, 99) <= 0.51);
+            CHECK(percentile_of(k.texel_vs_ray, 100) <= 1.5);
+        }
+        // The rest on the asset as delivered (seams solved).
         const Baked b(std::move(c.model), skin, 10, dir.file(std::string(c.name) + ".glb"));
         const SurfaceBoxInfo sb = surface_box(*b.ls, c.name);
         const Camera cam = orbit_camera(sb.surface, 30, 20);
         const Consistency k = check_consistency(b.scene, *b.ls, nullptr, b.map, b.pattern, cam, 3000);
-        // Texel side: the same mapping at nearly the same point, stored in 8 bits: within rounding.
-        REQUIRE(k.texel_vs_ray.size() > 1000);
-        CHECK(percentile_of(k.texel_vs_ray, 99) <= 0.51);
-        CHECK(percentile_of(k.texel_vs_ray, 100) <= 1.5);
         // Ray side: the texels' bilinear interpolation against the point value, 8-bit texels.
         // Measured median 0.80 / 0.99 / 1.03, p90 2.05 / 3.04 / 2.58 (ball / torus / dipole);
         // the tail is longer (p99 3.6 / 11 / 4.3; docs/render.md).
