@@ -44,7 +44,7 @@ struct BakeArgs {
     std::optional<double> iso, join_blend;
     std::size_t max_triangles = 200000;
     int max_texture = 4096, gutter = 4, threads = 0;
-    bool unlit = false, fix_edges = false, jpeg = false, no_seam_solve = false;
+    bool unlit = false, fix_edges = false, jpeg = false, no_seam_solve = false, center = false;
     SurfacesOption surfaces{"outer"};
     SupersampleOption extract_supersample;
     CavityArgs cavity;
@@ -104,6 +104,7 @@ nlohmann::ordered_json common_params(const BakeArgs& a, const BakeResult& br, Ma
     params["gutter"] = a.gutter;
     params["units"] = units;
     params["up"] = a.up;
+    params["center"] = a.center;
     return params;
 }
 
@@ -113,6 +114,10 @@ void write_asset(const BakeArgs& a, const BakeResult& br, const Mesh& surface, c
 {
     const std::vector<std::int64_t> nb = edge_neighbours(surface);
     g.double_sided = std::find(nb.begin(), nb.end(), -1) != nb.end();
+    if (a.center) {
+        const Box b = mesh_bounds(surface);
+        g.origin = 0.5 * (b.lo + b.hi);
+    }
     g.generator = std::string("homotex ") + HOMOTEX_VERSION;
     g.unlit = a.unlit;
     g.jpeg = a.jpeg;
@@ -384,6 +389,7 @@ void add_bake(CLI::App& app)
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (docs/mapping.md §6)");
     sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
     sub->add_flag("--jpeg", a->jpeg, "Store the atlas as JPEG instead of PNG");
+    sub->add_flag("--center", a->center, "Put the centre of the surface's bounding box at glTF's origin (the offset is recorded in asset.extras.world_to_gltf.origin)");
     sub->add_flag("--no-seam-solve", a->no_seam_solve, "Keep the evaluated texels as they are: no seam solve (by default the texels bilinear lookups read along the seams are moved so both sides agree: docs/bake.md, \"Seams\")");
     sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();
     sub->add_option("--units", a->units, "The input's units, overriding a volume file's: mm, cm, m, um or in (.bpt files have none: mm unless given)");

@@ -275,6 +275,9 @@ GltfScene read_gltf(const std::string& path)
             if (s.world_to_gltf.allFinite() && std::abs(s.world_to_gltf.determinant()) > 1e-9) {
                 s.world_frame = true;
                 s.metres_per_unit = mpu;
+                // Written since 2026-12-21 (--center); before, the origin was the world's.
+                if (w.Has("origin"))
+                    if (const auto o = vec3(w.Get("origin")); o && o->allFinite()) s.origin = *o;
             }
         }
         if (extras.Has("homotex") && extras.Get("homotex").Has("surface_box")) {
@@ -285,7 +288,10 @@ GltfScene read_gltf(const std::string& path)
     }
     // glTF space to the frame the scene is returned in.
     Eigen::Affine3d to_out = Eigen::Affine3d::Identity();
-    if (s.world_frame) to_out.linear() = s.world_to_gltf.inverse() / s.metres_per_unit;
+    if (s.world_frame) {
+        to_out.linear() = s.world_to_gltf.inverse() / s.metres_per_unit;
+        to_out.translation() = s.origin;
+    }
 
     const int scene_index = model.defaultScene >= 0 ? model.defaultScene : 0;
     if (model.scenes.empty()) throw InputError(path, "has no scene");

@@ -22,6 +22,7 @@ struct GltfScene {
     bool world_frame = false;       // true: positions, normals and camera are in world units (extras.world_to_gltf)
     Mat3 world_to_gltf = Mat3::Identity();   // rotation, when world_frame
     double metres_per_unit = 1;
+    Vec3 origin = Vec3::Zero();              // the world point at glTF's origin, when world_frame
     std::optional<Box> surface_box;          // extras.homotex.parameters' surface_box (what --view frames), world units
 };
 

@@ -162,7 +162,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         nlohmann::json rot = nlohmann::json::array();
         for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 3; ++c) rot.push_back(R(r, c));
-        extras["world_to_gltf"] = {{"rotation", rot}, {"metres_per_unit", opt.metres_per_unit}};
+        extras["world_to_gltf"] = {{"rotation", rot}, {"metres_per_unit", opt.metres_per_unit}, {"origin", {opt.origin.x(), opt.origin.y(), opt.origin.z()}}};
         model.asset.extras = to_value(extras);
     }
     model.buffers.resize(1);
@@ -177,7 +177,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         std::vector<float> pos(3 * nv), nrm;
         Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
         for (std::size_t i = 0; i < nv; ++i) {
-            const Vec3 p = opt.metres_per_unit * (R * Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]));
+            const Vec3 p = opt.metres_per_unit * (R * (Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]) - opt.origin));
             for (int k = 0; k < 3; ++k) {
                 pos[3 * i + std::size_t(k)] = float(p[k]);
                 lo[k] = std::min(lo[k], float(p[k]));
@@ -271,7 +271,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     scene.nodes.push_back(0);
     if (opt.camera) {
         const Camera& c = *opt.camera;
-        const Vec3 eye = opt.metres_per_unit * (R * c.eye), target = opt.metres_per_unit * (R * c.target);
+        const Vec3 eye = opt.metres_per_unit * (R * (c.eye - opt.origin)), target = opt.metres_per_unit * (R * (c.target - opt.origin));
         const Vec3 up = R * c.up;
         const Vec3 z = (eye - target).normalized();
         const Vec3 x = up.cross(z).normalized();

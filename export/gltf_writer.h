@@ -21,6 +21,7 @@ struct GltfOptions {
     Mat3 axes = Mat3::Identity();   // Volume::axes: grid frame to scanner frame
     Mat3 to_gltf = (Mat3() << -1, 0, 0, 0, 0, 1, 0, 1, 0).finished();
     double metres_per_unit = 1e-3;   // mm by default
+    Vec3 origin = Vec3::Zero();      // the world point that becomes glTF's origin (--center: the surface's centre)
     std::string generator = "homotex";
     bool unlit = false;              // adds KHR_materials_unlit
     bool jpeg = false;               // textures as JPEG instead of PNG
@@ -28,7 +29,8 @@ struct GltfOptions {
     std::optional<Camera> camera;    // world units and frame, like the mesh
     std::string extras_json;         // a JSON object for asset.extras (the parameters used), or empty
     // asset.extras also gets "world_to_gltf": {"rotation": to_gltf * axes, 9 numbers row by row,
-    // "metres_per_unit": ...}, so readers (homotex render) can go back to world units.
+    // "metres_per_unit": ..., "origin": [x, y, z] (world units)}: glTF = metres_per_unit *
+    // rotation * (world - origin), so readers (homotex render) can go back to world units.
 };
 
 // What a textured asset is made of: parts[i] is drawn with textures[i] (its uvs index that image);

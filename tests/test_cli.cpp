@@ -345,6 +345,32 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
     const GltfScene back = read_gltf(odd);
     CHECK(back.asset.parts.size() == sj["atlas"]["pages"].size());
     CHECK(back.asset.textures.size() == sj["atlas"]["pages"].size());
+    // --center: the surface's centre at glTF's origin, the offset recorded; read back, the same
+    // world positions.
+    {
+        const std::string centred = dir.file("centred.gltf");
+        REQUIRE(run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 --center -o '" + centred + "'").exit_code == 0);
+        const nlohmann::json cj = test::gltf_json(centred);
+        const auto& origin = cj["asset"]["extras"]["world_to_gltf"]["origin"];
+        REQUIRE(origin.size() == 3);
+        Vec3 lo = Vec3::Constant(1e30), hi = -lo;
+        for (const auto& prim : cj["meshes"][0]["primitives"]) {
+            const auto& acc = cj["accessors"][prim["attributes"]["POSITION"].get<int>()];
+            for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], acc["min"][k].get<double>()), hi[k] = std::max(hi[k], acc["max"][k].get<double>());
+        }
+        for (int k = 0; k < 3; ++k) CHECK(std::abs(lo[k] + hi[k]) < 1e-6);   // metres: centred to float precision
+        const nlohmann::json pj = test::gltf_json(odd);
+        for (int k = 0; k < 3; ++k) CHECK(pj["asset"]["extras"]["world_to_gltf"]["origin"][k].get<double>() == 0);
+        const GltfScene c = read_gltf(centred), plain = read_gltf(odd);
+        REQUIRE(c.asset.parts.size() == plain.asset.parts.size());
+        double worst = 0;
+        for (std::size_t i = 0; i < c.asset.parts.size(); ++i) {
+            REQUIRE(c.asset.parts[i].positions.size() == plain.asset.parts[i].positions.size());
+            for (std::size_t j = 0; j < c.asset.parts[i].positions.size(); ++j) worst = std::max(worst, double(std::abs(c.asset.parts[i].positions[j] - plain.asset.parts[i].positions[j])));
+        }
+        CHECK(worst < 1e-4);   // world units (mm): float32 metres, rounded around another origin
+        CHECK(c.asset.textures.size() == plain.asset.textures.size());
+    }
     // A closed surface: single-sided materials (viewers cull its inside).
     CHECK(!test::gltf_json(odd)["materials"].empty());
     CHECK(!test::all_double_sided(odd));
