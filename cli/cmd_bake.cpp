@@ -25,6 +25,8 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -42,6 +44,7 @@ struct BakeArgs {
     std::string smooth = "auto";
     double pattern_size = 0, texel_size = 0, max_error = 0;
     std::optional<double> iso, join_blend;
+    std::string copyright;
     std::size_t max_triangles = 200000;
     int max_texture = 4096, gutter = 4, threads = 0;
     bool unlit = false, fix_edges = false, jpeg = false, no_seam_solve = false, center = false;
@@ -95,6 +98,8 @@ BakeParams bake_params(const BakeArgs& a, MappingKind kind, std::map<std::string
 nlohmann::ordered_json common_params(const BakeArgs& a, const BakeResult& br, MappingKind kind, const std::string& units)
 {
     nlohmann::ordered_json params;
+    params["version"] = HOMOTEX_VERSION;
+    params["source"] = a.in.path;
     params["pattern"] = a.pattern;
     params["pattern_size"] = a.pattern_size;
     params["texel_size"] = br.stats.texel_size;
@@ -119,6 +124,17 @@ void write_asset(const BakeArgs& a, const BakeResult& br, const Mesh& surface, c
         g.origin = 0.5 * (b.lo + b.hi);
     }
     g.generator = std::string("homotex ") + HOMOTEX_VERSION;
+    // Named from the input: its file name without extensions, and the iso for a volume ("ch2 iso 35").
+    std::string stem = std::filesystem::path(a.in.path).filename().string();
+    for (const char* ext : {".gz", ".nii", ".nrrd", ".nhdr", ".hdr", ".img", ".raw", ".bpt"})
+        if (stem.size() > std::strlen(ext) && ends_with_ci(stem, ext)) stem.resize(stem.size() - std::strlen(ext));
+    g.name = stem;
+    if (params.contains("iso")) {
+        char iso[32];
+        std::snprintf(iso, sizeof iso, " iso %.6g", params["iso"].get<double>());
+        g.name += iso;
+    }
+    g.copyright = a.copyright;
     g.unlit = a.unlit;
     g.jpeg = a.jpeg;
     g.extras_json = nlohmann::ordered_json{{"homotex", params}}.dump();
@@ -389,6 +405,7 @@ void add_bake(CLI::App& app)
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (docs/mapping.md §6)");
     sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
     sub->add_flag("--jpeg", a->jpeg, "Store the atlas as JPEG instead of PNG");
+    sub->add_option("--copyright", a->copyright, "The asset's copyright notice (glTF asset.copyright)");
     sub->add_flag("--center", a->center, "Put the centre of the surface's bounding box at glTF's origin (the offset is recorded in asset.extras.world_to_gltf.origin)");
     sub->add_flag("--no-seam-solve", a->no_seam_solve, "Keep the evaluated texels as they are: no seam solve (by default the texels bilinear lookups read along the seams are moved so both sides agree: docs/bake.md, \"Seams\")");
     sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();

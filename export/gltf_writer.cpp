@@ -157,6 +157,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     tinygltf::Model model;
     model.asset.version = "2.0";
     model.asset.generator = opt.generator;
+    model.asset.copyright = opt.copyright;
     {
         nlohmann::json extras = opt.extras_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(opt.extras_json);
         nlohmann::json rot = nlohmann::json::array();
@@ -168,7 +169,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     model.buffers.resize(1);
     std::vector<unsigned char>& buf = model.buffers[0].data;
     tinygltf::Mesh mesh;
-    mesh.name = "surface";
+    mesh.name = opt.name;
 
     for (std::size_t pi = 0; pi < asset.parts.size(); ++pi) {
         const Mesh& m = asset.parts[pi];
@@ -223,7 +224,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         if (textured && m.uvs.size() == 2 * nv) prim.attributes["TEXCOORD_0"] = add_attr(m.uvs, TINYGLTF_TYPE_VEC2, 2);
 
         tinygltf::Material mat;
-        mat.name = textured ? "atlas " + std::to_string(pi) : "surface";
+        mat.name = textured ? opt.name + " atlas " + std::to_string(pi) : opt.name;
         mat.pbrMetallicRoughness.metallicFactor = 0.0;
         mat.pbrMetallicRoughness.roughnessFactor = 1.0;
         mat.doubleSided = opt.double_sided;
@@ -265,9 +266,11 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
     model.meshes.push_back(mesh);
     tinygltf::Node node;
     node.mesh = 0;
-    node.name = "surface";
+    node.name = opt.name;
+    if (!opt.extras_json.empty()) node.extras = to_value(nlohmann::json::parse(opt.extras_json));
     model.nodes.push_back(node);
     tinygltf::Scene scene;
+    scene.name = opt.name;
     scene.nodes.push_back(0);
     if (opt.camera) {
         const Camera& c = *opt.camera;

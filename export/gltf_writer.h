@@ -27,7 +27,9 @@ struct GltfOptions {
     bool jpeg = false;               // textures as JPEG instead of PNG
     bool double_sided = false;       // the surface is open (has a boundary): materials doubleSided, so viewers draw its inside
     std::optional<Camera> camera;    // world units and frame, like the mesh
-    std::string extras_json;         // a JSON object for asset.extras (the parameters used), or empty
+    std::string extras_json;         // a JSON object for asset.extras (the parameters used), or empty; also the surface node's extras (Blender's custom properties)
+    std::string name = "surface";    // the scene, node and mesh (materials: name + " atlas N")
+    std::string copyright;           // asset.copyright, when given
     // asset.extras also gets "world_to_gltf": {"rotation": to_gltf * axes, 9 numbers row by row,
     // "metres_per_unit": ..., "origin": [x, y, z] (world units)}: glTF = metres_per_unit *
     // rotation * (world - origin), so readers (homotex render) can go back to world units.

@@ -349,8 +349,18 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
     // world positions.
     {
         const std::string centred = dir.file("centred.gltf");
-        REQUIRE(run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 --center -o '" + centred + "'").exit_code == 0);
+        REQUIRE(run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 --center --copyright 'CC BY 4.0 Someone' -o '" + centred + "'").exit_code == 0);
         const nlohmann::json cj = test::gltf_json(centred);
+        // Named from the input, the provenance on the node too (Blender's custom properties).
+        CHECK(cj["asset"]["copyright"] == "CC BY 4.0 Someone");
+        CHECK(cj["scenes"][0]["name"] == "ball iso 0");
+        CHECK(cj["nodes"][0]["name"] == "ball iso 0");
+        CHECK(cj["meshes"][0]["name"] == "ball iso 0");
+        CHECK(cj["materials"][0]["name"] == "ball iso 0 atlas 0");
+        CHECK(cj["nodes"][0]["extras"]["homotex"]["source"] == ball);
+        CHECK(cj["nodes"][0]["extras"]["homotex"]["version"] == cj["asset"]["generator"].get<std::string>().substr(8));   // "homotex X.Y.Z"
+        CHECK(cj["nodes"][0]["extras"]["homotex"]["pattern_size"] == 2);
+        CHECK(cj["nodes"][0]["extras"]["homotex"] == cj["asset"]["extras"]["homotex"]);
         const auto& origin = cj["asset"]["extras"]["world_to_gltf"]["origin"];
         REQUIRE(origin.size() == 3);
         Vec3 lo = Vec3::Constant(1e30), hi = -lo;
