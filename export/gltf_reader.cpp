@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 
 namespace homotex {
 
@@ -102,6 +103,14 @@ void check_json(const std::string& path, bool binary)
     }
     const nlohmann::json j = nlohmann::json::parse(json, nullptr, false);
     if (j.is_discarded() || !j.is_object()) return;   // (tinygltf will say what is wrong)
+    // Extensions an asset requires, which a reader must understand to draw it at all (glTF 2.0,
+    // 3.12): those this reader does not know are named and refused, not drawn wrong.
+    if (j.contains("extensionsRequired") && j["extensionsRequired"].is_array())
+        for (const nlohmann::json& e : j["extensionsRequired"]) {
+            static const std::set<std::string> known{"KHR_materials_unlit"};   // shading only: drawn as the page's colours
+            const std::string name = e.is_string() ? e.get<std::string>() : e.dump();
+            if (!known.count(name)) throw InputError(path, "requires the glTF extension " + name + ", which this reader does not support (it reads " + *known.begin() + " and plain glTF 2.0)");
+        }
     for (std::size_t i = 0; j.contains("bufferViews") && j["bufferViews"].is_array() && i < j["bufferViews"].size(); ++i) {
         const nlohmann::json& v = j["bufferViews"][i];
         if (!v.is_object() || !v.contains("byteStride")) continue;

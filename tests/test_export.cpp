@@ -211,4 +211,14 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
         INFO(c.name);
         refuses(write(c.name, c.text), c.says);
     }
+    // Required extensions: one it does not read is named and refused (meshopt, quantization); one
+    // that changes only the shading (unlit) is drawn.
+    auto requiring = [&](const std::string& ext) {
+        std::string t = gltf(acc, view, one_node, "[0]");
+        t.insert(1, R"("extensionsUsed":[")" + ext + R"("],"extensionsRequired":[")" + ext + R"("],)");
+        return t;
+    };
+    for (const char* ext : {"EXT_meshopt_compression", "KHR_mesh_quantization", "KHR_draco_mesh_compression"})
+        refuses(write(std::string(ext) + ".gltf", requiring(ext)), std::string("requires the glTF extension ") + ext + ", which this reader does not support");
+    CHECK(read_gltf(write("unlit.gltf", requiring("KHR_materials_unlit"))).asset.parts[0].triangle_count() == 1);
 }
