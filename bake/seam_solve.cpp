@@ -151,7 +151,7 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
     SeamSolveStats st;
     st.seam_edges = long(edges.size());
 
-    // 1. The pages' texels numbered; every edge's rows (in parallel), joined in edge order.
+    // 1. The pages' texels numbered; every edge's rows (in parallel; each edge keeps its own).
     PageGrid g;
     g.offset.push_back(0);
     for (const Image& p : pages) {

@@ -384,7 +384,8 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
     // A closed surface: single-sided materials (viewers cull its inside).
     CHECK(!test::gltf_json(odd)["materials"].empty());
     CHECK(!test::all_double_sided(odd));
-    for (const auto& m : test::gltf_json(odd)["materials"]) CHECK(!m.value("doubleSided", false));
+    const nlohmann::json oj = test::gltf_json(odd);   // (held: a loop over a temporary's member would read freed memory)
+    for (const auto& m : oj["materials"]) CHECK(!m.value("doubleSided", false));
 }
 
 TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and no output", "[cli][bake]")
