@@ -12,114 +12,90 @@
 #include <cmath>
 #include <cstdint>
 
-
 namespace homotex {
 
 namespace {
 
-// The pages' texels numbered in one range (page after page, row-major), with their mip levels' sizes.
+// The pages' texels numbered in one range (page after page, row-major).
 struct PageGrid {
-    std::vector<std::array<std::array<int, 2>, 3>> size;   // per page, per level: width, height
-    std::vector<std::uint32_t> offset;                      // per page: its first texel's id; then the total
-    std::uint32_t id(int page, int x, int y) const { return offset[std::size_t(page)] + std::uint32_t(y) * std::uint32_t(size[std::size_t(page)][0][0]) + std::uint32_t(x); }
+    std::vector<std::array<int, 2>> size;   // per page: width, height
+    std::vector<std::uint32_t> offset;      // per page: its first texel's id; then the total
+    std::uint32_t id(int page, int x, int y) const { return offset[std::size_t(page)] + std::uint32_t(y) * std::uint32_t(size[std::size_t(page)][0]) + std::uint32_t(x); }
     std::size_t page_of(std::uint32_t t) const { return std::size_t(std::upper_bound(offset.begin(), offset.end(), t) - offset.begin() - 1); }
 };
 
-// One texel's weight in a constraint: the coefficient of its value in A's lookup minus B's.
+// One texel's weight in a row: the coefficient of its value in A's lookup minus B's.
 struct Term {
-    std::uint32_t texel;   // page texel id
+    std::uint32_t texel;   // page texel id, later its index among the unknowns
     float coef;
 };
 
-// The page texels a level-`level` texel (x, y) is the mean of, as viewers build the levels (each
-// texel the mean of the 2 x 2 below it, the last row or column repeated on odd sizes), with their
-// weights, added to `out` times `w`.
-void fine_support(const PageGrid& g, int page, int level, int x, int y, float w, std::vector<Term>& out)
+// The terms of a bilinear lookup at page position (x, y) (texel centres at i + 0.5, edges
+// clamped), times `sign`.
+void lookup_terms(const PageGrid& g, int page, double x, double y, float sign, std::vector<Term>& out)
 {
-    if (level == 0) {
-        out.push_back({g.id(page, x, y), w});
-        return;
-    }
-    const auto& below = g.size[std::size_t(page)][std::size_t(level - 1)];
-    for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) fine_support(g, page, level - 1, std::min(2 * x + i, below[0] - 1), std::min(2 * y + j, below[1] - 1), w / 4, out);
-}
-
-// The terms of a bilinear lookup at level-0 page position (x, y) on level `level` (texel centres at
-// i + 0.5 on that level, edges clamped), times `sign`.
-void lookup_terms(const PageGrid& g, int page, int level, double x, double y, float sign, std::vector<Term>& out)
-{
-    const auto& sz = g.size[std::size_t(page)][std::size_t(level)];
-    const double scale = std::ldexp(1.0, -level);
-    x = std::clamp(x * scale - 0.5, 0.0, double(sz[0] - 1));
-    y = std::clamp(y * scale - 0.5, 0.0, double(sz[1] - 1));
+    const auto& sz = g.size[std::size_t(page)];
+    x = std::clamp(x - 0.5, 0.0, double(sz[0] - 1));
+    y = std::clamp(y - 0.5, 0.0, double(sz[1] - 1));
     const int x0 = std::min(int(x), sz[0] - 1), y0 = std::min(int(y), sz[1] - 1);
     const int x1 = std::min(x0 + 1, sz[0] - 1), y1 = std::min(y0 + 1, sz[1] - 1);
     const double fx = x - x0, fy = y - y0;
-    fine_support(g, page, level, x0, y0, sign * float((1 - fx) * (1 - fy)), out);
-    fine_support(g, page, level, x1, y0, sign * float(fx * (1 - fy)), out);
-    fine_support(g, page, level, x0, y1, sign * float((1 - fx) * fy), out);
-    fine_support(g, page, level, x1, y1, sign * float(fx * fy), out);
+    out.push_back({g.id(page, x0, y0), sign * float((1 - fx) * (1 - fy))});
+    out.push_back({g.id(page, x1, y0), sign * float(fx * (1 - fy))});
+    out.push_back({g.id(page, x0, y1), sign * float((1 - fx) * fy)});
+    out.push_back({g.id(page, x1, y1), sign * float(fx * fy)});
 }
 
-// Where a segment p0 + f (p1 - p0), f in (0, 1), crosses the lines between texel centres of a
-// level `scale` page texels to a texel (the bilinear lookup's cells), appended to f.
-void cell_crossings(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, double scale, std::vector<double>& f)
+// Where a segment p0 + f (p1 - p0), f in (0, 1), crosses the lines between texel centres (the
+// bilinear lookup's cells), appended to f.
+void cell_crossings(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, std::vector<double>& f)
 {
     for (int ax = 0; ax < 2; ++ax) {
-        const double a = p0[ax] / scale - 0.5, b = p1[ax] / scale - 0.5;
+        const double a = p0[ax] - 0.5, b = p1[ax] - 0.5;
         if (a == b) continue;
         for (double k = std::floor(std::min(a, b)) + 1; k < std::max(a, b); k += 1) f.push_back((k - a) / (b - a));
     }
 }
 
-// The seam energy's rows, as a sparse matrix by rows: row r is sqrt(weight) times A's lookup minus
-// B's at one quadrature point, over page texel ids (later: unknowns).
+// An edge's share of the seam energy's rows, a sparse matrix by rows: row r is sqrt(weight) times
+// A's lookup minus B's at one quadrature point.
 struct Rows {
     std::vector<std::uint32_t> end;   // terms of row r: [end[r - 1], end[r])
-    std::vector<std::uint8_t> level;
     std::vector<Term> terms;
 };
 
-// An edge's rows: at every level, the integral along the edge of (A's lookup - B's)^2 by
-// quadrature: between the points where either side enters another bilinear cell of that level the
-// difference is a quadratic in the edge's parameter, its square a quartic, which 2-point
-// Gauss-Legendre quadrature per piece integrates nearly exactly (exactly to cubics; 3 points are
-// exact and cost half as much again: on the head's checker p99 9.65 against 9.78 with 2).
-// Weighted by the edge's length in page texels and the level's weight.
-void edge_rows(const SeamEdge& e, const PageGrid& g, const SeamSolveOptions& opt, Rows& out)
+// An edge's rows: the integral along the edge of (A's lookup - B's)^2 by quadrature: between the
+// points where either side enters another bilinear cell the difference is a quadratic in the
+// edge's parameter, its square a quartic, which 2-point Gauss-Legendre quadrature per piece
+// integrates nearly exactly (exactly to cubics; 3 points are exact and cost half as much again: on
+// the head's checker p99 9.65 against 9.78 with 2). Weighted by the edge's length in page texels.
+void edge_rows(const SeamEdge& e, const PageGrid& g, Rows& out)
 {
     static constexpr double gx[2] = {0.5 - 0.5 / 1.7320508075688772, 0.5 + 0.5 / 1.7320508075688772}, gw[2] = {0.5, 0.5};
     const double len = std::max((e.a1 - e.a0).norm(), (e.b1 - e.b0).norm());
     std::vector<Term> row;
-    std::vector<double> cuts;
-    for (int level = 0; level < opt.levels; ++level) {
-        const double scale = std::ldexp(1.0, level);
-        cuts.assign({0.0, 1.0});
-        cell_crossings(e.a0, e.a1, scale, cuts);
-        cell_crossings(e.b0, e.b1, scale, cuts);
-        std::sort(cuts.begin(), cuts.end());
-        for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-            const double f0 = cuts[i], f1 = cuts[i + 1];
-            if (!(f1 - f0 > 1e-9)) continue;
-            for (int q = 0; q < 2; ++q) {
-                const double f = f0 + gx[q] * (f1 - f0);
-                const float w = float(std::sqrt(gw[q] * (f1 - f0) * len * opt.level_weight[std::size_t(level)]));
-                const Eigen::Vector2d a = e.a0 + f * (e.a1 - e.a0), b = e.b0 + f * (e.b1 - e.b0);
-                row.clear();
-                lookup_terms(g, e.pa, level, a.x(), a.y(), w, row);
-                lookup_terms(g, e.pb, level, b.x(), b.y(), -w, row);
-                std::sort(row.begin(), row.end(), [](const Term& p, const Term& q) { return p.texel < q.texel; });
-                const std::size_t start = out.terms.size();
-                for (const Term& t : row) {
-                    if (out.terms.size() > start && out.terms.back().texel == t.texel) out.terms.back().coef += t.coef;
-                    else out.terms.push_back(t);
-                }
-                out.terms.erase(std::remove_if(out.terms.begin() + std::ptrdiff_t(start), out.terms.end(), [&](const Term& t) { return std::abs(t.coef) < 1e-9f * w; }), out.terms.end());
-                if (out.terms.size() == start) continue;
-                out.end.push_back(std::uint32_t(out.terms.size()));
-                out.level.push_back(std::uint8_t(level));
+    std::vector<double> cuts{0.0, 1.0};
+    cell_crossings(e.a0, e.a1, cuts);
+    cell_crossings(e.b0, e.b1, cuts);
+    std::sort(cuts.begin(), cuts.end());
+    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+        const double f0 = cuts[i], f1 = cuts[i + 1];
+        if (!(f1 - f0 > 1e-9)) continue;
+        for (int q = 0; q < 2; ++q) {
+            const double f = f0 + gx[q] * (f1 - f0);
+            const float w = float(std::sqrt(gw[q] * (f1 - f0) * len));
+            const Eigen::Vector2d a = e.a0 + f * (e.a1 - e.a0), b = e.b0 + f * (e.b1 - e.b0);
+            row.clear();
+            lookup_terms(g, e.pa, a.x(), a.y(), w, row);
+            lookup_terms(g, e.pb, b.x(), b.y(), -w, row);
+            std::sort(row.begin(), row.end(), [](const Term& p, const Term& q) { return p.texel < q.texel; });
+            const std::size_t start = out.terms.size();
+            for (const Term& t : row) {
+                if (out.terms.size() > start && out.terms.back().texel == t.texel) out.terms.back().coef += t.coef;
+                else out.terms.push_back(t);
             }
+            out.terms.erase(std::remove_if(out.terms.begin() + std::ptrdiff_t(start), out.terms.end(), [&](const Term& t) { return std::abs(t.coef) < 1e-9f * w; }), out.terms.end());
+            if (out.terms.size() > start) out.end.push_back(std::uint32_t(out.terms.size()));
         }
     }
 }
@@ -155,21 +131,18 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
     PageGrid g;
     g.offset.push_back(0);
     for (const Image& p : pages) {
-        std::array<std::array<int, 2>, 3> s{};
-        s[0] = {p.width, p.height};
-        for (int l = 1; l < 3; ++l) s[std::size_t(l)] = {std::max(1, s[std::size_t(l - 1)][0] / 2), std::max(1, s[std::size_t(l - 1)][1] / 2)};
-        g.size.push_back(s);
+        g.size.push_back({p.width, p.height});
         HOMOTEX_CHECK(std::uint64_t(g.offset.back()) + std::uint64_t(p.width) * std::uint64_t(p.height) < (std::uint64_t(1) << 32), "solve_seams: pages past 2^32 texels");
         g.offset.push_back(g.offset.back() + std::uint32_t(p.width) * std::uint32_t(p.height));
     }
-    std::vector<Rows> per_edge(edges.size());
-    tbb::parallel_for(std::size_t(0), edges.size(), [&](std::size_t i) { edge_rows(edges[i], g, opt, per_edge[i]); });
-    const std::vector<Rows>& rows = per_edge;   // each edge's own: the products go edge by edge
-    for (const Rows& er : rows)
-        for (const std::uint8_t l : er.level) ++st.rows[l];
-    // 2. The unknowns: the texels some row reads (found by a bit per page texel, then each 64-texel
-    // word's count before it); their values in linear light and their data weights (owned 1,
-    // unowned unowned_weight).
+    std::vector<Rows> rows(edges.size());   // the products go edge by edge
+    tbb::parallel_for(std::size_t(0), edges.size(), [&](std::size_t i) { edge_rows(edges[i], g, rows[i]); });
+    for (const Rows& er : rows) st.rows += long(er.end.size());
+
+    // 2. The unknowns: the texels some row reads (found by a bit per page texel, each one's rank
+    // among them the set bits before it), numbered in the order the rows first read them, so that
+    // an edge's unknowns lie together in memory; their values in linear light and their data
+    // weights (owned 1, unowned unowned_weight).
     const std::size_t total = g.offset.back(), words = (total + 63) / 64;
     std::vector<std::uint64_t> bits(words, 0);
     tbb::parallel_for(std::size_t(0), rows.size(), [&](std::size_t e) {
@@ -182,29 +155,20 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
     for (std::size_t w = 0; w < words; ++w) before[w + 1] = before[w] + std::uint32_t(std::popcount(bits[w]));
     const std::size_t n = before[words];
     st.texels = long(n);
-    auto unknown = [&](std::uint32_t t) { return before[t / 64] + std::uint32_t(std::popcount(bits[t / 64] & ((std::uint64_t(1) << (t % 64)) - 1))); };
+    auto rank = [&](std::uint32_t t) { return before[t / 64] + std::uint32_t(std::popcount(bits[t / 64] & ((std::uint64_t(1) << (t % 64)) - 1))); };
     std::vector<std::uint32_t> texel_of(n);   // unknown -> page texel id
-    tbb::parallel_for(std::size_t(0), words, [&](std::size_t w) {
-        std::uint32_t v = before[w];
-        for (std::uint64_t m = bits[w]; m; m &= m - 1) texel_of[v++] = std::uint32_t(w * 64 + std::size_t(std::countr_zero(m)));
-    });
-    tbb::parallel_for(std::size_t(0), per_edge.size(), [&](std::size_t e) {
-        for (Term& t : per_edge[e].terms) t.texel = unknown(t.texel);
-    });
-    bits = {}, before = {};
-    // Renumbered in the order the rows first read them, so that an edge's unknowns lie together
-    // in memory (the solver's products go edge by edge).
     {
         constexpr std::uint32_t unset = ~std::uint32_t(0);
-        std::vector<std::uint32_t> order(n, unset), texel(n);
+        std::vector<std::uint32_t> order(n, unset);   // rank -> unknown
         std::uint32_t next = 0;
-        for (Rows& er : per_edge)
+        for (Rows& er : rows)
             for (Term& t : er.terms) {
-                if (order[t.texel] == unset) texel[next] = texel_of[t.texel], order[t.texel] = next++;
-                t.texel = order[t.texel];
+                std::uint32_t& u = order[rank(t.texel)];
+                if (u == unset) texel_of[next] = t.texel, u = next++;
+                t.texel = u;
             }
-        texel_of = std::move(texel);
     }
+    bits = {}, before = {};
     std::vector<float> x0(n * C), data(n);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t v) {
         const std::size_t p = g.page_of(texel_of[v]);
@@ -219,11 +183,10 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
     // it has (64 at most; edges past them form one more group, run on one thread). A colour's
     // edges touch disjoint unknowns, so they add into shared sums in parallel, each sum's terms
     // in the same order at any thread count.
-    const std::size_t nedges = rows.size();
     std::vector<std::vector<std::uint32_t>> colour(65);
     {
         std::vector<std::uint64_t> used(n, 0);
-        for (std::size_t e = 0; e < nedges; ++e) {
+        for (std::size_t e = 0; e < rows.size(); ++e) {
             std::uint64_t taken = 0;
             for (const Term& t : rows[e].terms) taken |= used[t.texel];
             const int c = taken == ~std::uint64_t(0) ? 64 : std::countr_one(taken);
@@ -345,8 +308,7 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
 
 SeamSolveStats solve_seams(const Mesh& m, const Atlas& atlas, std::vector<Image>& pages, const Box* grid, const SeamSolveOptions& opt)
 {
-
-    HOMOTEX_CHECK(opt.iterations >= 0 && opt.levels >= 1 && opt.levels <= 3 && opt.unowned_weight > 0 && opt.data_weight > 0, "solve_seams: options");
+    HOMOTEX_CHECK(opt.iterations >= 0 && opt.unowned_weight > 0 && opt.data_weight > 0, "solve_seams: options");
     const std::vector<SeamEdge> edges = seam_edges(m, atlas, grid);
     if (edges.empty() || pages.empty()) return {};
     const int channels = pages[0].channels;

@@ -9,17 +9,14 @@
 #include "core/box.h"
 #include "core/image.h"
 
-#include <array>
 #include <vector>
 
 namespace homotex {
 
 struct SeamSolveOptions {
-    int levels = 1;                   // mip levels in the energy: 1 (level 0 only) to 3 (levels 0, 1, 2)
-    std::array<double, 3> level_weight{1, 1, 1};   // each level's share of the energy
     // The weight of a texel's squared change against the seam integral (per page texel of edge
     // length): small, so the seams close; not zero, so every texel is held. A texel no chart
-    // owns (seen only through the mip levels' means) weighs unowned_weight times as much.
+    // owns (read only where the gutter is narrower than a texel) weighs unowned_weight times as much.
     double data_weight = 1e-4, unowned_weight = 0.1;
     int iterations = 8;               // conjugate-gradient steps per solve
     int bound_rounds = 2;             // solves: the first, then with the texels it took out of [0, 1] held at the bound
@@ -28,7 +25,7 @@ struct SeamSolveOptions {
 
 struct SeamSolveStats {
     long seam_edges = 0;                 // edges in the energy (chart borders and cracks, rims left out)
-    std::array<long, 3> rows{};          // quadrature points of the seam integral, per mip level
+    long rows = 0;                       // quadrature points of the seam integral
     long texels = 0;                     // page texels the rows read (the unknowns)
     long changed = 0;                    // of them, those whose value changed
     long held = 0;                       // texel channels held at a bound of [0, 1]
@@ -43,8 +40,7 @@ struct SeamSolveStats {
 //     + data_weight * sum over those texels of (value - evaluated value)^2
 //
 // (the integral by 2-point Gauss quadrature on every piece between bilinear cells, weighted by the
-// edge's length in page texels; with `levels` > 1 also at mip levels 1 and 2 as viewers build them,
-// each of their texels the mean of the 2 x 2 below it). The solver is `iterations` steps of
+// edge's length in page texels; mip level 0 only: docs/bake.md says why). The solver is `iterations` steps of
 // Jacobi-preconditioned conjugate gradients on the normal equations, from the evaluated values;
 // then the texels it took out of [0, 1] are held at the bound they crossed and the rest solved
 // again (bound_rounds solves in all); the result is clamped and written back, texels it did not

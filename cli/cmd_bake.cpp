@@ -202,7 +202,7 @@ void report_bake(nlohmann::ordered_json& r, const BakeResult& br, const SizeVerd
     const SeamSolveStats& ss = br.stats.seam_solve;
     r["seam_solve"] = {{"solved", ss.seam_edges > 0},
                        {"seam_edges", ss.seam_edges},
-                       {"rows_by_level", ss.rows},
+                       {"rows", ss.rows},
                        {"texels", ss.texels},
                        {"changed", ss.changed},
                        {"held_at_bounds", ss.held},
