@@ -25,8 +25,6 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -125,10 +123,7 @@ void write_asset(const BakeArgs& a, const BakeResult& br, const Mesh& surface, c
     }
     g.generator = std::string("homotex ") + HOMOTEX_VERSION;
     // Named from the input: its file name without extensions, and the iso for a volume ("ch2 iso 35").
-    std::string stem = std::filesystem::path(a.in.path).filename().string();
-    for (const char* ext : {".gz", ".nii", ".nrrd", ".nhdr", ".hdr", ".img", ".raw", ".bpt"})
-        if (stem.size() > std::strlen(ext) && ends_with_ci(stem, ext)) stem.resize(stem.size() - std::strlen(ext));
-    g.name = stem;
+    g.name = name_stem(a.in.path);
     if (params.contains("iso")) {
         char iso[32];
         std::snprintf(iso, sizeof iso, " iso %.6g", params["iso"].get<double>());

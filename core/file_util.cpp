@@ -19,15 +19,18 @@ bool ends_with_ci(const std::string& s, const std::string& suffix)
                       [](char a, char b) { return std::tolower((unsigned char)a) == std::tolower((unsigned char)b); });
 }
 
+std::string name_stem(const std::string& path)
+{
+    const std::string name = std::filesystem::path(path).filename().string();
+    return name.substr(0, name.find('.'));
+}
+
 std::string temp_path_for(const std::string& target)
 {
     static std::atomic<int> counter{0};
     namespace fs = std::filesystem;
     fs::path p(target);
-    std::string name = p.filename().string();
-    std::size_t dot = name.find('.');
-    std::string stem = dot == std::string::npos ? name : name.substr(0, dot);
-    std::string ext = dot == std::string::npos ? "" : name.substr(dot);
+    const std::string name = p.filename().string(), stem = name_stem(target), ext = name.substr(stem.size());
     std::string tmp = "." + stem + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ext;
     return (p.parent_path() / tmp).string();
 }

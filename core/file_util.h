@@ -8,6 +8,9 @@
 
 namespace homotex {
 
+// A path's file name up to its first dot: "ch2" for "data/ch2.nii.gz".
+std::string name_stem(const std::string& path);
+
 // A temporary path in the same folder as `target`, keeping its extension(s) (".nii.gz" stays
 // ".nii.gz", because some writers choose the format by the name).
 std::string temp_path_for(const std::string& target);
