@@ -475,7 +475,7 @@ void add_bake(CLI::App& app)
         smooth_map.box = sb.box;
         smooth_map.density = 1 / a->pattern_size;
         smooth_map.kind = kind;
-        const PatternSmoothing smoothing(a->smooth, v, ls, smooth_map);
+        const PatternSmoothing smoothing(parse_pattern_smooth(a->smooth), v, ls, smooth_map);
         const Field* sf = smoothing.field();
         seconds["smooth"] = now_since(t0);
 
@@ -504,7 +504,7 @@ void add_bake(CLI::App& app)
             mo.inside = inside;
             Progress bar("extract");
             mo.progress = [&](double fr) { bar.update(fr); };
-            mesh = extract_level_set(v, ls, mo, a->extract_supersample, supersampling);
+            mesh = extract_level_set(v, ls, mo, a->extract_supersample.given(), supersampling);
             supersample_rule = describe(supersampling, !a->extract_supersample.given(), v.spacing.minCoeff());
         }
         if (mesh.triangle_count() == 0) {

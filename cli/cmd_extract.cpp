@@ -77,7 +77,7 @@ void add_extract(CLI::App& app)
         const Field f(v);
         const LevelSet ls{f, iso, mo.inside};
         SupersampleChoice sc;
-        Mesh mesh = extract_level_set(v, ls, mo, a->supersample, sc, &ms);
+        Mesh mesh = extract_level_set(v, ls, mo, a->supersample.given(), sc, &ms);
         bar.finish();
         const double t_mc = bar.seconds();
         if (mesh.triangle_count() == 0) {

@@ -100,7 +100,7 @@ void add_raycast(CLI::App& app)
         smooth_map.box = sb.box;
         smooth_map.density = 1 / a->pattern_size;
         smooth_map.kind = ro.map.kind;
-        const PatternSmoothing smoothing(a->smooth, v, ls, smooth_map);
+        const PatternSmoothing smoothing(parse_pattern_smooth(a->smooth), v, ls, smooth_map);
         // --view's frame: glTF's +Y (up) and +Z (towards the viewer) taken back to the grid's frame.
         const Mat3 R = to_gltf * input.axes;
         ro.camera = a->view.resolve(sb.surface, R.inverse() * Vec3::UnitY(), R.inverse() * Vec3::UnitZ());

@@ -41,8 +41,6 @@ void add_compare(CLI::App& app);
 // Parses --inside: "greater" ({f >= iso}) or "less" ({f <= iso}); throws InputError otherwise.
 Inside parse_inside(const std::string& s);
 
-// Throws InputError naming `path` when iso lies outside the volume's value range [st.min, st.max].
-void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st);
 // --iso when given, else the volume's suggestion, with a warning naming `path` where the
 // suggestion is doubtful (VolumeStats::caution).
 double chosen_iso(const std::string& path, const std::optional<double>& given, const VolumeStats& st);
@@ -64,24 +62,6 @@ struct SurfacesOption {
 // --pattern-smooth: "auto" (nothing) or a width >= 0 in world units; throws InputError otherwise.
 std::optional<double> parse_pattern_smooth(const std::string& s);
 
-// The mapping's field of --pattern-smooth, as bake and raycast make it: a given width, or the
-// choice of choose_pattern_smooth (core/smooth_choice.h) at the level set's own points. Holds the
-// smoothed copy the field reads; neither copied nor moved.
-struct PatternSmoothing {
-    PatternSmoothing(const std::string& arg, const Volume& v, const LevelSet& ls, const MappingParams& map);
-    PatternSmoothing(const PatternSmoothing&) = delete;
-    PatternSmoothing& operator=(const PatternSmoothing&) = delete;
-    const Field* field() const { return field_ ? &*field_ : nullptr; }
-    // "16 mm"-style width and its rule, for the summary line.
-    std::string describe(const std::string& units) const;
-
-    bool automatic = false;
-    SmoothChoice choice;   // automatic: what was tried and why; else sigma alone
-private:
-    std::optional<Volume> smoothed_;
-    std::optional<Field> field_;
-};
-
 // --extract-supersample auto|1..8: the level set extracted on a grid K times finer than the
 // volume's (extract/fine_extract.h); auto: the smallest K of 1, 2, 4, 8 at which the mesh lies
 // within a tenth of a voxel of the level set (surface_error's max), the fine grid at most 2^24
@@ -92,12 +72,6 @@ struct SupersampleOption {
     // Nothing for auto; throws InputError for anything but auto or 1 .. 8.
     std::optional<int> given() const;
 };
-// Marching Cubes (mo) on ls's level set, supersampled as `opt` says; `choice` tells what was done.
-Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesOptions& mo, const SupersampleOption& opt, SupersampleChoice& choice,
-                       MarchingCubesStats* stats = nullptr);
-// The supersampling and its reason in one line, for the summaries.
-std::string describe(const SupersampleChoice& c, bool automatic, double voxel);
-
 // fill_cavities, with a warning naming `path` when it fills more than half of the samples
 // outside the object (its air level suits scans; on a distance field it fills nearly all).
 Volume fill_outer(const std::string& path, const Volume& v, double iso, Inside inside, FillReport* report = nullptr);

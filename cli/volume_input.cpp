@@ -30,14 +30,6 @@ Inside parse_inside(const std::string& s)
     throw InputError("--inside", "use greater or less, got '" + s + "'");
 }
 
-void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st)
-{
-    if (iso >= st.min && iso <= st.max) return;
-    std::ostringstream s;
-    s << "iso " << iso << " is outside the data range [" << st.min << ", " << st.max << "]";
-    throw InputError(path, s.str());
-}
-
 std::string format_number(double x)
 {
     std::ostringstream s;
@@ -64,12 +56,7 @@ Volume fill_outer(const std::string& path, const Volume& v, double iso, Inside i
 {
     FillReport r;
     Volume out = fill_cavities(v, iso, inside, &r);
-    const std::size_t outside = r.filled + r.exterior;
-    if (outside > 0 && double(r.filled) > 0.5 * double(outside))
-        std::fprintf(stderr,
-                     "homotex: warning: %s: the outer surface filled %.0f%% of the samples outside the object as cavities the outside does "
-                     "not reach (air level %g); if the object has no single outside, --surfaces all keeps every surface\n",
-                     path.c_str(), 100.0 * double(r.filled) / double(outside), r.air_level);
+    if (const std::string c = outer_fill_caution(r); !c.empty()) std::fprintf(stderr, "homotex: warning: %s: %s\n", path.c_str(), c.c_str());
     if (report) *report = r;
     return out;
 }
@@ -81,32 +68,6 @@ std::optional<double> parse_pattern_smooth(const std::string& s)
     const double x = std::strtod(s.c_str(), &end);
     if (s.empty() || *end != 0 || !std::isfinite(x) || x < 0) throw InputError("--pattern-smooth", "must be auto or a width >= 0, got '" + s + "'");
     return x;
-}
-
-PatternSmoothing::PatternSmoothing(const std::string& arg, const Volume& v, const LevelSet& ls, const MappingParams& map)
-{
-    const std::optional<double> given = parse_pattern_smooth(arg);
-    automatic = !given;
-    if (automatic) {
-        SmoothChoiceOptions o;
-        o.map = map;
-        choice = choose_pattern_smooth(v, ls, o);
-        smoothed_ = std::move(choice.smoothed);
-        choice.smoothed.reset();
-    } else {
-        choice.sigma = *given;
-        choice.reason = "given";
-        smoothed_ = mapping_volume(v, *given, SmoothEdges::clamped);
-    }
-    if (smoothed_) field_.emplace(*smoothed_);
-}
-
-std::string PatternSmoothing::describe(const std::string& units) const
-{
-    std::ostringstream s;
-    s << "pattern smoothing " << choice.sigma << " " << (units == "unknown" ? "world units" : units);
-    if (automatic) s << " (auto: " << choice.reason << ")";
-    return s.str();
 }
 
 void SupersampleOption::add_options(CLI::App* app)
@@ -122,46 +83,6 @@ std::optional<int> SupersampleOption::given() const
     if (value == "auto") return std::nullopt;
     if (value.size() == 1 && value[0] >= '1' && value[0] <= '8') return value[0] - '0';
     throw InputError("--extract-supersample", "must be auto or 1 .. 8, got '" + value + "'");
-}
-
-namespace {
-constexpr double supersample_tolerance_voxels = 0.1;   // the mesh's largest distance to the level set (surface_error), in voxels
-constexpr double supersample_most_cells = 16777216;    // the fine grid's cells at most (2^24)
-}  // namespace
-
-Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesOptions& mo, const SupersampleOption& opt, SupersampleChoice& choice,
-                       MarchingCubesStats* stats)
-{
-    const std::optional<int> K = opt.given();
-    if (K && *K > 1) {
-        Mesh m = marching_cubes_fine(ls, *K, mo.pad, mo.progress);
-        choice.K = *K;
-        choice.distance = surface_error(m, ls);
-        return m;
-    }
-    Mesh coarse = marching_cubes(v, mo, stats);
-    if (K) {
-        choice.K = 1;
-        choice.coarse = choice.distance = surface_error(coarse, ls);
-        return coarse;
-    }
-    Mesh fine;
-    choice = choose_supersample(coarse, ls, supersample_tolerance_voxels * v.spacing.minCoeff(), supersample_most_cells, mo.pad, fine, mo.progress);
-    return choice.K > 1 ? fine : coarse;
-}
-
-std::string describe(const SupersampleChoice& c, bool automatic, double voxel)
-{
-    std::ostringstream s;
-    s.precision(3);
-    s << "extracted at " << c.K << " sample" << (c.K > 1 ? "s" : "") << " per voxel";
-    if (c.distance.samples == 0) return s.str() + " (auto: a finer grid would pass the budget of 2^24 cells)";
-    if (automatic)
-        s << " (auto: at most " << supersample_tolerance_voxels << " voxel from the level set asked"
-          << (c.K > 1 ? "; the voxels' own mesh strayed up to " + format_number(c.coarse.max / voxel) + " voxel" : std::string())
-          << (c.distance.max > supersample_tolerance_voxels * voxel ? "; not reached within the fine grid's budget of 2^24 cells" : "") << ")";
-    s << "; the mesh lies within " << c.distance.max / voxel << " voxel of the level set (mean " << c.distance.mean / voxel << ")";
-    return s.str();
 }
 
 void SurfacesOption::add_options(CLI::App* app)

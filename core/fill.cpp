@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstdio>
 #include <vector>
 
 namespace homotex {
@@ -119,6 +120,18 @@ Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* rep
     }
     if (report) *report = r;
     return out;
+}
+
+std::string outer_fill_caution(const FillReport& r)
+{
+    const std::size_t outside = r.filled + r.exterior;
+    if (!(outside > 0 && double(r.filled) > 0.5 * double(outside))) return {};
+    char s[320];
+    std::snprintf(s, sizeof s,
+                  "the outer surface filled %.0f%% of the samples outside the object as cavities the outside does not reach (air level %g); if the object "
+                  "has no single outside, --surfaces all keeps every surface",
+                  100.0 * double(r.filled) / double(outside), r.air_level);
+    return s;
 }
 
 }  // namespace homotex

@@ -5,6 +5,8 @@
 #include "core/frame.h"
 #include "core/volume.h"
 
+#include <string>
+
 namespace homotex {
 
 struct FillReport {
@@ -29,5 +31,9 @@ struct FillReport {
 double outside_medium(const Volume& v, double iso, Inside inside);
 
 Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* report = nullptr);
+
+// Where the fill is doubtful, why, in one line (else empty): it filled more than half of the
+// samples outside the object (its air level suits scans; on a distance field it fills nearly all).
+std::string outer_fill_caution(const FillReport& r);
 
 }  // namespace homotex

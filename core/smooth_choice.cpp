@@ -164,4 +164,29 @@ SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const Sm
     return c;
 }
 
+PatternSmoothing::PatternSmoothing(std::optional<double> given, const Volume& v, const LevelSet& ls, const MappingParams& map)
+{
+    automatic = !given;
+    if (automatic) {
+        SmoothChoiceOptions o;
+        o.map = map;
+        choice = choose_pattern_smooth(v, ls, o);
+        smoothed_ = std::move(choice.smoothed);
+        choice.smoothed.reset();
+    } else {
+        choice.sigma = *given;
+        choice.reason = "given";
+        smoothed_ = mapping_volume(v, *given, SmoothEdges::clamped);
+    }
+    if (smoothed_) field_.emplace(*smoothed_);
+}
+
+std::string PatternSmoothing::describe(const std::string& units) const
+{
+    std::ostringstream s;
+    s << "pattern smoothing " << choice.sigma << " " << (units == "unknown" ? "world units" : units);
+    if (automatic) s << " (auto: " << choice.reason << ")";
+    return s.str();
+}
+
 }  // namespace homotex

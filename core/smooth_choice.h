@@ -70,4 +70,22 @@ ScaleStats scale_at_points(const LevelSet& ls, const Field* mapping_field, const
 // smallest spread (p95 / p5), with a reason that says so. v is the volume ls is the field of.
 SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const SmoothChoiceOptions& o);
 
+// The mapping's field as bake and raycast make it: smoothed by a given width (world units; 0:
+// the level set's own field), or, with no width, the choice of choose_pattern_smooth at the level
+// set's own points. Holds the smoothed copy the field reads; neither copied nor moved.
+struct PatternSmoothing {
+    PatternSmoothing(std::optional<double> width, const Volume& v, const LevelSet& ls, const MappingParams& map);
+    PatternSmoothing(const PatternSmoothing&) = delete;
+    PatternSmoothing& operator=(const PatternSmoothing&) = delete;
+    const Field* field() const { return field_ ? &*field_ : nullptr; }
+    // "16 mm"-style width and its rule, for the summary line.
+    std::string describe(const std::string& units) const;
+
+    bool automatic = false;
+    SmoothChoice choice;   // automatic: what was tried and why; else sigma alone
+private:
+    std::optional<Volume> smoothed_;
+    std::optional<Field> field_;
+};
+
 }  // namespace homotex

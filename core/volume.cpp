@@ -333,4 +333,12 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
     return s;
 }
 
+void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st)
+{
+    if (iso >= st.min && iso <= st.max) return;
+    std::ostringstream s;
+    s << "iso " << iso << " is outside the data range [" << st.min << ", " << st.max << "]";
+    throw InputError(path, s.str());
+}
+
 }  // namespace homotex

@@ -122,4 +122,7 @@ struct VolumeStats {
 // suggested iso value for the outer surface.
 VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents = {1, 5, 25, 50, 75, 95, 99});
 
+// Throws InputError naming `path` when iso lies outside the volume's value range [st.min, st.max].
+void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st);
+
 }  // namespace homotex

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <vector>
 
 namespace homotex {
@@ -133,6 +134,52 @@ SupersampleChoice choose_supersample(const Mesh& coarse, const LevelSet& ls, dou
         out = std::move(m);
     }
     return c;
+}
+
+namespace {
+// x as %g prints it.
+std::string shortest(double x)
+{
+    std::ostringstream s;
+    s << x;
+    return s.str();
+}
+constexpr double supersample_tolerance_voxels = 0.1;   // the mesh's largest distance to the level set (surface_error), in voxels
+constexpr double supersample_most_cells = 16777216;    // the fine grid's cells at most (2^24)
+}  // namespace
+
+Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesOptions& mo, std::optional<int> K, SupersampleChoice& choice,
+                       MarchingCubesStats* stats)
+{
+    if (K && *K > 1) {
+        Mesh m = marching_cubes_fine(ls, *K, mo.pad, mo.progress);
+        choice.K = *K;
+        choice.distance = surface_error(m, ls);
+        return m;
+    }
+    Mesh coarse = marching_cubes(v, mo, stats);
+    if (K) {
+        choice.K = 1;
+        choice.coarse = choice.distance = surface_error(coarse, ls);
+        return coarse;
+    }
+    Mesh fine;
+    choice = choose_supersample(coarse, ls, supersample_tolerance_voxels * v.spacing.minCoeff(), supersample_most_cells, mo.pad, fine, mo.progress);
+    return choice.K > 1 ? fine : coarse;
+}
+
+std::string describe(const SupersampleChoice& c, bool automatic, double voxel)
+{
+    std::ostringstream s;
+    s.precision(3);
+    s << "extracted at " << c.K << " sample" << (c.K > 1 ? "s" : "") << " per voxel";
+    if (c.distance.samples == 0) return s.str() + " (auto: a finer grid would pass the budget of 2^24 cells)";
+    if (automatic)
+        s << " (auto: at most " << supersample_tolerance_voxels << " voxel from the level set asked"
+          << (c.K > 1 ? "; the voxels' own mesh strayed up to " + shortest(c.coarse.max / voxel) + " voxel" : std::string())
+          << (c.distance.max > supersample_tolerance_voxels * voxel ? "; not reached within the fine grid's budget of 2^24 cells" : "") << ")";
+    s << "; the mesh lies within " << c.distance.max / voxel << " voxel of the level set (mean " << c.distance.mean / voxel << ")";
+    return s.str();
 }
 
 }  // namespace homotex

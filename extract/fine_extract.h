@@ -7,8 +7,11 @@
 #include "core/frame.h"
 #include "core/mesh.h"
 #include "extract/decimate.h"
+#include "extract/marching_cubes.h"
 
 #include <functional>
+#include <optional>
+#include <string>
 
 namespace homotex {
 
@@ -40,5 +43,13 @@ struct SupersampleChoice {
 };
 SupersampleChoice choose_supersample(const Mesh& coarse, const LevelSet& ls, double tolerance, double most_cells, bool pad, Mesh& out,
                                      const std::function<void(double)>& progress = {});
+
+// Marching Cubes (mo) on ls's level set (v its volume) at K samples per voxel, or with no K the
+// choice of choose_supersample: the smallest K of 1, 2, 4, 8 at which the mesh lies within a
+// tenth of a voxel of the level set, the fine grid at most 2^24 cells. `choice` tells what was done.
+Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesOptions& mo, std::optional<int> K, SupersampleChoice& choice,
+                       MarchingCubesStats* stats = nullptr);
+// The supersampling and its reason in one line, for the summaries (`automatic`: no K was given).
+std::string describe(const SupersampleChoice& c, bool automatic, double voxel);
 
 }  // namespace homotex
