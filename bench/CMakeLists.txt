@@ -11,7 +11,7 @@ target_link_libraries(bench_bake PRIVATE homotex_core homotex_extract homotex_ba
 
 add_executable(bench_atlas bench_atlas.cpp)
 target_compile_definitions(bench_atlas PRIVATE HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}")
-target_link_libraries(bench_atlas PRIVATE homotex_core homotex_extract homotex_bake TBB::tbb homotex_warnings)
+target_link_libraries(bench_atlas PRIVATE homotex_core homotex_extract homotex_bake homotex_models TBB::tbb homotex_warnings)
 
 add_executable(bench_render bench_render.cpp)
 target_compile_definitions(bench_render PRIVATE HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}")

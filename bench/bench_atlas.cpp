@@ -1,15 +1,14 @@
-// Atlas layout on the MRI head's outer skin, as the demo extracts it (--outer, largest component,
-// 12 mm pattern: texel 12/64 mm): charts, pages, utilization, seam edges, the worst texel density
-// error and the time to build, at the default options. Not a test: numbers for README.md.
+// Atlas layout on the MRI head's surface as `homotex bake` makes it at its defaults (bake_volume,
+// 12 mm pattern; decimated to MAX_TRIANGLES), laid out again at the bake's texel size with the
+// default options and with unfolding alone: charts, pages, utilization, seam edges, the worst texel
+// density error and the time to build. Not a test: numbers for README.md.
 //
-//   build/bench/bench_atlas [MAX_TRIANGLES]     (default: undecimated, as the demo)
+//   build/bench/bench_atlas [MAX_TRIANGLES]     (default: 200000, as the demo)
 #include "bake/atlas.h"
 #include "bake/atlas_quality.h"
-#include "core/fill.h"
+#include "bake/pipeline.h"
 #include "core/volume_io.h"
-#include "extract/components.h"
-#include "extract/decimate.h"
-#include "extract/marching_cubes.h"
+#include "models/patterns.h"
 
 #include <algorithm>
 #include <chrono>
@@ -21,19 +20,13 @@ using namespace homotex;
 int main(int argc, char** argv)
 {
     const std::string path = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz";
-    const double iso = 35.0;
-    const Volume v = fill_cavities(read_volume(path), iso, Inside::greater);
-    MarchingCubesOptions mo;
-    mo.iso = iso;
-    Mesh m = filter_components(marching_cubes(v, mo), parse_keep("largest"));
-    if (argc > 1) {
-        const Field f(v);
-        DecimateOptions dop;
-        dop.max_triangles = std::size_t(std::stoul(argv[1]));
-        m = decimate(m, LevelSet{f, iso}, dop);
-    }
+    VolumeBakeOptions vo;
+    vo.bake.pattern_size = 12;
+    if (argc > 1) vo.max_triangles = std::size_t(std::stoul(argv[1]));
+    const VolumeBake vb = bake_volume(read_volume(path), models::skin(512), vo, path);
+    const Mesh& m = vb.mesh;
     AtlasOptions ao;
-    ao.texel_size = 12.0 / 64;
+    ao.texel_size = vb.bake.stats.texel_size;
     for (const double radius : {ao.disk_radius, 0.0}) {
         AtlasOptions o = ao;
         o.disk_radius = radius;

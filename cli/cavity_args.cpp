@@ -33,22 +33,18 @@ void CavityArgs::check() const
     }
 }
 
-CavityParams CavityArgs::params(double iso, Inside inside, const VolumeStats& st) const
+CavitySpec CavityArgs::spec() const
 {
-    CavityParams p;
-    p.mode = parse_cavity_mode(mode);
-    p.depth = depth;
+    CavitySpec s;
+    s.mode = parse_cavity_mode(mode);
+    s.depth = depth;
     if (!range.empty()) {
         const std::vector<double> r = parse_list(range, 2, "--cavity-range");
-        p.lo = r[0], p.hi = r[1];
-        if ((inside == Inside::greater) != (p.hi > p.lo))
-            throw InputError("--cavity-range", "HI must lie on the object's side of LO (above it for --inside greater)");
-    } else {
-        p.lo = iso;
-        p.hi = inside == Inside::greater ? iso + 0.5 * (double(st.max) - iso) : iso - 0.5 * (iso - double(st.min));
-        if (p.hi == p.lo) throw InputError("--cavity-range", "the object has no values beyond iso: give LO,HI");
+        s.range = {r[0], r[1]};
     }
-    return p;
+    return s;
 }
+
+CavityParams CavityArgs::params(double iso, Inside inside, const VolumeStats& st) const { return cavity_params(spec(), iso, inside, st); }
 
 }  // namespace homotex::cli

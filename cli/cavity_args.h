@@ -20,6 +20,8 @@ struct CavityArgs {
     bool given() const { return !image.empty(); }
     // Checks the options that need no data (throws InputError naming the option).
     void check() const;
+    // --cavity-mode, --cavity-depth and --cavity-range, parsed.
+    CavitySpec spec() const;
     // The parameters for a level set of `stats`' volume: intensity mode's zone from --cavity-range,
     // default from iso to halfway to the object's extreme value.
     CavityParams params(double iso, Inside inside, const VolumeStats& stats) const;

@@ -1,29 +1,21 @@
 // homotex bake VOLUME -o OUT.glb|.gltf --pattern IMG --pattern-size L [...]: extract, decimate,
 // bake the pattern into a texture atlas, export glTF, and report.
-#include "bake/bake.h"
+#include "bake/pipeline.h"
 #include "cli/cavity_args.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "cli/view_args.h"
 #include "core/error.h"
 #include "core/file_util.h"
-#include "core/fill.h"
-#include "core/smooth.h"
-#include "core/surface_box.h"
+#include "core/timer.h"
 #include "export/gltf_writer.h"
-#include "extract/carve.h"
-#include "extract/components.h"
-#include "extract/decimate.h"
-#include "extract/marching_cubes.h"
 #include "extract/mesh_analysis.h"
-#include "extract/tessellate.h"
 
 #include <nlohmann/json.hpp>
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
 #include <array>
-#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -51,8 +43,6 @@ struct BakeArgs {
     CavityArgs cavity;
 };
 
-double now_since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
-
 nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 // The pattern, with the edge check of docs/mapping.md §6 (warned about, or reconciled with --fix-edges).
@@ -73,8 +63,8 @@ Image read_pattern(const BakeArgs& a, EdgeMismatch& em)
     return pattern;
 }
 
-// Bake parameters both inputs share; progress bars live in `bars` until it is cleared.
-BakeParams bake_params(const BakeArgs& a, MappingKind kind, std::map<std::string, std::unique_ptr<Progress>>& bars)
+// Bake parameters both inputs share; the stages' progress drawn by `bars`.
+BakeParams bake_params(const BakeArgs& a, MappingKind kind, ProgressBars& bars)
 {
     BakeParams bp;
     bp.pattern_size = a.pattern_size;
@@ -83,11 +73,7 @@ BakeParams bake_params(const BakeArgs& a, MappingKind kind, std::map<std::string
     bp.gutter = a.gutter;
     bp.mapping = kind;
     bp.solve_seams = !a.no_seam_solve;
-    bp.progress = [&bars](const std::string& stage, double fr) {
-        auto& b = bars[stage];
-        if (!b) b = std::make_unique<Progress>(stage);
-        b->update(fr);
-    };
+    bp.progress = [&bars](const std::string& stage, double fr) { bars.update(stage, fr); };
     bp.warn = [](const std::string& m) { std::fprintf(stderr, "homotex: warning: %s\n", m.c_str()); };
     return bp;
 }
@@ -168,6 +154,22 @@ SizeVerdict size_verdict(const BakeResult& br, MappingKind kind, const PatternSm
     else
         v.cause = "the patches' curvature changes within a pattern instance (small parts, tight joins); a smaller --pattern-size holds better";
     return v;
+}
+
+// The report's tool, inputs (`inputs` first, then the pattern's) and parameters, both inputs.
+void report_start(nlohmann::ordered_json& r, const BakeArgs& a, nlohmann::ordered_json inputs, const Image& pattern, const EdgeMismatch& em,
+                  const nlohmann::ordered_json& params, int threads)
+{
+    r["tool"] = std::string("homotex ") + HOMOTEX_VERSION;
+    inputs["pattern"] = a.pattern;
+    inputs["pattern_pixels"] = {pattern.width, pattern.height};
+    inputs["pattern_channels"] = pattern.channels;
+    inputs["pattern_edge_mismatch"] = {{"max", em.max}, {"mean", em.mean}};
+    r["inputs"] = inputs;
+    r["parameters"] = params;
+    r["parameters"]["threads"] = threads;
+    r["parameters"]["unlit"] = a.unlit;
+    r["parameters"]["jpeg"] = a.jpeg;
 }
 
 // The report's atlas, density, seam, scale and size sections, both inputs.
@@ -265,57 +267,42 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
 
 
 // homotex bake PATCHES.bpt: orient and join the patches, tessellate them to --max-error, bake the
-// texels at their true (u, v), export. Volume options are refused by name.
-void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clock::time_point t_start, MappingKind kind, GltfOptions g, int threads)
+// texels at their true (u, v), export (bake_bezier). Volume options are refused by name.
+void bake_bezier_file(const BakeArgs& a, const CLI::App& sub, const Stopwatch& clock, MappingKind kind, GltfOptions g, int threads)
 {
     for (const char* o : {"--iso", "--inside", "--outer", "--surfaces", "--keep", "--max-triangles", "--pattern-smooth", "--cavity", "--cavity-mode", "--cavity-depth",
                           "--cavity-range", "--supersample", "--extract-supersample", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-header"})
         if (sub.count(o)) throw InputError(a.in.path, std::string(o) + " applies to volumes, not to Bezier patches");
-    std::map<std::string, double> seconds;
-    auto t0 = std::chrono::steady_clock::now();
+    Stopwatch read;
     EdgeMismatch em;
     const Image pattern = read_pattern(a, em);
     std::vector<BezierPatch> patches = read_bpt(a.in.path);
-    const double diag = control_box(patches).size().norm();
-    if (!(diag > 0)) throw InputError(a.in.path, "every control point is the same point");
     const std::string units = a.units.empty() ? "unknown" : a.units;
     g.metres_per_unit = metres_per_unit(units, a.in.path);
-    seconds["read"] = now_since(t0);
+    const double read_seconds = read.lap();
 
-    t0 = std::chrono::steady_clock::now();
-    const PatchTopology topo = orient_patches(patches, 1e-7 * diag);
-    seconds["joins"] = now_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    TessellateOptions to;
-    to.max_error = a.max_error > 0 ? a.max_error : 1e-3 * diag;
-    const PatchMesh pm = tessellate(patches, topo, to, a.in.path);
-    seconds["tessellate"] = now_since(t0);
+    ProgressBars bars;
+    PatchBakeOptions po;
+    po.bake = bake_params(a, kind, bars);
+    po.max_error = a.max_error;
+    po.join_blend = a.join_blend;
+    PatchesBake pb = bake_bezier(patches, pattern, po, a.in.path);
+    bars.done();
+    std::map<std::string, double> seconds = pb.seconds;
+    seconds["read"] = read_seconds;
+    const PatchTopology& topo = pb.topology;
+    const PatchMesh& pm = pb.mesh;
+    const BakeResult& br = pb.bake;
 
-    // The box: the tessellation's bounds grown by 1% of their largest side (no texel point leaves it
-    // by more than the chordal error; gutter points beyond are clamped in).
-    const Box surface = mesh_bounds(pm.mesh);
-    const double grow = std::max(pm.max_error, 0.01 * surface.size().maxCoeff());
-    const Box box{surface.lo.array() - grow, surface.hi.array() + grow};
-    std::map<std::string, std::unique_ptr<Progress>> bars;
-    BakeParams bp = bake_params(a, kind, bars);
-    bp.box = box;
-    bp.join_blend = a.join_blend ? *a.join_blend : a.pattern_size / 2;
-    const BakeResult br = bake_patches(pm, patches, topo, pattern, bp, a.in.path);
-    bars.clear();
-    seconds["atlas"] = br.stats.seconds_atlas;
-    seconds["bake"] = br.stats.seconds_texels;
-    if (!a.no_seam_solve) seconds["seams"] = br.stats.seconds_seams;
-    seconds["quality"] = br.stats.seconds_quality;
-
-    t0 = std::chrono::steady_clock::now();
+    Stopwatch write;
     nlohmann::ordered_json params = common_params(a, br, kind, units);
-    params["max_error"] = to.max_error;
-    params["join_blend"] = bp.join_blend;
-    params["box"] = {{"lo", vec(box.lo)}, {"hi", vec(box.hi)}};
-    params["surface_box"] = {{"lo", vec(surface.lo)}, {"hi", vec(surface.hi)}};
+    params["max_error"] = pb.max_error;
+    params["join_blend"] = pb.join_blend;
+    params["box"] = {{"lo", vec(pb.box.lo)}, {"hi", vec(pb.box.hi)}};
+    params["surface_box"] = {{"lo", vec(pb.surface.lo)}, {"hi", vec(pb.surface.hi)}};
     write_asset(a, br, pm.mesh, params, g);
-    seconds["write"] = now_since(t0);
-    seconds["total"] = now_since(t_start);
+    seconds["write"] = write.lap();
+    seconds["total"] = clock.seconds();
 
     const std::vector<std::size_t> creases = topo.creases();
     const SizeVerdict size = size_verdict(br, kind, nullptr);
@@ -324,17 +311,7 @@ void bake_bezier(const BakeArgs& a, const CLI::App& sub, std::chrono::steady_clo
         for (const Mesh& p : br.parts) exported += p.vertex_count();
         const MeshAnalysis an = analyze_mesh(pm.mesh, false);
         nlohmann::ordered_json r;
-        r["tool"] = std::string("homotex ") + HOMOTEX_VERSION;
-        r["inputs"] = {{"patches", a.in.path},
-                       {"patch_count", patches.size()},
-                       {"pattern", a.pattern},
-                       {"pattern_pixels", {pattern.width, pattern.height}},
-                       {"pattern_channels", pattern.channels},
-                       {"pattern_edge_mismatch", {{"max", em.max}, {"mean", em.mean}}}};
-        r["parameters"] = params;
-        r["parameters"]["threads"] = threads;
-        r["parameters"]["unlit"] = a.unlit;
-        r["parameters"]["jpeg"] = a.jpeg;
+        report_start(r, a, {{"patches", a.in.path}, {"patch_count", patches.size()}}, pattern, em, params, threads);
         nlohmann::ordered_json cr = nlohmann::ordered_json::array();
         for (std::size_t c : creases) {
             const PatchJoin& j = topo.joins[c];
@@ -412,7 +389,7 @@ void add_bake(CLI::App& app)
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
     sub->get_option("volume")->description("Volume file (.nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw with --raw-dims), or Bezier patches (.bpt)");
     sub->callback([a, sub] {
-        const auto t_start = std::chrono::steady_clock::now();
+        const Stopwatch clock;
         // Everything that can be checked before work starts.
         if (!(ends_with_ci(a->out, ".glb") || ends_with_ci(a->out, ".gltf"))) throw InputError(a->out, "bake writes .glb or .gltf");
         check_output_folder(a->out);
@@ -440,13 +417,11 @@ void add_bake(CLI::App& app)
         const int threads = a->threads ? a->threads : tbb::info::default_concurrency();
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
         if (ends_with_ci(a->in.path, ".bpt")) {
-            bake_bezier(*a, *sub, t_start, kind, g, threads);
+            bake_bezier_file(*a, *sub, clock, kind, g, threads);
             return;
         }
-        std::map<std::string, double> seconds;
-
         // Read.
-        auto t0 = std::chrono::steady_clock::now();
+        Stopwatch read;
         EdgeMismatch em;
         const Image pattern = read_pattern(*a, em);
         const Image cavity = a->cavity.given() ? read_image(a->cavity.image) : Image{};
@@ -454,95 +429,40 @@ void add_bake(CLI::App& app)
         const std::string units = a->units.empty() ? input.units : a->units;
         g.axes = input.axes;
         g.metres_per_unit = metres_per_unit(units, a->in.path);
-        const VolumeStats st = volume_stats(input, {});
-        const double iso = chosen_iso(a->in.path, a->iso, st);
-        check_iso_in_range(a->in.path, iso, st);
-        FillReport fill;
-        const bool outer = a->surfaces.outer();
-        const Volume v = outer ? fill_outer(a->in.path, input, iso, inside, &fill) : input;
-        seconds["read"] = now_since(t0);
+        const double read_seconds = read.lap();
 
-        // (Padded: the caps that close the surface half a voxel outside the grid, and the Newton
-        // steps near them, are evaluated from whole rows, not through clamped indices.)
-        const Field f(v, 3);
-        const LevelSet ls{f, iso, inside};
-        t0 = std::chrono::steady_clock::now();
-        const SurfaceBoxInfo sb = surface_box(ls, a->in.path);
-        seconds["box"] = now_since(t0);
-        // The mapping's variables from a smoothed copy (--pattern-smooth): needed before carving.
-        t0 = std::chrono::steady_clock::now();
-        MappingParams smooth_map;
-        smooth_map.box = sb.box;
-        smooth_map.density = 1 / a->pattern_size;
-        smooth_map.kind = kind;
-        const PatternSmoothing smoothing(parse_pattern_smooth(a->smooth), v, ls, smooth_map);
-        const Field* sf = smoothing.field();
-        seconds["smooth"] = now_since(t0);
-
-        // Extract: the level set, or the carved surface (--cavity).
-        t0 = std::chrono::steady_clock::now();
-        Mesh mesh;
-        CarveStats cs;
-        SupersampleChoice supersampling;
-        std::string supersample_rule;   // the summary's and the report's (not for a carved surface)
-        std::optional<CarvedField> carved;
+        // Bake.
+        ProgressBars bars;
+        VolumeBakeOptions vo;
+        vo.bake = bake_params(*a, kind, bars);
+        vo.iso = a->iso;
+        vo.inside = inside;
+        vo.outer = a->surfaces.outer();
+        vo.keep = keep;
+        vo.extract_supersample = a->extract_supersample.given();
+        vo.max_triangles = a->max_triangles;
+        vo.max_error = a->max_error;
+        vo.pattern_smooth = parse_pattern_smooth(a->smooth);
         if (a->cavity.given()) {
-            CavityParams cp = a->cavity.params(iso, inside, st);
-            cp.map.box = sb.box;
-            cp.map.density = 1 / a->pattern_size;
-            cp.map.kind = kind;
-            cp.mapping_field = sf;
-            carved.emplace(ls, cavity, cp);
-            CarveOptions co;
-            co.supersample = a->cavity.supersample;
-            Progress bar("carve");
-            co.progress = [&](double fr) { bar.update(fr); };
-            mesh = extract_carved(*carved, co, &cs);
-        } else {
-            MarchingCubesOptions mo;
-            mo.iso = iso;
-            mo.inside = inside;
-            Progress bar("extract");
-            mo.progress = [&](double fr) { bar.update(fr); };
-            mesh = extract_level_set(v, ls, mo, a->extract_supersample.given(), supersampling);
-            supersample_rule = describe(supersampling, !a->extract_supersample.given(), v.spacing.minCoeff());
+            vo.cavity.image = &cavity;
+            vo.cavity.spec = a->cavity.spec();
+            vo.cavity.supersample = a->cavity.supersample;
         }
-        if (mesh.triangle_count() == 0) {
-            std::ostringstream s;
-            s << "no surface at iso " << iso << " (data range " << st.min << " .. " << st.max << ")" << (a->cavity.given() ? " after carving" : "");
-            throw InputError(a->in.path, s.str());
-        }
-        const std::size_t extracted = mesh.triangle_count();
-        ComponentReport cr;
-        mesh = filter_components(mesh, keep, &cr);
-        seconds["extract"] = now_since(t0);
-        t0 = std::chrono::steady_clock::now();
-        DecimateReport dr;
-        if (a->max_triangles && mesh.triangle_count() > a->max_triangles) {
-            Progress bar("decimate");
-            DecimateOptions d;
-            d.max_triangles = a->max_triangles;
-            d.max_error = a->max_error;
-            d.progress = [&bar](double fr) { bar.update(fr); };
-            // A carved surface is kept near the carved field's zero set, not the level set.
-            mesh = carved ? decimate(mesh, CarvedDistance(*carved, a->cavity.supersample), d, &dr) : decimate(mesh, ls, d, &dr);
-        }
-        seconds["decimate"] = now_since(t0);
-
-        std::map<std::string, std::unique_ptr<Progress>> bars;
-        BakeParams bp = bake_params(*a, kind, bars);
-        bp.box = sb.box;
-        bp.mapping_field = sf;
-        bp.project = !a->cavity.given();
-        const BakeResult br = bake_surface(mesh, ls, pattern, bp, a->in.path);
-        bars.clear();
-        seconds["atlas"] = br.stats.seconds_atlas;
-        seconds["bake"] = br.stats.seconds_texels;
-        if (!a->no_seam_solve) seconds["seams"] = br.stats.seconds_seams;
-            seconds["quality"] = br.stats.seconds_quality;
+        const VolumeBake vb = bake_volume(input, pattern, vo, a->in.path);
+        bars.done();
+        std::map<std::string, double> seconds = vb.seconds;
+        seconds["read"] = read_seconds + seconds["fill"];   // the fill is read's part, as the report has always had it
+        seconds.erase("fill");
+        const BakeResult& br = vb.bake;
+        const Mesh& mesh = vb.mesh;
+        const PatternSmoothing& smoothing = *vb.smoothing;
+        const double iso = vb.iso;
+        const VolumeStats& st = vb.stats;
+        const bool outer = vo.outer;
+        const std::string supersample_rule = a->cavity.given() ? std::string() : describe(vb.supersampling, !vo.extract_supersample, input.spacing.minCoeff());
 
         // Write.
-        t0 = std::chrono::steady_clock::now();
+        Stopwatch write;
         nlohmann::ordered_json params = common_params(*a, br, kind, units);
         params["iso"] = iso;
         params["inside"] = a->inside;
@@ -563,7 +483,7 @@ void add_bake(CLI::App& app)
         }
         params["surfaces"] = outer ? "outer" : "all";
         if (!a->cavity.given()) {
-            params["extract_supersample"] = supersampling.K;
+            params["extract_supersample"] = vb.supersampling.K;
             params["extract_supersample_rule"] = supersample_rule;
         }
         params["keep"] = a->keep;
@@ -572,17 +492,14 @@ void add_bake(CLI::App& app)
             params["cavity"] = a->cavity.image;
             params["cavity_mode"] = a->cavity.mode;
             if (a->cavity.mode == "depth") params["cavity_depth"] = a->cavity.depth;
-            else {
-                const CavityParams cp = a->cavity.params(iso, inside, st);
-                params["cavity_range"] = {cp.lo, cp.hi};
-            }
+            else params["cavity_range"] = {vb.cavity.lo, vb.cavity.hi};
             params["supersample"] = a->cavity.supersample;
         }
-        params["box"] = {{"lo", vec(sb.box.lo)}, {"hi", vec(sb.box.hi)}};
-        params["surface_box"] = {{"lo", vec(sb.surface.lo)}, {"hi", vec(sb.surface.hi)}};   // what --view frames
+        params["box"] = {{"lo", vec(vb.box.box.lo)}, {"hi", vec(vb.box.box.hi)}};
+        params["surface_box"] = {{"lo", vec(vb.box.surface.lo)}, {"hi", vec(vb.box.surface.hi)}};   // what --view frames
         write_asset(*a, br, mesh, params, g);
-        seconds["write"] = now_since(t0);
-        seconds["total"] = now_since(t_start);
+        seconds["write"] = write.lap();
+        seconds["total"] = clock.seconds();
         std::size_t exported = 0;
         for (const Mesh& p : br.parts) exported += p.vertex_count();
 
@@ -590,42 +507,31 @@ void add_bake(CLI::App& app)
         if (!a->report.empty()) {
             const MeshAnalysis an = analyze_mesh(mesh, false);
             nlohmann::ordered_json r;
-            r["tool"] = std::string("homotex ") + HOMOTEX_VERSION;
-            r["inputs"] = {{"volume", a->in.path},
-                           {"dims", {v.nx, v.ny, v.nz}},
-                           {"spacing", vec(v.spacing)},
-                           {"units", v.units},
-                           {"pattern", a->pattern},
-                           {"pattern_pixels", {pattern.width, pattern.height}},
-                           {"pattern_channels", pattern.channels},
-                           {"pattern_edge_mismatch", {{"max", em.max}, {"mean", em.mean}}}};
-            r["parameters"] = params;
-            r["parameters"]["threads"] = threads;
-            r["parameters"]["unlit"] = a->unlit;
-            r["parameters"]["jpeg"] = a->jpeg;
-            r["mesh"] = {{"filled_samples", fill.filled},
-                         {"air_level", fill.air_level},
-                         {"extracted_triangles", extracted},
-                         {"components", cr.components},
-                         {"components_kept", cr.kept},
+            report_start(r, *a, {{"volume", a->in.path}, {"dims", {input.nx, input.ny, input.nz}}, {"spacing", vec(input.spacing)}, {"units", input.units}}, pattern, em,
+                         params, threads);
+            r["mesh"] = {{"filled_samples", vb.fill.filled},
+                         {"air_level", vb.fill.air_level},
+                         {"extracted_triangles", vb.extracted},
+                         {"components", vb.components.components},
+                         {"components_kept", vb.components.kept},
                          {"triangles", mesh.triangle_count()},
                          {"vertices", mesh.vertex_count()},
                          {"exported_vertices", exported},
                          {"closed_manifold", an.closed_manifold()},
                          {"genus", an.genus},
                          {"area", an.area},
-                         {"decimation_error_max", dr.error.max},
-                         {"decimation_error_mean", dr.error.mean}};
+                         {"decimation_error_max", vb.decimation.error.max},
+                         {"decimation_error_mean", vb.decimation.error.mean}};
             if (a->cavity.given())
-                r["carve"] = {{"grid", {cs.dims[0], cs.dims[1], cs.dims[2]}},
-                              {"spacing", vec(cs.spacing)},
-                              {"field_samples", cs.samples},
-                              {"undecided_samples", cs.undecided_samples}};
+                r["carve"] = {{"grid", {vb.carve.dims[0], vb.carve.dims[1], vb.carve.dims[2]}},
+                              {"spacing", vec(vb.carve.spacing)},
+                              {"field_samples", vb.carve.samples},
+                              {"undecided_samples", vb.carve.undecided_samples}};
             report_bake(r, br, size);
             write_report(a->report, r, seconds);
         }
-        std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(), extracted, cr.kept,
-                    cr.components, mesh.triangle_count());
+        std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(), vb.extracted, vb.components.kept,
+                    vb.components.components, mesh.triangle_count());
         if (!a->cavity.given()) std::printf("%s\n", supersample_rule.c_str());
         std::printf("%s\n", smoothing.describe(units).c_str());
         print_bake(*a, br, units, seconds, threads, {"extract", "decimate"}, size);

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <unistd.h>
 
@@ -40,6 +41,26 @@ private:
     bool tty_;
     bool drawn_ = false;
     double last_ = 0;   // seconds in when it was last drawn
+};
+
+// One bar at a time for a sequence of named stages (the pipeline's progress callback): a stage's
+// first report ends the previous stage's bar.
+class ProgressBars {
+public:
+    void update(const std::string& stage, double fraction)
+    {
+        if (!bar_ || stage != stage_) {
+            bar_.reset();
+            bar_ = std::make_unique<Progress>(stage);
+            stage_ = stage;
+        }
+        bar_->update(fraction);
+    }
+    void done() { bar_.reset(); }
+
+private:
+    std::string stage_;
+    std::unique_ptr<Progress> bar_;
 };
 
 }  // namespace homotex::cli

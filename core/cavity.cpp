@@ -108,4 +108,21 @@ std::vector<signed char> CarvedField::decide_blocks(const ValueBlocks& blocks, d
 
 double CarvedField::value(const Vec3& x) const { return value(x, ls_.field.value_gradient(x)); }
 
+CavityParams cavity_params(const CavitySpec& spec, double iso, Inside inside, const VolumeStats& st)
+{
+    CavityParams p;
+    p.mode = spec.mode;
+    p.depth = spec.depth;
+    if (spec.range) {
+        p.lo = (*spec.range)[0], p.hi = (*spec.range)[1];
+        if ((inside == Inside::greater) != (p.hi > p.lo))
+            throw InputError("--cavity-range", "HI must lie on the object's side of LO (above it for --inside greater)");
+    } else {
+        p.lo = iso;
+        p.hi = inside == Inside::greater ? iso + 0.5 * (double(st.max) - iso) : iso - 0.5 * (iso - double(st.min));
+        if (p.hi == p.lo) throw InputError("--cavity-range", "the object has no values beyond iso: give LO,HI");
+    }
+    return p;
+}
+
 }  // namespace homotex

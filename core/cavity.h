@@ -6,6 +6,8 @@
 #include "core/mapping.h"
 #include "core/value_blocks.h"
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,17 @@ struct CavityParams {
 
 // g(x) for a level set, a cavity image (its intensity: the mean of R, G, B) and the parameters.
 // Holds references: the level set, the image and any mapping field must outlive it.
+// The carving's settings before the volume is known (--cavity-mode, --cavity-depth, --cavity-range).
+struct CavitySpec {
+    CavityMode mode = CavityMode::intensity;
+    double depth = 0;                             // depth mode: world units at p = 1
+    std::optional<std::array<double, 2>> range;   // intensity mode: LO, HI; none: from iso to halfway to the object's extreme
+};
+// The parameters for the level set at iso of `stats`' volume (map and mapping_field left to the
+// caller). Throws InputError naming --cavity-range when HI is not on the object's side of LO or
+// the object has no values beyond iso.
+CavityParams cavity_params(const CavitySpec& spec, double iso, Inside inside, const VolumeStats& stats);
+
 class CarvedField {
 public:
     CarvedField(const LevelSet& surface, const Image& cavity, const CavityParams& p);

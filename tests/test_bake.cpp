@@ -1,6 +1,7 @@
 // bake/: the atlas, texel evaluation and the quality of the result, measured from the atlas and its
 // pages alone; and the textured glTF it exports.
 #include "bake/bake.h"
+#include "bake/pipeline.h"
 #include "bake/uv_mesh.h"
 #include "core/fill.h"
 #include "core/mapping_analysis.h"
@@ -436,30 +437,14 @@ TEST_CASE("the head with the coordinate ramp at the defaults: the size read from
     // 200,000 triangles, the smoothing width chosen, the automatic texel), the ramp at 12 mm per
     // instance; docs/mapping.md §7 read from the float texels alone. Issue 22's acceptance: median within 3%
     // of 1, p5 >= 0.85, p95 <= 1.20.
-    const Volume head = read_volume(std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz");
-    const VolumeStats st = volume_stats(head, {});
-    REQUIRE(st.suggested_iso == 35.0f);
-    const Volume v = fill_cavities(head, st.suggested_iso, Inside::greater);
-    const Field f(v, 3);
-    const LevelSet ls{f, st.suggested_iso, Inside::greater};
-    const Box box = surface_box(ls, "head").box;
-    MarchingCubesOptions mo;
-    mo.iso = st.suggested_iso;
-    DecimateOptions d;
-    d.max_triangles = 200000;
-    const Mesh mesh = decimate(marching_cubes(v, mo), ls, d);
-    SmoothChoiceOptions so;
-    so.map.box = box;
-    so.map.density = 1.0 / 12;
-    const SmoothChoice sc = choose_pattern_smooth(v, ls, so);
-    REQUIRE(sc.smoothed);
-    CHECK(sc.sigma == 24);
-    const Field sf(*sc.smoothed);
-    BakeParams p;
-    p.pattern_size = 12;
-    p.box = box;
-    p.mapping_field = &sf;
-    const BakeResult r = bake_surface(mesh, ls, models::ramp(512), p, "head");
+    VolumeBakeOptions o;
+    o.bake.pattern_size = 12;
+    const VolumeBake vb = bake_volume(read_volume(std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz"), models::ramp(512), o, "head");
+    REQUIRE(vb.iso == 35.0);
+    REQUIRE(vb.mesh.triangle_count() == 200000);
+    CHECK(vb.smoothing->choice.sigma == 24);
+    const Mesh& mesh = vb.mesh;
+    const BakeResult& r = vb.bake;
     const ScaleStats t = summarize(scale_from_texture(mesh, r, 1.0 / 12, 7));
     INFO("texture: " << t.count << " samples, area " << t.area_p5 << " / " << t.area_median << " / " << t.area_p95 << ", anisotropy " << t.aniso_median
                      << "; frames: area " << r.stats.scale.area_p5 << " / " << r.stats.scale.area_median << " / " << r.stats.scale.area_p95);
@@ -469,6 +454,28 @@ TEST_CASE("the head with the coordinate ramp at the defaults: the size read from
     CHECK(std::abs(t.area_median - 1) <= 0.03);
     CHECK(t.area_p5 >= 0.85);
     CHECK(t.area_p95 <= 1.20);
+}
+
+TEST_CASE("bake_volume: an iso outside the data, a level set with no surface and an unreadable cavity range are one clear error naming the source", "[bake]")
+{
+    const models::VolumeModel ball = models::ball(41);   // a signed distance, positive inside: at most 12
+    const Image ramp = models::ramp(64);
+    VolumeBakeOptions o;
+    o.bake.pattern_size = 5;
+    o.iso = 25;
+    CHECK_THROWS_WITH(bake_volume(ball.volume, ramp, o, "ball.nii"), Catch::StartsWith("ball.nii: iso 25 is outside the data range [-"));
+    // A constant volume at its own value: no grid edge crosses iso.
+    Volume flat = ball.volume;
+    std::fill(flat.data.begin(), flat.data.end(), 3.0f);
+    o.iso = 3;
+    o.inside = Inside::less;
+    CHECK_THROWS_WITH(bake_volume(flat, ramp, o, "flat.nii"), Catch::StartsWith("flat.nii: no surface at iso 3"));
+    o = {};
+    o.bake.pattern_size = 5;
+    o.iso = 0;
+    o.cavity.image = &ramp;
+    o.cavity.spec.range = std::array<double, 2>{1, -1};   // HI on the outside of LO
+    CHECK_THROWS_WITH(bake_volume(ball.volume, ramp, o, "ball.nii"), Catch::Contains("HI must lie on the object's side of LO"));
 }
 
 TEST_CASE("seam solve: a checker's seams close at level 0, every texel stays in [0, 1], only the seams' texels move, the same bytes at 1 and 2 threads", "[bake]")
