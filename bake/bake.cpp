@@ -2,8 +2,8 @@
 
 #include "bake/uv_mesh.h"
 #include "core/error.h"
+#include "core/timer.h"
 
-#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -13,7 +13,6 @@ namespace {
 // The automatic texel size's limits (docs/bake.md, "The texel size").
 constexpr double texels_per_instance_least = 64;   // the coarsest automatic texel: pattern size / 64
 constexpr double usual_utilization = 0.6;          // what the packing reaches on scans (0.61-0.63 on the head)
-double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
 }  // namespace
 
 Image bake_pattern(const Image& pattern, double texel, double pattern_size)
@@ -53,7 +52,7 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
         const double pages = area / (texel * texel) / usual_utilization / page;
         if (pages > p.auto_max_pages) texel *= std::sqrt(pages / p.auto_max_pages);
     }
-    auto t0 = std::chrono::steady_clock::now();
+    Stopwatch clock;
     AtlasOptions ao;
     ao.max_texture = p.max_texture;
     ao.gutter = p.gutter;
@@ -84,11 +83,11 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
         p.warn(s.str());
     }
     r.stats.texel_size = texel;
-    r.stats.seconds_atlas = since(t0);
+    r.stats.seconds_atlas = clock.lap();
 
     // The pattern averaged over a texel's footprint: one texel spans texel / pattern_size of an
     // instance, which the size-preserving mapping keeps nearly constant over the surface.
-    t0 = std::chrono::steady_clock::now();
+    clock.lap();
     r.stats.pattern_pixels_per_texel = texel / p.pattern_size * (pattern.width - 1);
     const Image filtered = bake_pattern(pattern, texel, p.pattern_size);
     r.stats.prefiltered_width = filtered.width;
@@ -103,15 +102,15 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
     to.scale_every = p.scale_every;
     to.progress = progress("bake");
     r.texels = texels(r.atlas, filtered, to);
-    r.stats.seconds_texels = since(t0);
+    r.stats.seconds_texels = clock.lap();
 
     if (p.solve_seams) {
-        t0 = std::chrono::steady_clock::now();
+        clock.lap();
         r.stats.seam_solve = solve_seams(m, r.atlas, r.texels.pages, grid);
-        r.stats.seconds_seams = since(t0);
+        r.stats.seconds_seams = clock.lap();
     }
 
-    t0 = std::chrono::steady_clock::now();
+    clock.lap();
     r.parts = atlas_meshes(m, r.atlas);
     r.stats.utilization = utilization(r.atlas, r.texels.inside_texels);
     std::vector<double> d = texel_density_ratios(m, r.atlas);
@@ -124,7 +123,7 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
     }
     r.stats.seams = measure_seams(m, r.atlas, r.texels.pages, grid);
     r.stats.scale = summarize(r.texels.scale);
-    r.stats.seconds_quality = since(t0);
+    r.stats.seconds_quality = clock.lap();
     return r;
 }
 

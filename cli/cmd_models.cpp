@@ -2,11 +2,11 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/timer.h"
 #include "models/patterns.h"
 #include "models/teapot.h"
 #include "models/volumes.h"
 
-#include <chrono>
 #include <cstdio>
 
 namespace homotex::cli {
@@ -39,7 +39,7 @@ void add_models(CLI::App& app)
             if (!(ends_with_ci(a->out, ".nrrd") || ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz")))
                 throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
             check_output_folder(a->out);
-            const auto t0 = std::chrono::steady_clock::now();
+            const Stopwatch clock;
             models::DistanceVolumeStats st;
             const Volume v = models::patch_distance_volume(models::utah_teapot(), n, &st);
             write_volume(v);
@@ -47,7 +47,7 @@ void add_models(CLI::App& app)
                         a->out.c_str(), v.nx, v.ny, v.nz, st.spacing);
             std::printf("distance and winding number on %zu triangles (chordal error %.3g); %ld samples inside, %ld with winding number in 0.25 .. 0.75; %.2f s\n",
                         st.triangles, st.chordal_error, st.inside, st.ambiguous,
-                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                        clock.seconds());
             return;
         }
         models::VolumeModel vm;

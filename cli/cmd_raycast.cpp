@@ -8,13 +8,13 @@
 #include "core/file_util.h"
 #include "core/fill.h"
 #include "core/surface_box.h"
+#include "core/timer.h"
 #include "export/gltf_writer.h"
 #include "render/raycast.h"
 
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
-#include <chrono>
 #include <cstdio>
 #include <optional>
 
@@ -81,7 +81,7 @@ void add_raycast(CLI::App& app)
         const Mat3 to_gltf = up_rotation(a->up);
         const int threads = a->threads ? a->threads : tbb::info::default_concurrency();
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-        const auto t_start = std::chrono::steady_clock::now();
+        const Stopwatch clock;
 
         Image pattern = read_image(a->pattern);
         if (a->fix_edges && edge_mismatch(pattern).max > 1.0 / 255) pattern = reconcile_edges(pattern);
@@ -129,17 +129,17 @@ void add_raycast(CLI::App& app)
         {
             Progress bar("raycast");
             ro.progress = [&](double fr) { bar.update(fr); };
-            const auto t0 = std::chrono::steady_clock::now();
+            const Stopwatch ray_clock;
             img = raycast(ls, filtered, ro, &rs);
             bar.finish();
-            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            const double s = ray_clock.seconds();
             std::printf("%s: %s, %dx%d, %ld rays, %ld hit (%.1f%%), %ld pattern evaluations; %.2f s (%.0f rays/s) on %d thread%s\n", a->in.path.c_str(),
                         iso_label(iso, bool(a->iso), st).c_str(), w, h, rs.rays, rs.hits, 100.0 * double(rs.hits) / double(std::max(1L, rs.rays)), rs.pattern_evaluations, s,
                         double(rs.rays) / s, threads, threads > 1 ? "s" : "");
         }
         std::printf("%s\n", smoothing.describe(input.units).c_str());
         write_image(a->out, img);
-        const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        const double total = clock.seconds();
         std::printf("wrote %s in %.2f s; camera eye=%g,%g,%g:target=%g,%g,%g:up=%g,%g,%g:fov=%g\n", a->out.c_str(), total, ro.camera.eye.x(),
                     ro.camera.eye.y(), ro.camera.eye.z(), ro.camera.target.x(), ro.camera.target.y(), ro.camera.target.z(), ro.camera.up.x(),
                     ro.camera.up.y(), ro.camera.up.z(), ro.camera.yfov_deg);

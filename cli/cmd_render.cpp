@@ -5,13 +5,13 @@
 #include "cli/view_args.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/timer.h"
 #include "export/gltf_reader.h"
 #include "render/rasterize.h"
 
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
-#include <chrono>
 #include <cstdio>
 
 namespace homotex::cli {
@@ -45,7 +45,7 @@ void add_render(CLI::App& app)
         ro.samples = a->samples;
         const int threads = a->threads ? a->threads : tbb::info::default_concurrency();
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-        const auto t_start = std::chrono::steady_clock::now();
+        const Stopwatch clock;
         const GltfScene scene = read_gltf(a->in);
         std::size_t triangles = 0;
         for (const Mesh& m : scene.asset.parts) triangles += m.triangle_count();
@@ -73,16 +73,16 @@ void add_render(CLI::App& app)
         {
             Progress bar("render");
             ro.progress = [&](double fr) { bar.update(fr); };
-            const auto t0 = std::chrono::steady_clock::now();
+            const Stopwatch raster_clock;
             img = rasterize(scene, ro, &rs);
             bar.finish();
-            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            const double s = raster_clock.seconds();
             std::printf("%s: %zu triangles in %zu part%s, %ld drawn (%ld clipped), %dx%d at %dx%d samples; %.3f s on %d thread%s\n", a->in.c_str(),
                         triangles, scene.asset.parts.size(), scene.asset.parts.size() > 1 ? "s" : "", rs.triangles, rs.clipped, w, h, a->samples,
                         a->samples, s, threads, threads > 1 ? "s" : "");
         }
         write_image(a->out, img);
-        const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+        const double total = clock.seconds();
         std::printf("wrote %s in %.2f s (%s); camera eye=%g,%g,%g:target=%g,%g,%g:up=%g,%g,%g:fov=%g\n", a->out.c_str(), total,
                     scene.world_frame ? "world units" : "glTF metres", ro.camera.eye.x(), ro.camera.eye.y(), ro.camera.eye.z(), ro.camera.target.x(),
                     ro.camera.target.y(), ro.camera.target.z(), ro.camera.up.x(), ro.camera.up.y(), ro.camera.up.z(), ro.camera.yfov_deg);
