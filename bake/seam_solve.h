@@ -36,11 +36,13 @@ struct SeamSolveStats {
 // alpha as it is), minimises the seam energy plus a data term over the texels bilinear lookups
 // along the seams read:
 //
-//   sum over seam edges of the integral along the edge of (A's lookup - B's lookup)^2
+//   sum over seam edges of the integral along the edge of s^2 (A's lookup - B's lookup)^2
 //     + data_weight * sum over those texels of (value - evaluated value)^2
 //
 // (the integral by 2-point Gauss quadrature on every piece between bilinear cells, weighted by the
-// edge's length in page texels; mip level 0 only: docs/bake.md says why). The solver is `iterations` steps of
+// edge's length in page texels; s the slope of the sRGB encoding at the colour the evaluated
+// texels give there, 1 for alpha, so that the difference is weighed as a viewer sees it, in
+// encoded levels; mip level 0 only: docs/bake.md says why). The solver is `iterations` steps of
 // Jacobi-preconditioned conjugate gradients on the normal equations, from the evaluated values;
 // then the texels it took out of [0, 1] are held at the bound they crossed and the rest solved
 // again (bound_rounds solves in all); the result is clamped and written back, texels it did not
