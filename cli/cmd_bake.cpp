@@ -352,6 +352,163 @@ void bake_bezier_file(const BakeArgs& a, const CLI::App& sub, const Stopwatch& c
                      a.in.path.c_str(), topo.unorientable);
     print_bake(a, br, units, seconds, threads, {"tessellate", "joins"}, size);
 }
+// Everything about the command line that can be checked before work starts (throws InputError).
+void check_bake_args(const BakeArgs& a, const CLI::App& sub)
+{
+    if (!(ends_with_ci(a.out, ".glb") || ends_with_ci(a.out, ".gltf"))) throw InputError(a.out, "bake writes .glb or .gltf");
+    check_output_folder(a.out);
+    if (!a.report.empty()) check_output_folder(a.report);
+    if (!(a.pattern_size > 0)) throw InputError("--pattern-size", "must be positive");
+    if (a.texel_size < 0) throw InputError("--texel-size", "must be positive");
+    if (a.max_texture < 64 || a.max_texture > 16384) throw InputError("--max-texture", "must be in 64 .. 16384");
+    if (a.gutter < 1 || a.gutter > 64) throw InputError("--gutter", "must be in 1 .. 64");
+    parse_pattern_smooth(a.smooth);
+    a.surfaces.outer();   // validates
+    a.extract_supersample.given();   // validates
+    if (a.cavity.given() && sub.count("--extract-supersample")) throw InputError("--extract-supersample", "the carved surface takes --supersample");
+    if (a.max_error < 0) throw InputError("--max-error", "must be positive");
+    if (a.threads < 0) throw InputError("--threads", "must be positive");
+    if (a.join_blend && *a.join_blend < 0) throw InputError("--join-blend", "must be positive or 0");
+    if (a.join_blend && !ends_with_ci(a.in.path, ".bpt")) throw InputError(a.in.path, "--join-blend applies to Bezier patches (.bpt), not to volumes");
+    a.cavity.check();
+    parse_inside(a.inside);   // validates
+    parse_keep(a.keep);       // validates
+}
+
+// The pipeline's options from the command line (the cavity image read already, or empty).
+VolumeBakeOptions volume_options(const BakeArgs& a, MappingKind kind, ProgressBars& bars, const Image& cavity)
+{
+    VolumeBakeOptions vo;
+    vo.bake = bake_params(a, kind, bars);
+    vo.iso = a.iso;
+    vo.inside = parse_inside(a.inside);
+    vo.outer = a.surfaces.outer();
+    vo.keep = parse_keep(a.keep);
+    vo.extract_supersample = a.extract_supersample.given();
+    vo.max_triangles = a.max_triangles;
+    vo.max_error = a.max_error;
+    vo.pattern_smooth = parse_pattern_smooth(a.smooth);
+    if (a.cavity.given()) {
+        vo.cavity.image = &cavity;
+        vo.cavity.spec = a.cavity.spec();
+        vo.cavity.supersample = a.cavity.supersample;
+    }
+    return vo;
+}
+
+// The parameters recorded in the asset and the report for a volume: the shared ones and the
+// volume's own (iso, smoothing and its rule, surfaces, extraction, carving, box).
+nlohmann::ordered_json volume_params(const BakeArgs& a, const VolumeBake& vb, MappingKind kind, const std::string& units, const std::string& supersample_rule)
+{
+    const PatternSmoothing& smoothing = *vb.smoothing;
+    nlohmann::ordered_json params = common_params(a, vb.bake, kind, units);
+    params["iso"] = vb.iso;
+    params["inside"] = a.inside;
+    params["pattern_smooth"] = smoothing.choice.sigma;
+    params["pattern_smooth_rule"] = smoothing.automatic ? "auto: " + smoothing.choice.reason : std::string("given");
+    auto edges = [](SmoothEdges e) { return e == SmoothEdges::continued ? "continued" : "clamped"; };
+    params["pattern_smooth_edges"] = edges(smoothing.choice.edges);
+    if (smoothing.automatic) {
+        nlohmann::ordered_json tried = nlohmann::ordered_json::array();
+        for (const SmoothCandidate& c : smoothing.choice.tried)
+            tried.push_back({{"sigma", c.sigma},
+                             {"edges", edges(c.edges)},
+                             {"samples", c.scale.count},
+                             {"area_p5", c.scale.area_p5},
+                             {"area_median", c.scale.area_median},
+                             {"area_p95", c.scale.area_p95}});
+        params["pattern_smooth_tried"] = tried;
+    }
+    params["surfaces"] = a.surfaces.outer() ? "outer" : "all";
+    if (!a.cavity.given()) {
+        params["extract_supersample"] = vb.supersampling.K;
+        params["extract_supersample_rule"] = supersample_rule;
+    }
+    params["keep"] = a.keep;
+    params["max_triangles"] = a.max_triangles;
+    if (a.cavity.given()) {
+        params["cavity"] = a.cavity.image;
+        params["cavity_mode"] = a.cavity.mode;
+        if (a.cavity.mode == "depth") params["cavity_depth"] = a.cavity.depth;
+        else params["cavity_range"] = {vb.cavity.lo, vb.cavity.hi};
+        params["supersample"] = a.cavity.supersample;
+    }
+    params["box"] = {{"lo", vec(vb.box.box.lo)}, {"hi", vec(vb.box.box.hi)}};
+    params["surface_box"] = {{"lo", vec(vb.box.surface.lo)}, {"hi", vec(vb.box.surface.hi)}};   // what --view frames
+    return params;
+}
+
+// homotex bake VOLUME: read, bake_volume, write the asset, report and print.
+void bake_volume_file(const BakeArgs& a, const Stopwatch& clock, MappingKind kind, GltfOptions g, int threads)
+{
+    // Read.
+    Stopwatch read;
+    EdgeMismatch em;
+    const Image pattern = read_pattern(a, em);
+    const Image cavity = a.cavity.given() ? read_image(a.cavity.image) : Image{};
+    const Volume input = a.in.read();
+    const std::string units = a.units.empty() ? input.units : a.units;
+    g.axes = input.axes;
+    g.metres_per_unit = metres_per_unit(units, a.in.path);
+    const double read_seconds = read.lap();
+
+    // Bake.
+    ProgressBars bars;
+    const VolumeBakeOptions vo = volume_options(a, kind, bars, cavity);
+    const VolumeBake vb = bake_volume(input, pattern, vo, a.in.path);
+    bars.done();
+    std::map<std::string, double> seconds = vb.seconds;
+    seconds["read"] = read_seconds + seconds["fill"];   // the fill is read's part, as the report has always had it
+    seconds.erase("fill");
+    const BakeResult& br = vb.bake;
+    const Mesh& mesh = vb.mesh;
+    const PatternSmoothing& smoothing = *vb.smoothing;
+    const double iso = vb.iso;
+    const VolumeStats& st = vb.stats;
+    const std::string supersample_rule = a.cavity.given() ? std::string() : describe(vb.supersampling, !vo.extract_supersample, input.spacing.minCoeff());
+
+    // Write.
+    Stopwatch write;
+    const nlohmann::ordered_json params = volume_params(a, vb, kind, units, supersample_rule);
+    write_asset(a, br, mesh, params, g);
+    seconds["write"] = write.lap();
+    seconds["total"] = clock.seconds();
+    std::size_t exported = 0;
+    for (const Mesh& p : br.parts) exported += p.vertex_count();
+
+    const SizeVerdict size = size_verdict(br, kind, &smoothing);
+    if (!a.report.empty()) {
+        const MeshAnalysis an = analyze_mesh(mesh, false);
+        nlohmann::ordered_json r;
+        report_start(r, a, {{"volume", a.in.path}, {"dims", {input.nx, input.ny, input.nz}}, {"spacing", vec(input.spacing)}, {"units", input.units}}, pattern, em,
+                     params, threads);
+        r["mesh"] = {{"filled_samples", vb.fill.filled},
+                     {"air_level", vb.fill.air_level},
+                     {"extracted_triangles", vb.extracted},
+                     {"components", vb.components.components},
+                     {"components_kept", vb.components.kept},
+                     {"triangles", mesh.triangle_count()},
+                     {"vertices", mesh.vertex_count()},
+                     {"exported_vertices", exported},
+                     {"closed_manifold", an.closed_manifold()},
+                     {"genus", an.genus},
+                     {"area", an.area},
+                     {"decimation_error_max", vb.decimation.error.max},
+                     {"decimation_error_mean", vb.decimation.error.mean}};
+        if (a.cavity.given())
+            r["carve"] = {{"grid", {vb.carve.dims[0], vb.carve.dims[1], vb.carve.dims[2]}},
+                          {"spacing", vec(vb.carve.spacing)},
+                          {"field_samples", vb.carve.samples},
+                          {"undecided_samples", vb.carve.undecided_samples}};
+        report_bake(r, br, size);
+        write_report(a.report, r, seconds);
+    }
+    std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a.in.path.c_str(), iso_label(iso, bool(a.iso), st).c_str(), vb.extracted, vb.components.kept,
+                vb.components.components, mesh.triangle_count());
+    if (!a.cavity.given()) std::printf("%s\n", supersample_rule.c_str());
+    std::printf("%s\n", smoothing.describe(units).c_str());
+    print_bake(a, br, units, seconds, threads, {"extract", "decimate"}, size);
+}
 }  // namespace
 
 void add_bake(CLI::App& app)
@@ -390,151 +547,16 @@ void add_bake(CLI::App& app)
     sub->get_option("volume")->description("Volume file (.nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw with --raw-dims), or Bezier patches (.bpt)");
     sub->callback([a, sub] {
         const Stopwatch clock;
-        // Everything that can be checked before work starts.
-        if (!(ends_with_ci(a->out, ".glb") || ends_with_ci(a->out, ".gltf"))) throw InputError(a->out, "bake writes .glb or .gltf");
-        check_output_folder(a->out);
-        if (!a->report.empty()) check_output_folder(a->report);
-        if (!(a->pattern_size > 0)) throw InputError("--pattern-size", "must be positive");
-        if (a->texel_size < 0) throw InputError("--texel-size", "must be positive");
-        if (a->max_texture < 64 || a->max_texture > 16384) throw InputError("--max-texture", "must be in 64 .. 16384");
-        if (a->gutter < 1 || a->gutter > 64) throw InputError("--gutter", "must be in 1 .. 64");
-        parse_pattern_smooth(a->smooth);
-        a->surfaces.outer();   // validates
-        a->extract_supersample.given();   // validates
-        if (a->cavity.given() && sub->count("--extract-supersample")) throw InputError("--extract-supersample", "the carved surface takes --supersample");
-        if (a->max_error < 0) throw InputError("--max-error", "must be positive");
-        if (a->threads < 0) throw InputError("--threads", "must be positive");
-        if (a->join_blend && *a->join_blend < 0) throw InputError("--join-blend", "must be positive or 0");
-        if (a->join_blend && !ends_with_ci(a->in.path, ".bpt")) throw InputError(a->in.path, "--join-blend applies to Bezier patches (.bpt), not to volumes");
-        a->cavity.check();
-        const Inside inside = parse_inside(a->inside);
+        check_bake_args(*a, *sub);
         const MappingKind kind = parse_mapping(a->mapping);
-        const ComponentFilter keep = parse_keep(a->keep);
         GltfOptions g;
         g.to_gltf = up_rotation(a->up);
         if (!a->units.empty()) metres_per_unit(a->units);   // validates
         if (!a->camera.empty()) g.camera = parse_camera(a->camera);
         const int threads = a->threads ? a->threads : tbb::info::default_concurrency();
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-        if (ends_with_ci(a->in.path, ".bpt")) {
-            bake_bezier_file(*a, *sub, clock, kind, g, threads);
-            return;
-        }
-        // Read.
-        Stopwatch read;
-        EdgeMismatch em;
-        const Image pattern = read_pattern(*a, em);
-        const Image cavity = a->cavity.given() ? read_image(a->cavity.image) : Image{};
-        const Volume input = a->in.read();
-        const std::string units = a->units.empty() ? input.units : a->units;
-        g.axes = input.axes;
-        g.metres_per_unit = metres_per_unit(units, a->in.path);
-        const double read_seconds = read.lap();
-
-        // Bake.
-        ProgressBars bars;
-        VolumeBakeOptions vo;
-        vo.bake = bake_params(*a, kind, bars);
-        vo.iso = a->iso;
-        vo.inside = inside;
-        vo.outer = a->surfaces.outer();
-        vo.keep = keep;
-        vo.extract_supersample = a->extract_supersample.given();
-        vo.max_triangles = a->max_triangles;
-        vo.max_error = a->max_error;
-        vo.pattern_smooth = parse_pattern_smooth(a->smooth);
-        if (a->cavity.given()) {
-            vo.cavity.image = &cavity;
-            vo.cavity.spec = a->cavity.spec();
-            vo.cavity.supersample = a->cavity.supersample;
-        }
-        const VolumeBake vb = bake_volume(input, pattern, vo, a->in.path);
-        bars.done();
-        std::map<std::string, double> seconds = vb.seconds;
-        seconds["read"] = read_seconds + seconds["fill"];   // the fill is read's part, as the report has always had it
-        seconds.erase("fill");
-        const BakeResult& br = vb.bake;
-        const Mesh& mesh = vb.mesh;
-        const PatternSmoothing& smoothing = *vb.smoothing;
-        const double iso = vb.iso;
-        const VolumeStats& st = vb.stats;
-        const bool outer = vo.outer;
-        const std::string supersample_rule = a->cavity.given() ? std::string() : describe(vb.supersampling, !vo.extract_supersample, input.spacing.minCoeff());
-
-        // Write.
-        Stopwatch write;
-        nlohmann::ordered_json params = common_params(*a, br, kind, units);
-        params["iso"] = iso;
-        params["inside"] = a->inside;
-        params["pattern_smooth"] = smoothing.choice.sigma;
-        params["pattern_smooth_rule"] = smoothing.automatic ? "auto: " + smoothing.choice.reason : std::string("given");
-        auto edges = [](SmoothEdges e) { return e == SmoothEdges::continued ? "continued" : "clamped"; };
-        params["pattern_smooth_edges"] = edges(smoothing.choice.edges);
-        if (smoothing.automatic) {
-            nlohmann::ordered_json tried = nlohmann::ordered_json::array();
-            for (const SmoothCandidate& c : smoothing.choice.tried)
-                tried.push_back({{"sigma", c.sigma},
-                                 {"edges", edges(c.edges)},
-                                 {"samples", c.scale.count},
-                                 {"area_p5", c.scale.area_p5},
-                                 {"area_median", c.scale.area_median},
-                                 {"area_p95", c.scale.area_p95}});
-            params["pattern_smooth_tried"] = tried;
-        }
-        params["surfaces"] = outer ? "outer" : "all";
-        if (!a->cavity.given()) {
-            params["extract_supersample"] = vb.supersampling.K;
-            params["extract_supersample_rule"] = supersample_rule;
-        }
-        params["keep"] = a->keep;
-        params["max_triangles"] = a->max_triangles;
-        if (a->cavity.given()) {
-            params["cavity"] = a->cavity.image;
-            params["cavity_mode"] = a->cavity.mode;
-            if (a->cavity.mode == "depth") params["cavity_depth"] = a->cavity.depth;
-            else params["cavity_range"] = {vb.cavity.lo, vb.cavity.hi};
-            params["supersample"] = a->cavity.supersample;
-        }
-        params["box"] = {{"lo", vec(vb.box.box.lo)}, {"hi", vec(vb.box.box.hi)}};
-        params["surface_box"] = {{"lo", vec(vb.box.surface.lo)}, {"hi", vec(vb.box.surface.hi)}};   // what --view frames
-        write_asset(*a, br, mesh, params, g);
-        seconds["write"] = write.lap();
-        seconds["total"] = clock.seconds();
-        std::size_t exported = 0;
-        for (const Mesh& p : br.parts) exported += p.vertex_count();
-
-        const SizeVerdict size = size_verdict(br, kind, &smoothing);
-        if (!a->report.empty()) {
-            const MeshAnalysis an = analyze_mesh(mesh, false);
-            nlohmann::ordered_json r;
-            report_start(r, *a, {{"volume", a->in.path}, {"dims", {input.nx, input.ny, input.nz}}, {"spacing", vec(input.spacing)}, {"units", input.units}}, pattern, em,
-                         params, threads);
-            r["mesh"] = {{"filled_samples", vb.fill.filled},
-                         {"air_level", vb.fill.air_level},
-                         {"extracted_triangles", vb.extracted},
-                         {"components", vb.components.components},
-                         {"components_kept", vb.components.kept},
-                         {"triangles", mesh.triangle_count()},
-                         {"vertices", mesh.vertex_count()},
-                         {"exported_vertices", exported},
-                         {"closed_manifold", an.closed_manifold()},
-                         {"genus", an.genus},
-                         {"area", an.area},
-                         {"decimation_error_max", vb.decimation.error.max},
-                         {"decimation_error_mean", vb.decimation.error.mean}};
-            if (a->cavity.given())
-                r["carve"] = {{"grid", {vb.carve.dims[0], vb.carve.dims[1], vb.carve.dims[2]}},
-                              {"spacing", vec(vb.carve.spacing)},
-                              {"field_samples", vb.carve.samples},
-                              {"undecided_samples", vb.carve.undecided_samples}};
-            report_bake(r, br, size);
-            write_report(a->report, r, seconds);
-        }
-        std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(), vb.extracted, vb.components.kept,
-                    vb.components.components, mesh.triangle_count());
-        if (!a->cavity.given()) std::printf("%s\n", supersample_rule.c_str());
-        std::printf("%s\n", smoothing.describe(units).c_str());
-        print_bake(*a, br, units, seconds, threads, {"extract", "decimate"}, size);
+        if (ends_with_ci(a->in.path, ".bpt")) bake_bezier_file(*a, *sub, clock, kind, g, threads);
+        else bake_volume_file(*a, clock, kind, g, threads);
     });
 }
 
