@@ -125,13 +125,9 @@ std::array<double, 4> chunked_sum(std::size_t n, const F& f)
     return sum;
 }
 
-template <int C>
-SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std::vector<Image>& pages, const SeamSolveOptions& opt)
+// The pages' texels numbered in one range.
+PageGrid page_grid(const std::vector<Image>& pages)
 {
-    SeamSolveStats st;
-    st.seam_edges = long(edges.size());
-
-    // 1. The pages' texels numbered; every edge's rows (in parallel; each edge keeps its own).
     PageGrid g;
     g.offset.push_back(0);
     for (const Image& p : pages) {
@@ -139,15 +135,16 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
         HOMOTEX_CHECK(std::uint64_t(g.offset.back()) + std::uint64_t(p.width) * std::uint64_t(p.height) < (std::uint64_t(1) << 32), "solve_seams: pages past 2^32 texels");
         g.offset.push_back(g.offset.back() + std::uint32_t(p.width) * std::uint32_t(p.height));
     }
-    std::vector<Rows> rows(edges.size());   // the products go edge by edge
-    tbb::parallel_for(std::size_t(0), edges.size(), [&](std::size_t i) { edge_rows(edges[i], g, rows[i]); });
-    for (const Rows& er : rows) st.rows += long(er.end.size());
+    return g;
+}
 
-    // 2. The unknowns: the texels some row reads (found by a bit per page texel, each one's rank
-    // among them the set bits before it), numbered in the order the rows first read them, so that
-    // an edge's unknowns lie together in memory; their values in linear light and their data
-    // weights (owned 1, unowned unowned_weight).
-    const std::size_t total = g.offset.back(), words = (total + 63) / 64;
+// The unknowns: the texels some row reads (found by a bit per page texel, each one's rank among
+// them the set bits before it), numbered in the order the rows first read them, so that an
+// edge's unknowns lie together in memory. Rewrites every term's texel to its unknown; returns
+// each unknown's page texel id.
+std::vector<std::uint32_t> number_unknowns(std::vector<Rows>& rows, std::size_t total)
+{
+    const std::size_t words = (total + 63) / 64;
     std::vector<std::uint64_t> bits(words, 0);
     tbb::parallel_for(std::size_t(0), rows.size(), [&](std::size_t e) {
         for (const Term& term : rows[e].terms) {
@@ -158,58 +155,58 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
     std::vector<std::uint32_t> before(words + 1, 0);
     for (std::size_t w = 0; w < words; ++w) before[w + 1] = before[w] + std::uint32_t(std::popcount(bits[w]));
     const std::size_t n = before[words];
-    st.texels = long(n);
     auto rank = [&](std::uint32_t t) { return before[t / 64] + std::uint32_t(std::popcount(bits[t / 64] & ((std::uint64_t(1) << (t % 64)) - 1))); };
-    std::vector<std::uint32_t> texel_of(n);   // unknown -> page texel id
-    {
-        constexpr std::uint32_t unset = ~std::uint32_t(0);
-        std::vector<std::uint32_t> order(n, unset);   // rank -> unknown
-        std::uint32_t next = 0;
-        for (Rows& er : rows)
-            for (Term& t : er.terms) {
-                std::uint32_t& u = order[rank(t.texel)];
-                if (u == unset) texel_of[next] = t.texel, u = next++;
-                t.texel = u;
-            }
-    }
-    bits = {}, before = {};
-    std::vector<float> x0(n * C), data(n);
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t v) {
-        const std::size_t p = g.page_of(texel_of[v]);
-        const float* src = pages[p].pixels.data() + std::size_t(texel_of[v] - g.offset[p]) * C;
-        for (int c = 0; c < C; ++c) {
-            const double s = std::clamp(double(src[c]), 0.0, 1.0);
-            x0[v * C + std::size_t(c)] = float(c < colour_channels(C) ? srgb_to_linear(s) : s);
+    std::vector<std::uint32_t> texel_of(n);
+    constexpr std::uint32_t unset = ~std::uint32_t(0);
+    std::vector<std::uint32_t> order(n, unset);   // rank -> unknown
+    std::uint32_t next = 0;
+    for (Rows& er : rows)
+        for (Term& t : er.terms) {
+            std::uint32_t& u = order[rank(t.texel)];
+            if (u == unset) texel_of[next] = t.texel, u = next++;
+            t.texel = u;
         }
-        data[v] = float(opt.data_weight * (atlas.owner[p][texel_of[v] - g.offset[p]] >= 0 ? 1.0 : opt.unowned_weight));
-    });
-    // Colours: each edge in order takes the first colour no earlier edge sharing an unknown with
-    // it has (64 at most; edges past them form one more group, run on one thread). A colour's
-    // edges touch disjoint unknowns, so they add into shared sums in parallel, each sum's terms
-    // in the same order at any thread count.
-    std::vector<std::vector<std::uint32_t>> colour(65);
+    return texel_of;
+}
+
+// The edges in colours: each edge in order takes the first colour no earlier edge sharing an
+// unknown with it has (64 at most; edges past them form one more group, run on one thread). A
+// colour's edges touch disjoint unknowns, so they add into shared sums in parallel, each sum's
+// terms in the same order at any thread count.
+struct EdgeColours {
+    std::vector<std::vector<std::uint32_t>> colour = std::vector<std::vector<std::uint32_t>>(65);
+
+    // edge(e) for every edge, colour by colour.
+    template <class F>
+    void each(const F& edge) const
     {
-        std::vector<std::uint64_t> used(n, 0);
-        for (std::size_t e = 0; e < rows.size(); ++e) {
-            std::uint64_t taken = 0;
-            for (const Term& t : rows[e].terms) taken |= used[t.texel];
-            const int c = taken == ~std::uint64_t(0) ? 64 : std::countr_one(taken);
-            colour[std::size_t(c)].push_back(std::uint32_t(e));
-            if (c < 64)
-                for (const Term& t : rows[e].terms) used[t.texel] |= std::uint64_t(1) << c;
-        }
-    }
-    // For every edge, colour by colour: each row's value f(row, v) and, for each of its terms,
-    // add(unknown, coefficient, value).
-    auto by_edges = [&](const auto& edge) {
         for (std::size_t c = 0; c < 64; ++c) tbb::parallel_for(std::size_t(0), colour[c].size(), [&](std::size_t k) { edge(colour[c][k]); });
         for (const std::uint32_t e : colour[64]) edge(e);
-    };
+    }
+};
 
-    // 3. Each row's channels weighed by the squared slope of the sRGB encoding at the colour the
-    // row reads (the mean of its texels' evaluated values, each by its coefficient's size): the
-    // difference a viewer sees is in encoded levels, 12.9 times the linear difference near black
-    // and 0.44 times near white (on the head's checker, p99 10.3 -> 5.7 at the same cost).
+EdgeColours colour_edges(const std::vector<Rows>& rows, std::size_t n)
+{
+    EdgeColours ec;
+    std::vector<std::uint64_t> used(n, 0);
+    for (std::size_t e = 0; e < rows.size(); ++e) {
+        std::uint64_t taken = 0;
+        for (const Term& t : rows[e].terms) taken |= used[t.texel];
+        const int c = taken == ~std::uint64_t(0) ? 64 : std::countr_one(taken);
+        ec.colour[std::size_t(c)].push_back(std::uint32_t(e));
+        if (c < 64)
+            for (const Term& t : rows[e].terms) used[t.texel] |= std::uint64_t(1) << c;
+    }
+    return ec;
+}
+
+// Each row's channels weighed by the squared slope of the sRGB encoding at the colour the row
+// reads (the mean of its texels' evaluated values x0, each by its coefficient's size): the
+// difference a viewer sees is in encoded levels, 12.9 times the linear difference near black and
+// 0.44 times near white (on the head's checker, p99 10.3 -> 5.7 at the same cost). Alpha weighs 1.
+template <int C>
+void weigh_rows(std::vector<Rows>& rows, const std::vector<float>& x0)
+{
     tbb::parallel_for(std::size_t(0), rows.size(), [&](std::size_t e) {
         Rows& er = rows[e];
         er.weight.assign(er.end.size() * C, 1.f);
@@ -229,30 +226,43 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
             k0 = er.end[r];
         }
     });
-    // 4. Conjugate gradients on the normal equations (C^T W C + D) x = D x0 (the weighted seam
-    // integral plus the data term), all channels at once (each with its own step lengths),
-    // Jacobi-preconditioned, from x0. Texels the solution takes out of [0, 1] are then held at
-    // the bound they crossed and the rest solved again, warm (bound_rounds solves).
-    std::vector<float> diag(n * C);   // per unknown and channel
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t u) {
-        for (int c = 0; c < C; ++c) diag[u * C + std::size_t(c)] = data[u];
-    });
-    by_edges([&](std::size_t e) {
-        const Rows& er = rows[e];
-        std::uint32_t k0 = 0;
-        for (std::size_t r = 0; r < er.end.size(); ++r) {
-            for (std::uint32_t k = k0; k < er.end[r]; ++k)
-                for (int c = 0; c < C; ++c) diag[std::size_t(er.terms[k].texel) * C + std::size_t(c)] += er.terms[k].coef * er.terms[k].coef * er.weight[r * C + std::size_t(c)];
-            k0 = er.end[r];
-        }
-    });
+}
+
+// The normal equations (C^T W C + D) x = D x0 of the weighted seam integral plus the data term,
+// C channels per unknown; the products go edge by edge in colours.
+template <int C>
+struct NormalEquations {
+    const std::vector<Rows>& rows;
+    const EdgeColours& colours;
+    const std::vector<float>& data;   // per unknown: D's entry
+    std::vector<float> diag;          // per unknown and channel: the matrix's diagonal
+
+    NormalEquations(const std::vector<Rows>& r, const EdgeColours& ec, const std::vector<float>& d) : rows(r), colours(ec), data(d), diag(d.size() * C)
+    {
+        const std::size_t n = data.size();
+        tbb::parallel_for(std::size_t(0), n, [&](std::size_t u) {
+            for (int c = 0; c < C; ++c) diag[u * C + std::size_t(c)] = data[u];
+        });
+        colours.each([&](std::size_t e) {
+            const Rows& er = rows[e];
+            std::uint32_t k0 = 0;
+            for (std::size_t r = 0; r < er.end.size(); ++r) {
+                for (std::uint32_t k = k0; k < er.end[r]; ++k)
+                    for (int c = 0; c < C; ++c) diag[std::size_t(er.terms[k].texel) * C + std::size_t(c)] += er.terms[k].coef * er.terms[k].coef * er.weight[r * C + std::size_t(c)];
+                k0 = er.end[r];
+            }
+        });
+    }
+
     // out = (C^T W C + D) v on free entries, 0 on held ones: per row, its value C_r v times its
     // weight, added back to its unknowns times their coefficients.
-    auto normal_times = [&](const std::vector<float>& v, const std::vector<char>& held, std::vector<float>& out) {
+    void times(const std::vector<float>& v, const std::vector<char>& held, std::vector<float>& out) const
+    {
+        const std::size_t n = data.size();
         tbb::parallel_for(std::size_t(0), n, [&](std::size_t u) {
             for (int c = 0; c < C; ++c) out[u * C + std::size_t(c)] = data[u] * v[u * C + std::size_t(c)];
         });
-        by_edges([&](std::size_t e) {
+        colours.each([&](std::size_t e) {
             const Rows& er = rows[e];
             const Term* term = er.terms.data();
             std::uint32_t k0 = 0;
@@ -271,7 +281,19 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
         tbb::parallel_for(std::size_t(0), n * C, [&](std::size_t i) {
             if (held[i]) out[i] = 0.f;
         });
-    };
+    }
+};
+
+// Conjugate gradients on the normal equations, all channels at once (each with its own step
+// lengths), Jacobi-preconditioned, from x0; then the texel channels the solution took out of
+// [0, 1] held at the bound they crossed and the rest solved again, warm (bound_rounds solves in
+// all). Returns the solution, clamped to [0, 1]; st's held and rounds counted.
+template <int C>
+std::vector<float> solve_bounded(const NormalEquations<C>& A, const std::vector<float>& x0, const SeamSolveOptions& opt, SeamSolveStats& st)
+{
+    const std::size_t n = A.data.size();
+    const std::vector<float>& data = A.data;
+    const std::vector<float>& diag = A.diag;
     auto dot = [&](const std::vector<float>& a, const std::vector<float>& b) {
         return chunked_sum(n, [&](std::size_t v, std::array<double, 4>& s) {
             for (int c = 0; c < C; ++c) s[std::size_t(c)] += double(a[v * C + std::size_t(c)]) * b[v * C + std::size_t(c)];
@@ -281,7 +303,7 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
     std::vector<char> held(n * C, 0);
     for (int round = 0; round < opt.bound_rounds; ++round) {
         // r = D x0 - (C^T W C + D) x on free entries.
-        normal_times(x, held, r);
+        A.times(x, held, r);
         tbb::parallel_for(std::size_t(0), n, [&](std::size_t v) {
             for (int c = 0; c < C; ++c) {
                 const std::size_t i = v * C + std::size_t(c);
@@ -291,7 +313,7 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
         });
         std::array<double, 4> rz = dot(r, z);
         for (int it = 0; it < opt.iterations; ++it) {
-            normal_times(p, held, q);
+            A.times(p, held, q);
             const std::array<double, 4> pq = dot(p, q);
             std::array<float, 4> alpha{};
             for (int c = 0; c < C; ++c) alpha[std::size_t(c)] = pq[std::size_t(c)] > 0 ? float(rz[std::size_t(c)] / pq[std::size_t(c)]) : 0.f;
@@ -324,8 +346,42 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
         if (more[0] == 0) break;
     }
     for (float& v : x) v = std::clamp(v, 0.f, 1.f);
+    return x;
+}
 
-    // 5. The texels that moved, written back (sRGB for colour, alpha as it is); the others keep
+template <int C>
+SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std::vector<Image>& pages, const SeamSolveOptions& opt)
+{
+    SeamSolveStats st;
+    st.seam_edges = long(edges.size());
+
+    // 1. Every edge's rows (in parallel; each edge keeps its own), the unknowns they read, those
+    // unknowns' values in linear light and their data weights (owned 1, unowned unowned_weight).
+    const PageGrid g = page_grid(pages);
+    std::vector<Rows> rows(edges.size());   // the products go edge by edge
+    tbb::parallel_for(std::size_t(0), edges.size(), [&](std::size_t i) { edge_rows(edges[i], g, rows[i]); });
+    for (const Rows& er : rows) st.rows += long(er.end.size());
+    const std::vector<std::uint32_t> texel_of = number_unknowns(rows, g.offset.back());
+    const std::size_t n = texel_of.size();
+    st.texels = long(n);
+    std::vector<float> x0(n * C), data(n);
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t v) {
+        const std::size_t p = g.page_of(texel_of[v]);
+        const float* src = pages[p].pixels.data() + std::size_t(texel_of[v] - g.offset[p]) * C;
+        for (int c = 0; c < C; ++c) {
+            const double s = std::clamp(double(src[c]), 0.0, 1.0);
+            x0[v * C + std::size_t(c)] = float(c < colour_channels(C) ? srgb_to_linear(s) : s);
+        }
+        data[v] = float(opt.data_weight * (atlas.owner[p][texel_of[v] - g.offset[p]] >= 0 ? 1.0 : opt.unowned_weight));
+    });
+
+    // 2. The normal equations, with the rows weighed in sRGB levels, solved within [0, 1].
+    const EdgeColours colours = colour_edges(rows, n);
+    weigh_rows<C>(rows, x0);
+    const NormalEquations<C> A(rows, colours, data);
+    const std::vector<float> x = solve_bounded<C>(A, x0, opt, st);
+
+    // 3. The texels that moved, written back (sRGB for colour, alpha as it is); the others keep
     // their evaluated values exactly.
     std::vector<char> moved(n, 0);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t v) {
