@@ -130,187 +130,141 @@ void write_bytes(const std::string& path, const unsigned char* data, std::size_t
 
 bool no_image_writer(const std::string*, const std::string*, const tinygltf::Image*, bool, std::string*, void*) { return false; }
 
-}  // namespace
-
-void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptions& opt)
+// A part's primitive: its indices (flipped per triangle when R mirrors), positions (in glTF's
+// frame and metres, with their bounds), normals and texture coordinates, appended to the buffer.
+tinygltf::Primitive add_geometry(tinygltf::Model& model, const Mesh& m, const Mat3& R, const GltfOptions& opt, bool textured)
 {
-    const bool binary = ends_with_ci(path, ".glb");
-    if (!binary && !ends_with_ci(path, ".gltf")) throw InputError(path, "glTF output must end in .glb or .gltf");
-    std::size_t triangles = 0;
-    for (const Mesh& m : asset.parts) triangles += m.triangle_count();
-    if (triangles == 0) throw InputError(path, "refusing to write an empty mesh");
-    check_output_folder(path);
-    HOMOTEX_CHECK(asset.textures.empty() || asset.textures.size() == asset.parts.size(), "one texture per part");
-    const bool textured = !asset.textures.empty();
-    // The pages encoded first (each in bands on all threads, core/png.h).
-    std::vector<std::vector<unsigned char>> encoded(asset.textures.size());
-    tbb::parallel_for(std::size_t(0), encoded.size(), [&](std::size_t pi) {
-        if (asset.parts[pi].triangle_count() > 0) encoded[pi] = encode(asset.textures[pi], opt.jpeg);
-    });
-    std::vector<std::size_t> image_part;   // the part each image shows
-    const Mat3 R = opt.to_gltf * opt.axes;
+    std::vector<unsigned char>& buf = model.buffers[0].data;
     const bool mirror = R.determinant() < 0;
     const Mat3 Nmat = R.inverse().transpose();
+    const std::size_t nv = m.vertex_count();
+    std::vector<float> pos(3 * nv), nrm;
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+    for (std::size_t i = 0; i < nv; ++i) {
+        const Vec3 p = opt.metres_per_unit * (R * (Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]) - opt.origin));
+        for (int k = 0; k < 3; ++k) {
+            pos[3 * i + std::size_t(k)] = float(p[k]);
+            lo[k] = std::min(lo[k], float(p[k]));
+            hi[k] = std::max(hi[k], float(p[k]));
+        }
+    }
+    if (m.normals.size() == 3 * nv) {
+        nrm.resize(3 * nv);
+        for (std::size_t i = 0; i < nv; ++i) {
+            Vec3 n = Nmat * Vec3(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
+            n = n.norm() > 0 ? n.normalized() : Vec3::UnitY();
+            for (int k = 0; k < 3; ++k) nrm[3 * i + std::size_t(k)] = float(n[k]);
+        }
+    }
+    tinygltf::Primitive prim;
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    // Indices, flipped per triangle when the transform mirrors.
+    const std::size_t n = m.indices.size();
+    const bool small = nv <= 65535;
+    std::size_t at;
+    if (small) {
+        std::vector<std::uint16_t> idx(n);
+        for (std::size_t t = 0; t < n / 3; ++t)
+            for (int k = 0; k < 3; ++k) idx[3 * t + std::size_t(k)] = std::uint16_t(m.indices[3 * t + std::size_t(mirror && k ? 3 - k : k)]);
+        at = append(buf, idx.data(), n);
+    } else {
+        std::vector<std::uint32_t> idx(n);
+        for (std::size_t t = 0; t < n / 3; ++t)
+            for (int k = 0; k < 3; ++k) idx[3 * t + std::size_t(k)] = m.indices[3 * t + std::size_t(mirror && k ? 3 - k : k)];
+        at = append(buf, idx.data(), n);
+    }
+    prim.indices = add_accessor(model, add_view(model, at, n * (small ? 2 : 4), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                                small ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, n);
+    auto add_attr = [&](const std::vector<float>& data, int type, int comps) {
+        const std::size_t off = append(buf, data.data(), data.size());
+        return add_accessor(model, add_view(model, off, data.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, type,
+                            data.size() / std::size_t(comps));
+    };
+    prim.attributes["POSITION"] = add_attr(pos, TINYGLTF_TYPE_VEC3, 3);
+    model.accessors.back().minValues = {lo[0], lo[1], lo[2]};
+    model.accessors.back().maxValues = {hi[0], hi[1], hi[2]};
+    if (!nrm.empty()) prim.attributes["NORMAL"] = add_attr(nrm, TINYGLTF_TYPE_VEC3, 3);
+    if (textured && m.uvs.size() == 2 * nv) prim.attributes["TEXCOORD_0"] = add_attr(m.uvs, TINYGLTF_TYPE_VEC2, 2);
+
+    return prim;
+}
+
+// A part's material: its atlas page as the base colour (the image in the buffer for .glb, else a
+// file beside the .gltf, named from the output's stem), or a grey. Returns the material's index;
+// a textured part's index is recorded in image_part.
+int add_material(tinygltf::Model& model, std::size_t pi, const GltfOptions& opt, bool textured, bool binary, const std::string& stem,
+                 const std::vector<unsigned char>& encoded, std::vector<std::size_t>& image_part)
+{
+    std::vector<unsigned char>& buf = model.buffers[0].data;
+    tinygltf::Material mat;
+    mat.name = textured ? opt.name + " atlas " + std::to_string(pi) : opt.name;
+    mat.pbrMetallicRoughness.metallicFactor = 0.0;
+    mat.pbrMetallicRoughness.roughnessFactor = 1.0;
+    mat.doubleSided = opt.double_sided;
+    if (textured) {
+        mat.pbrMetallicRoughness.baseColorTexture.index = int(model.textures.size());
+        tinygltf::Texture tex;
+        tex.sampler = 0;
+        tex.source = int(model.images.size());
+        model.textures.push_back(tex);
+        tinygltf::Image im;
+        im.name = stem + "_" + std::to_string(pi);
+        im.mimeType = opt.jpeg ? "image/jpeg" : "image/png";
+        if (binary) {
+            const std::vector<unsigned char>& bytes = encoded;
+            im.bufferView = add_view(model, append(buf, bytes.data(), bytes.size()), bytes.size(), 0);
+            model.bufferViews.back().target = 0;
+        } else {
+            im.uri = uri_of(im.name + (opt.jpeg ? ".jpg" : ".png"));
+        }
+        model.images.push_back(im);
+        image_part.push_back(pi);
+    } else {
+        mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
+    }
+    if (opt.unlit) mat.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
+    model.materials.push_back(mat);
+    return int(model.materials.size() - 1);
+}
+
+// The camera of --camera as a node looking from eye to target, in glTF's frame and metres.
+void add_camera(tinygltf::Model& model, tinygltf::Scene& scene, const Mat3& R, const GltfOptions& opt)
+{
+    const Camera& c = *opt.camera;
+    const Vec3 eye = opt.metres_per_unit * (R * (c.eye - opt.origin)), target = opt.metres_per_unit * (R * (c.target - opt.origin));
+    const Vec3 up = R * c.up;
+    const Vec3 z = (eye - target).normalized();
+    const Vec3 x = up.cross(z).normalized();
+    if (!(x.norm() > 0.5)) throw InputError("--camera", "up must not be parallel to the view direction");
+    Mat3 M;
+    M.col(0) = x;
+    M.col(1) = z.cross(x);
+    M.col(2) = z;
+    const Eigen::Quaterniond q(M);
+    tinygltf::Camera cam;
+    cam.type = "perspective";
+    cam.name = "view";
+    cam.perspective.yfov = c.yfov_deg * M_PI / 180;
+    cam.perspective.znear = std::max(1e-4, 0.01 * (eye - target).norm());
+    cam.perspective.zfar = 1000 * cam.perspective.znear;
+    model.cameras.push_back(cam);
+    tinygltf::Node cn;
+    cn.name = "view";
+    cn.camera = 0;
+    cn.translation = {eye.x(), eye.y(), eye.z()};
+    cn.rotation = {q.x(), q.y(), q.z(), q.w()};
+    model.nodes.push_back(cn);
+    scene.nodes.push_back(1);
+}
+
+// .gltf: the .bin and the images first, each through its own temporary name, then the JSON; on
+// failure, what was written is removed.
+void write_text_gltf(const std::string& path, tinygltf::TinyGLTF& gltf, tinygltf::Model& model, const std::vector<std::vector<unsigned char>>& encoded,
+                     const std::vector<std::size_t>& image_part, bool jpeg)
+{
     const std::filesystem::path out(path);
     const std::string stem = out.stem().string();
-
-    tinygltf::Model model;
-    model.asset.version = "2.0";
-    model.asset.generator = opt.generator;
-    model.asset.copyright = opt.copyright;
-    {
-        nlohmann::json extras = opt.extras_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(opt.extras_json);
-        nlohmann::json rot = nlohmann::json::array();
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) rot.push_back(R(r, c));
-        extras["world_to_gltf"] = {{"rotation", rot}, {"metres_per_unit", opt.metres_per_unit}, {"origin", {opt.origin.x(), opt.origin.y(), opt.origin.z()}}};
-        model.asset.extras = to_value(extras);
-    }
-    model.buffers.resize(1);
-    std::vector<unsigned char>& buf = model.buffers[0].data;
-    tinygltf::Mesh mesh;
-    mesh.name = opt.name;
-
-    for (std::size_t pi = 0; pi < asset.parts.size(); ++pi) {
-        const Mesh& m = asset.parts[pi];
-        if (m.triangle_count() == 0) continue;
-        const std::size_t nv = m.vertex_count();
-        std::vector<float> pos(3 * nv), nrm;
-        Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-        for (std::size_t i = 0; i < nv; ++i) {
-            const Vec3 p = opt.metres_per_unit * (R * (Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]) - opt.origin));
-            for (int k = 0; k < 3; ++k) {
-                pos[3 * i + std::size_t(k)] = float(p[k]);
-                lo[k] = std::min(lo[k], float(p[k]));
-                hi[k] = std::max(hi[k], float(p[k]));
-            }
-        }
-        if (m.normals.size() == 3 * nv) {
-            nrm.resize(3 * nv);
-            for (std::size_t i = 0; i < nv; ++i) {
-                Vec3 n = Nmat * Vec3(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
-                n = n.norm() > 0 ? n.normalized() : Vec3::UnitY();
-                for (int k = 0; k < 3; ++k) nrm[3 * i + std::size_t(k)] = float(n[k]);
-            }
-        }
-        tinygltf::Primitive prim;
-        prim.mode = TINYGLTF_MODE_TRIANGLES;
-        // Indices, flipped per triangle when the transform mirrors.
-        const std::size_t n = m.indices.size();
-        const bool small = nv <= 65535;
-        std::size_t at;
-        if (small) {
-            std::vector<std::uint16_t> idx(n);
-            for (std::size_t t = 0; t < n / 3; ++t)
-                for (int k = 0; k < 3; ++k) idx[3 * t + std::size_t(k)] = std::uint16_t(m.indices[3 * t + std::size_t(mirror && k ? 3 - k : k)]);
-            at = append(buf, idx.data(), n);
-        } else {
-            std::vector<std::uint32_t> idx(n);
-            for (std::size_t t = 0; t < n / 3; ++t)
-                for (int k = 0; k < 3; ++k) idx[3 * t + std::size_t(k)] = m.indices[3 * t + std::size_t(mirror && k ? 3 - k : k)];
-            at = append(buf, idx.data(), n);
-        }
-        prim.indices = add_accessor(model, add_view(model, at, n * (small ? 2 : 4), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-                                    small ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, n);
-        auto add_attr = [&](const std::vector<float>& data, int type, int comps) {
-            const std::size_t off = append(buf, data.data(), data.size());
-            return add_accessor(model, add_view(model, off, data.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, type,
-                                data.size() / std::size_t(comps));
-        };
-        prim.attributes["POSITION"] = add_attr(pos, TINYGLTF_TYPE_VEC3, 3);
-        model.accessors.back().minValues = {lo[0], lo[1], lo[2]};
-        model.accessors.back().maxValues = {hi[0], hi[1], hi[2]};
-        if (!nrm.empty()) prim.attributes["NORMAL"] = add_attr(nrm, TINYGLTF_TYPE_VEC3, 3);
-        if (textured && m.uvs.size() == 2 * nv) prim.attributes["TEXCOORD_0"] = add_attr(m.uvs, TINYGLTF_TYPE_VEC2, 2);
-
-        tinygltf::Material mat;
-        mat.name = textured ? opt.name + " atlas " + std::to_string(pi) : opt.name;
-        mat.pbrMetallicRoughness.metallicFactor = 0.0;
-        mat.pbrMetallicRoughness.roughnessFactor = 1.0;
-        mat.doubleSided = opt.double_sided;
-        if (textured) {
-            mat.pbrMetallicRoughness.baseColorTexture.index = int(model.textures.size());
-            tinygltf::Texture tex;
-            tex.sampler = 0;
-            tex.source = int(model.images.size());
-            model.textures.push_back(tex);
-            tinygltf::Image im;
-            im.name = stem + "_" + std::to_string(pi);
-            im.mimeType = opt.jpeg ? "image/jpeg" : "image/png";
-            if (binary) {
-                const std::vector<unsigned char>& bytes = encoded[pi];
-                im.bufferView = add_view(model, append(buf, bytes.data(), bytes.size()), bytes.size(), 0);
-                model.bufferViews.back().target = 0;
-            } else {
-                im.uri = uri_of(im.name + (opt.jpeg ? ".jpg" : ".png"));
-            }
-            model.images.push_back(im);
-            image_part.push_back(pi);
-        } else {
-            mat.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
-        }
-        if (opt.unlit) mat.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
-        model.materials.push_back(mat);
-        prim.material = int(model.materials.size() - 1);
-        mesh.primitives.push_back(prim);
-    }
-    if (textured) {
-        tinygltf::Sampler s;
-        s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-        s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
-        s.wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
-        s.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
-        model.samplers.push_back(s);
-    }
-    if (opt.unlit) model.extensionsUsed.push_back("KHR_materials_unlit");
-    model.meshes.push_back(mesh);
-    tinygltf::Node node;
-    node.mesh = 0;
-    node.name = opt.name;
-    if (!opt.extras_json.empty()) node.extras = to_value(nlohmann::json::parse(opt.extras_json));
-    model.nodes.push_back(node);
-    tinygltf::Scene scene;
-    scene.name = opt.name;
-    scene.nodes.push_back(0);
-    if (opt.camera) {
-        const Camera& c = *opt.camera;
-        const Vec3 eye = opt.metres_per_unit * (R * (c.eye - opt.origin)), target = opt.metres_per_unit * (R * (c.target - opt.origin));
-        const Vec3 up = R * c.up;
-        const Vec3 z = (eye - target).normalized();
-        const Vec3 x = up.cross(z).normalized();
-        if (!(x.norm() > 0.5)) throw InputError("--camera", "up must not be parallel to the view direction");
-        Mat3 M;
-        M.col(0) = x;
-        M.col(1) = z.cross(x);
-        M.col(2) = z;
-        const Eigen::Quaterniond q(M);
-        tinygltf::Camera cam;
-        cam.type = "perspective";
-        cam.name = "view";
-        cam.perspective.yfov = c.yfov_deg * M_PI / 180;
-        cam.perspective.znear = std::max(1e-4, 0.01 * (eye - target).norm());
-        cam.perspective.zfar = 1000 * cam.perspective.znear;
-        model.cameras.push_back(cam);
-        tinygltf::Node cn;
-        cn.name = "view";
-        cn.camera = 0;
-        cn.translation = {eye.x(), eye.y(), eye.z()};
-        cn.rotation = {q.x(), q.y(), q.z(), q.w()};
-        model.nodes.push_back(cn);
-        scene.nodes.push_back(1);
-    }
-    model.scenes.push_back(scene);
-    model.defaultScene = 0;
-
-    tinygltf::TinyGLTF gltf;
-    gltf.SetImageWriter(no_image_writer, nullptr);
-    if (binary) {
-        write_atomically(path, [&](const std::string& tmp) {
-            if (!gltf.WriteGltfSceneToFile(&model, tmp, true, true, false, true)) throw InputError(path, "cannot write glTF");
-        });
-        return;
-    }
-    // .gltf: the .bin and the images first, each through its own temporary name, then the JSON.
+    const std::vector<unsigned char>& buf = model.buffers[0].data;
     std::vector<std::filesystem::path> written;
     try {
         const std::filesystem::path dir = out.parent_path();
@@ -318,7 +272,7 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         write_bytes((dir / bin).string(), buf.data(), buf.size());
         written.push_back(dir / bin);
         for (std::size_t i = 0; i < model.images.size(); ++i) {
-            const std::filesystem::path img = dir / (model.images[i].name + (opt.jpeg ? ".jpg" : ".png"));
+            const std::filesystem::path img = dir / (model.images[i].name + (jpeg ? ".jpg" : ".png"));
             const std::vector<unsigned char>& bytes = encoded[image_part[i]];
             write_bytes(img.string(), bytes.data(), bytes.size());
             written.push_back(img);
@@ -341,6 +295,84 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
         for (const auto& f : written) std::filesystem::remove(f, ec);
         throw;
     }
+}
+
+}  // namespace
+
+void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptions& opt)
+{
+    const bool binary = ends_with_ci(path, ".glb");
+    if (!binary && !ends_with_ci(path, ".gltf")) throw InputError(path, "glTF output must end in .glb or .gltf");
+    std::size_t triangles = 0;
+    for (const Mesh& m : asset.parts) triangles += m.triangle_count();
+    if (triangles == 0) throw InputError(path, "refusing to write an empty mesh");
+    check_output_folder(path);
+    HOMOTEX_CHECK(asset.textures.empty() || asset.textures.size() == asset.parts.size(), "one texture per part");
+    const bool textured = !asset.textures.empty();
+    // The pages encoded first (each in bands on all threads, core/png.h).
+    std::vector<std::vector<unsigned char>> encoded(asset.textures.size());
+    tbb::parallel_for(std::size_t(0), encoded.size(), [&](std::size_t pi) {
+        if (asset.parts[pi].triangle_count() > 0) encoded[pi] = encode(asset.textures[pi], opt.jpeg);
+    });
+    std::vector<std::size_t> image_part;   // the part each image shows
+    const Mat3 R = opt.to_gltf * opt.axes;
+    const std::string stem = std::filesystem::path(path).stem().string();
+
+    tinygltf::Model model;
+    model.asset.version = "2.0";
+    model.asset.generator = opt.generator;
+    model.asset.copyright = opt.copyright;
+    {
+        nlohmann::json extras = opt.extras_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(opt.extras_json);
+        nlohmann::json rot = nlohmann::json::array();
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) rot.push_back(R(r, c));
+        extras["world_to_gltf"] = {{"rotation", rot}, {"metres_per_unit", opt.metres_per_unit}, {"origin", {opt.origin.x(), opt.origin.y(), opt.origin.z()}}};
+        model.asset.extras = to_value(extras);
+    }
+    model.buffers.resize(1);
+    tinygltf::Mesh mesh;
+    mesh.name = opt.name;
+
+    const std::vector<unsigned char> no_image;
+    for (std::size_t pi = 0; pi < asset.parts.size(); ++pi) {
+        const Mesh& m = asset.parts[pi];
+        if (m.triangle_count() == 0) continue;
+        tinygltf::Primitive prim = add_geometry(model, m, R, opt, textured);
+        prim.material = add_material(model, pi, opt, textured, binary, stem, textured ? encoded[pi] : no_image, image_part);
+        mesh.primitives.push_back(prim);
+    }
+    if (textured) {
+        tinygltf::Sampler s;
+        s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+        s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+        s.wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+        s.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+        model.samplers.push_back(s);
+    }
+    if (opt.unlit) model.extensionsUsed.push_back("KHR_materials_unlit");
+    model.meshes.push_back(mesh);
+    tinygltf::Node node;
+    node.mesh = 0;
+    node.name = opt.name;
+    if (!opt.extras_json.empty()) node.extras = to_value(nlohmann::json::parse(opt.extras_json));
+    model.nodes.push_back(node);
+    tinygltf::Scene scene;
+    scene.name = opt.name;
+    scene.nodes.push_back(0);
+    if (opt.camera) add_camera(model, scene, R, opt);
+    model.scenes.push_back(scene);
+    model.defaultScene = 0;
+
+    tinygltf::TinyGLTF gltf;
+    gltf.SetImageWriter(no_image_writer, nullptr);
+    if (binary) {
+        write_atomically(path, [&](const std::string& tmp) {
+            if (!gltf.WriteGltfSceneToFile(&model, tmp, true, true, false, true)) throw InputError(path, "cannot write glTF");
+        });
+        return;
+    }
+    write_text_gltf(path, gltf, model, encoded, image_part, opt.jpeg);
 }
 
 void write_glb(const std::string& path, const Mesh& m, const GltfOptions& opt)
