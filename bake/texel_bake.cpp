@@ -130,20 +130,10 @@ void set_evaluated(Evaluated& e, const SurfaceSample& q, const Vec3& X)
     e.planar = false;
 }
 
-// What the loop asks of the surface, one evaluator per chart:
-//   static constexpr std::size_t batch              how many texels it evaluates at once
-//   void chart(std::span<const std::uint32_t> t)    the chart's triangles (texels name them by position in t)
-//   void add(std::size_t i, const double b[3], double dist)  a texel of triangle t[i] at barycentric b (dist > 0: gutter)
-//   void frames(std::span<Evaluated> out)           the frames of the texels added, in order; then none
-//                                                   (their samples the evaluator's, until its next call)
-//   std::optional<SurfaceFrame> near(const Vec3& X) the frame nearest X (measure_scale's steps)
-template <class MakeEvaluator>
-TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt, Inside inside, const MakeEvaluator& make_evaluator)
+// The atlas's pages, every texel the background colour (what no texel evaluation reaches).
+std::vector<Image> blank_pages(const Atlas& atlas, int channels, const Color& background)
 {
-    HOMOTEX_CHECK(pattern.width > 0 && pattern.channels > 0, "empty pattern");
-    TexelBakeResult res;
-    const int channels = pattern.channels == 2 || pattern.channels == 4 ? 4 : 3;
-    const Color background = mean_colour(pattern);
+    std::vector<Image> pages;
     for (const auto& [w, h] : atlas.pages) {
         Image img;
         img.width = w;
@@ -159,8 +149,25 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
             else
                 for (int x = 0; x < w; ++x, p += 3) p[0] = background[0], p[1] = background[1], p[2] = background[2];
         });
-        res.pages.push_back(std::move(img));
+        pages.push_back(std::move(img));
     }
+    return pages;
+}
+
+// What the loop asks of the surface, one evaluator per chart:
+//   static constexpr std::size_t batch              how many texels it evaluates at once
+//   void chart(std::span<const std::uint32_t> t)    the chart's triangles (texels name them by position in t)
+//   void add(std::size_t i, const double b[3], double dist)  a texel of triangle t[i] at barycentric b (dist > 0: gutter)
+//   void frames(std::span<Evaluated> out)           the frames of the texels added, in order; then none
+//                                                   (their samples the evaluator's, until its next call)
+//   std::optional<SurfaceFrame> near(const Vec3& X) the frame nearest X (measure_scale's steps)
+template <class MakeEvaluator>
+TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelBakeOptions& opt, Inside inside, const MakeEvaluator& make_evaluator)
+{
+    HOMOTEX_CHECK(pattern.width > 0 && pattern.channels > 0, "empty pattern");
+    TexelBakeResult res;
+    const int channels = pattern.channels == 2 || pattern.channels == 4 ? 4 : 3;
+    res.pages = blank_pages(atlas, channels, mean_colour(pattern));
 
     struct ChartOut {
         long inside = 0, gutter = 0, planar = 0;
