@@ -107,18 +107,20 @@ MeshRenderer::MeshRenderer(const GltfScene& scene) : scene_(scene), mips_(scene.
 
 Image rasterize(const GltfScene& scene, const RasterOptions& opt, RasterStats* stats) { return MeshRenderer(scene).draw(opt, stats); }
 
-Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
-{
-    const GltfScene& scene = scene_;
-    const auto& mips = mips_;
-    HOMOTEX_CHECK(opt.width > 0 && opt.height > 0 && opt.samples > 0, "image size");
-    const int K = opt.samples, W = opt.width * K, H = opt.height * K;
-    CameraSpace cs;
-    cs.f = camera_frame(opt.camera);
-    cs.scale = H / (2 * cs.f.tan_half);
-    cs.cx = 0.5 * W, cs.cy = 0.5 * H;
-    cs.near = 1e-4 * std::max(1e-12, (opt.camera.target - opt.camera.eye).norm());
+namespace {
 
+// The screen triangles in scene order: each part's triangles in camera space, cut by the near
+// plane where they cross it (a clipped triangle keeps its corners' barycentrics in clip_bary).
+struct ScreenTris {
+    std::vector<ScreenTri> tris;
+    std::vector<std::array<Vec3, 3>> clip_bary;   // per clipped triangle: its corners' barycentrics
+};
+
+ScreenTris screen_triangles(const GltfScene& scene, const CameraSpace& cs, RasterStats& st)
+{
+    ScreenTris out;
+    std::vector<ScreenTri>& tris = out.tris;
+    std::vector<std::array<Vec3, 3>>& clip_bary = out.clip_bary;
     // Camera space of every vertex, then the screen triangles.
     std::vector<std::vector<Vec3>> cam(scene.asset.parts.size());
     for (std::size_t p = 0; p < cam.size(); ++p) {
@@ -129,9 +131,6 @@ Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
             cam[p][i] = Vec3(d.dot(cs.f.right), d.dot(cs.f.down), d.dot(cs.f.forward));
         });
     }
-    std::vector<ScreenTri> tris;
-    std::vector<std::array<Vec3, 3>> clip_bary;   // per clipped triangle: its corners' barycentrics
-    RasterStats st;
     auto emit = [&](const Vec3 c[3], std::uint32_t part, std::uint32_t tri, const Vec3* bary) {
         ScreenTri s;
         for (int k = 0; k < 3; ++k) {
@@ -185,8 +184,14 @@ Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
         }
     }
 
-    // Bins of 32x32 pixels, each listing its triangles in scene order.
-    constexpr int tile = 32;
+    return out;
+}
+
+constexpr int tile = 32;
+
+// Bins of tile x tile pixels of a W x H image, each listing its triangles in scene order.
+std::vector<std::vector<std::uint32_t>> bin_triangles(const std::vector<ScreenTri>& tris, int W, int H, RasterStats& st)
+{
     const int tx = (W + tile - 1) / tile, ty = (H + tile - 1) / tile;
     std::vector<std::vector<std::uint32_t>> bins(std::size_t(tx) * std::size_t(ty));
     for (std::size_t i = 0; i < tris.size(); ++i) {
@@ -201,6 +206,52 @@ Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
         for (int by = py0 / tile; by <= py1 / tile; ++by)
             for (int bx = px0 / tile; bx <= px1 / tile; ++bx) bins[std::size_t(by) * std::size_t(tx) + std::size_t(bx)].push_back(std::uint32_t(i));
     }
+    return bins;
+}
+
+// The w x h image averaging K x K sub-pixels each (colour over the covered ones, alpha their share).
+Image downsample(const Image& sub, int K, int w, int h)
+{
+    Image img;
+    img.width = w, img.height = h, img.channels = 4;
+    img.pixels.assign(std::size_t(img.width) * std::size_t(img.height) * 4, 0.0f);
+    tbb::parallel_for(0, img.height, [&](int y) {
+        for (int x = 0; x < img.width; ++x) {
+            double acc[4] = {0, 0, 0, 0};
+            for (int j = 0; j < K; ++j)
+                for (int i = 0; i < K; ++i) {
+                    const float* p = sub.at(x * K + i, y * K + j);
+                    for (int k = 0; k < 4; ++k) acc[k] += p[k];   // colour is zero where uncovered
+                }
+            float* dst = img.at(x, y);
+            if (acc[3] > 0)
+                for (int k = 0; k < 3; ++k) dst[k] = float(acc[k] / acc[3]);
+            dst[3] = float(acc[3] / (K * K));
+        }
+    });
+    return img;
+}
+
+}  // namespace
+
+Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
+{
+    const GltfScene& scene = scene_;
+    const auto& mips = mips_;
+    HOMOTEX_CHECK(opt.width > 0 && opt.height > 0 && opt.samples > 0, "image size");
+    const int K = opt.samples, W = opt.width * K, H = opt.height * K;
+    CameraSpace cs;
+    cs.f = camera_frame(opt.camera);
+    cs.scale = H / (2 * cs.f.tan_half);
+    cs.cx = 0.5 * W, cs.cy = 0.5 * H;
+    cs.near = 1e-4 * std::max(1e-12, (opt.camera.target - opt.camera.eye).norm());
+
+    RasterStats st;
+    const ScreenTris screen = screen_triangles(scene, cs, st);
+    const std::vector<ScreenTri>& tris = screen.tris;
+    const std::vector<std::array<Vec3, 3>>& clip_bary = screen.clip_bary;
+    const int tx = (W + tile - 1) / tile, ty = (H + tile - 1) / tile;
+    const std::vector<std::vector<std::uint32_t>> bins = bin_triangles(tris, W, H, st);
 
     // Visibility per tile.
     constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
@@ -329,24 +380,7 @@ Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
     st.covered_pixels = covered;
     if (stats) *stats = st;
     if (K == 1) return sub;
-    Image img;
-    img.width = opt.width, img.height = opt.height, img.channels = 4;
-    img.pixels.assign(std::size_t(img.width) * std::size_t(img.height) * 4, 0.0f);
-    tbb::parallel_for(0, img.height, [&](int y) {
-        for (int x = 0; x < img.width; ++x) {
-            double acc[4] = {0, 0, 0, 0};
-            for (int j = 0; j < K; ++j)
-                for (int i = 0; i < K; ++i) {
-                    const float* p = sub.at(x * K + i, y * K + j);
-                    for (int k = 0; k < 4; ++k) acc[k] += p[k];   // colour is zero where uncovered
-                }
-            float* dst = img.at(x, y);
-            if (acc[3] > 0)
-                for (int k = 0; k < 3; ++k) dst[k] = float(acc[k] / acc[3]);
-            dst[3] = float(acc[3] / (K * K));
-        }
-    });
-    return img;
+    return downsample(sub, K, opt.width, opt.height);
 }
 
 }  // namespace homotex
