@@ -338,7 +338,7 @@ GltfScene read_gltf(const std::string& path)
                 m.positions = read_floats(model, pos_it->second, 3, path, "POSITION");
                 const std::size_t nv = m.vertex_count();
                 for (std::size_t i = 0; i < nv; ++i) {
-                    const Vec3 p = T * Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
+                    const Vec3 p = T * mesh_vertex(m, std::uint32_t(i));
                     for (int k = 0; k < 3; ++k) m.positions[3 * i + std::size_t(k)] = float(p[k]);
                 }
                 if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {

@@ -20,16 +20,6 @@
 
 namespace homotex {
 
-double metres_per_unit(const std::string& units, const std::string& what)
-{
-    if (units == "mm" || units == "unknown") return 1e-3;
-    if (units == "cm") return 1e-2;
-    if (units == "m") return 1.0;
-    if (units == "um") return 1e-6;
-    if (units == "in") return 0.0254;
-    throw InputError(what, "unknown unit '" + units + "' (use mm, cm, m, um or in)");
-}
-
 Mat3 up_rotation(const std::string& up, const std::string& what)
 {
     if (up.size() != 2 || (up[0] != '+' && up[0] != '-') || up[1] < 'x' || up[1] > 'z')
@@ -141,7 +131,7 @@ tinygltf::Primitive add_geometry(tinygltf::Model& model, const Mesh& m, const Ma
     std::vector<float> pos(3 * nv), nrm;
     Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
     for (std::size_t i = 0; i < nv; ++i) {
-        const Vec3 p = opt.metres_per_unit * (R * (Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]) - opt.origin));
+        const Vec3 p = opt.metres_per_unit * (R * (mesh_vertex(m, std::uint32_t(i)) - opt.origin));
         for (int k = 0; k < 3; ++k) {
             pos[3 * i + std::size_t(k)] = float(p[k]);
             lo[k] = std::min(lo[k], float(p[k]));

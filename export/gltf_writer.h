@@ -6,6 +6,7 @@
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/mesh.h"
+#include "core/units.h"
 #include "core/volume.h"
 
 #include <optional>
@@ -41,10 +42,6 @@ struct GltfAsset {
     std::vector<Mesh> parts;
     std::vector<Image> textures;
 };
-
-// Metres per world unit for a unit name: "mm" (and "unknown": medical volumes are mm) 1e-3,
-// "cm" 1e-2, "m" 1, "um" 1e-6, "in" 0.0254 (patch files have no units). Throws InputError naming `what` for any other name.
-double metres_per_unit(const std::string& units, const std::string& what = "--units");
 
 // The to_gltf rotation that puts scanner axis `up` ("+x", "-x", "+y", "-y", "+z", "-z") at glTF +Y;
 // the forward axis (towards the viewer, glTF +Z) is +y for a z-up volume and +z otherwise. Throws

@@ -23,17 +23,6 @@ struct HalfEdge {
     bool operator<(const HalfEdge& o) const { return a != o.a ? a < o.a : b != o.b ? b < o.b : tri < o.tri; }
 };
 
-struct UnionFind {
-    std::vector<std::uint32_t> p;
-    explicit UnionFind(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0u); }
-    std::uint32_t find(std::uint32_t x)
-    {
-        while (p[x] != x) x = p[x] = p[p[x]];
-        return x;
-    }
-    void join(std::uint32_t a, std::uint32_t b) { p[find(a)] = find(b); }
-};
-
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 
@@ -63,7 +52,7 @@ MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
     std::vector<HalfEdge> he;
     he.reserve(3 * F);
     std::vector<std::uint8_t> used(r.vertices, 0);
-    auto P = [&](std::uint32_t i) { return Eigen::Vector3d(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]); };
+    auto P = [&](std::uint32_t i) { return mesh_vertex(m, i); };
     for (std::uint32_t t = 0; t < F; ++t) {
         const std::uint32_t* v = &m.indices[3 * std::size_t(t)];
         for (int k = 0; k < 3; ++k) {
@@ -88,7 +77,7 @@ MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
     auto same_edge = [&](std::size_t x, std::size_t y) { return he[x].a == he[y].a && he[x].b == he[y].b; };
     for (std::size_t start = 0, k = 1; start < he.size(); ++k) {
         if (k < he.size() && same_edge(k, start)) {
-            tri_sets.join(he[start].tri, he[k].tri);
+            tri_sets.unite(he[start].tri, he[k].tri);
             continue;
         }
         const std::size_t n = k - start;   // triangles on this edge
@@ -117,8 +106,8 @@ MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
         };
         for (std::size_t start = 0, k = 1; start < he.size(); ++k) {
             if (k < he.size() && same_edge(k, start)) {
-                fans.join(slot(he[start].a, he[start].tri), slot(he[k].a, he[k].tri));
-                fans.join(slot(he[start].b, he[start].tri), slot(he[k].b, he[k].tri));
+                fans.unite(slot(he[start].a, he[start].tri), slot(he[k].a, he[k].tri));
+                fans.unite(slot(he[start].b, he[start].tri), slot(he[k].b, he[k].tri));
                 continue;
             }
             start = k;
@@ -135,16 +124,6 @@ MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
     if (check_self_intersections && r.nonmanifold_edges == 0 && r.nonmanifold_vertices == 0 && r.misoriented_edges == 0)
         r.self_intersections = count_self_intersections(m);
     return r;
-}
-
-Box mesh_bounds(const Mesh& m)
-{
-    Box b{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
-    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
-        const Vec3 p(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
-        b.lo = b.lo.cwiseMin(p), b.hi = b.hi.cwiseMax(p);
-    }
-    return b;
 }
 
 std::string describe(const MeshAnalysis& a)

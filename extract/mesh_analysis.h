@@ -1,8 +1,8 @@
 // What a mesh is, topologically and geometrically: used by the tests, the CLI and the reports.
 #pragma once
 
-#include "core/box.h"
 #include "core/mesh.h"
+#include "core/mesh_util.h"
 
 #include <cstddef>
 #include <string>
@@ -34,8 +34,6 @@ struct MeshAnalysis {
 // self_intersections on a Surface_mesh copy (only when the mesh is manifold; O(n log n)).
 MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections = false);
 
-// The bounds of the mesh's vertices (lo above hi for a mesh without vertices).
-Box mesh_bounds(const Mesh& m);
 
 // A few lines for humans ("vertices 1234, triangles ...").
 std::string describe(const MeshAnalysis& a);

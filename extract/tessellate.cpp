@@ -4,6 +4,7 @@
 #include "extract/tessellate.h"
 
 #include "core/error.h"
+#include "core/mesh_util.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,21 +14,6 @@
 namespace homotex {
 
 namespace {
-
-struct UnionFind {
-    std::vector<std::size_t> parent;
-    explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-    std::size_t find(std::size_t x)
-    {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    }
-    void unite(std::size_t a, std::size_t b)
-    {
-        a = find(a), b = find(b);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);   // the lower id represents: deterministic
-    }
-};
 
 // The grid variable a side's count is: 2 p along u (sides 0 and 2), 2 p + 1 along v (1 and 3).
 std::size_t side_var(const PatchSide& s) { return 2 * std::size_t(s.patch) + (s.side % 2 == 0 ? 0 : 1); }

@@ -127,7 +127,7 @@ ScreenTris screen_triangles(const GltfScene& scene, const CameraSpace& cs, Raste
         const Mesh& m = scene.asset.parts[p];
         cam[p].resize(m.vertex_count());
         tbb::parallel_for(std::size_t(0), m.vertex_count(), [&](std::size_t i) {
-            const Vec3 d = Vec3(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]) - cs.f.eye;
+            const Vec3 d = mesh_vertex(m, std::uint32_t(i)) - cs.f.eye;
             cam[p][i] = Vec3(d.dot(cs.f.right), d.dot(cs.f.down), d.dot(cs.f.forward));
         });
     }
@@ -363,7 +363,7 @@ Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
                     if (m.normals.size() == m.positions.size()) {
                         for (int k = 0; k < 3; ++k) n += b[k] * Vec3(m.normals[3 * tri[k]], m.normals[3 * tri[k] + 1], m.normals[3 * tri[k] + 2]);
                     } else {
-                        auto P = [&](int k) { return Vec3(m.positions[3 * tri[k]], m.positions[3 * tri[k] + 1], m.positions[3 * tri[k] + 2]); };
+                        auto P = [&](int k) { return mesh_vertex(m, tri[k]); };
                         n = (P(1) - P(0)).cross(P(2) - P(0));
                     }
                     if (n.norm() > 0) n.normalize();
