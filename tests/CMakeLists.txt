@@ -1,5 +1,14 @@
 find_package(Catch2 2 REQUIRED)
-find_program(NODE_EXECUTABLE node REQUIRED)   # runs the Khronos glTF validator (scripts/validate-gltf.js)
+# Node.js runs the Khronos glTF validator (scripts/validate-gltf.js). Optional for building the
+# tests: without it the validator's checks are skipped with a warning, except where
+# HOMOTEX_REQUIRE_VALIDATOR is set at run time (.ci/run sets it; scripts/setup installs Node.js).
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  set(HOMOTEX_NODE_PATH "${NODE_EXECUTABLE}")
+else()
+  set(HOMOTEX_NODE_PATH "")
+  message(STATUS "Node.js not found: the tests will skip the glTF validator")
+endif()
 include(Catch)
 
 add_executable(homotex_tests
@@ -11,6 +20,6 @@ target_compile_definitions(homotex_tests PRIVATE
   HOMOTEX_EXE="$<TARGET_FILE:homotex>"
   HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}"
   HOMOTEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  HOMOTEX_NODE="${NODE_EXECUTABLE}")
+  HOMOTEX_NODE="${HOMOTEX_NODE_PATH}")
 add_dependencies(homotex_tests homotex homotex_oiio)
 catch_discover_tests(homotex_tests)

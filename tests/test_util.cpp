@@ -120,6 +120,11 @@ void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir)
 
 void check_validator_clean(const std::string& file)
 {
+    if (std::string(HOMOTEX_NODE).empty()) {
+        if (std::getenv("HOMOTEX_REQUIRE_VALIDATOR")) FAIL("the glTF validator needs Node.js, which was not found when the tests were configured (scripts/setup installs it)");
+        WARN("glTF validator skipped for " << file << ": Node.js was not found when the tests were configured");
+        return;
+    }
     const nlohmann::json report = validate_gltf(file);
     INFO(file << ": " << report.dump());
     CHECK(report["errors"] == 0);

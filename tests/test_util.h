@@ -80,6 +80,8 @@ bool all_double_sided(const std::string& file);
 nlohmann::json validate_gltf(const std::string& file);
 
 // The validator finds no errors and no warnings in the file (its report shown when it does).
+// Without Node.js at configure time: skipped with a warning, or a failure where the environment
+// has HOMOTEX_REQUIRE_VALIDATOR (.ci/run).
 void check_validator_clean(const std::string& file);
 
 }  // namespace homotex::test
