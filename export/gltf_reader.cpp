@@ -90,11 +90,14 @@ void check_json(const std::string& path, bool binary)
     std::string json;
     if (binary) {   // the header and the first chunk's, then that chunk alone (not the pages after it)
         char head[20];
-        if (!f.read(head, sizeof head)) return;   // (tinygltf will say what is wrong)
-        std::uint32_t length = 0;
-        std::memcpy(&length, head + 12, 4);
         std::error_code ec;
         const std::uintmax_t size = std::filesystem::file_size(path, ec);
+        // (Checked here: tinygltf indexes an empty file's bytes and throws std::out_of_range.)
+        if (!f.read(head, sizeof head))
+            throw InputError(path, "is too short for binary glTF (" + std::to_string(ec ? 0 : size) + " bytes; a .glb starts with a 12-byte header and an 8-byte chunk header)");
+        if (std::memcmp(head, "glTF", 4) != 0) throw InputError(path, "is not binary glTF (its first 4 bytes are not 'glTF')");
+        std::uint32_t length = 0;
+        std::memcpy(&length, head + 12, 4);
         if (ec || length > size - 20) throw InputError(path, "its JSON chunk's length runs past the end of the file");
         json.resize(length);
         if (!f.read(json.data(), std::streamsize(length))) return;
@@ -269,7 +272,12 @@ GltfScene read_gltf(const std::string& path)
     check_json(path, binary);
     tinygltf::Model model;
     std::string err, warn;
-    const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    bool ok = false;
+    try {
+        ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    } catch (const std::exception& e) {   // tinygltf's own checks throw on some malformed files
+        throw InputError(path, "cannot read glTF: " + one_line(e.what()));
+    }
     if (!ok) throw InputError(path, "cannot read glTF: " + one_line(err.empty() ? warn : err));
 
     GltfScene s;

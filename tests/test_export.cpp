@@ -187,6 +187,11 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
         // A node graph that reuses nodes (children [1, 1]): glTF's nodes are strict trees.
         {"dag.gltf", gltf(acc, view, R"([{"children":[1,1]},{"mesh":0}])", "[0]"), "has a node tree that is not a tree (node 1 is reached twice)"},
         {"cycle.gltf", gltf(acc, view, R"([{"children":[1]},{"children":[0],"mesh":0}])", "[0]"), "has a node tree that is not a tree (node 0 is reached twice)"},
+        // Binary files too short for the header, or not glTF at all (found by tests/fuzz/fuzz_gltf:
+        // tinygltf indexed the empty file and threw std::out_of_range).
+        {"empty.glb", "", "is too short for binary glTF (0 bytes;"},
+        {"short.glb", "glTF\x02\x01\x01\x01\x01\x01", "is too short for binary glTF (10 bytes;"},
+        {"text.glb", "this is not a binary glTF file at all", "is not binary glTF (its first 4 bytes are not 'glTF')"},
     };
     // External buffers: beside the asset it reads; out of its folder (plain or percent-encoded
     // "../") or absolute it refuses by name.
