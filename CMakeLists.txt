@@ -11,6 +11,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(HOMOTEX_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(HOMOTEX_FUZZ "Build the readers' libFuzzer targets (clang; scripts/fuzz)" OFF)
 
 # The hot loops (the field's 4x4x4 neighbourhood, the texels) are written for four doubles per
 # register: build for x86-64-v3 (AVX2) where this machine runs it, else for the baseline (the same
@@ -75,6 +76,9 @@ add_subdirectory(models)
 add_subdirectory(cli)
 add_subdirectory(bench)
 
+if(HOMOTEX_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(HOMOTEX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,0 +1,52 @@
+// What the fuzz targets share: the input written to a file of this process's own (the readers take
+// paths, as a user gives them), and the one outcome allowed besides success: InputError, the
+// readers' one-line error. Anything else (a crash, a sanitizer report, another exception) is a
+// finding. Sizes are bounded by ReadOptions so that a header cannot ask for more memory than the
+// fuzzer's limit.
+#pragma once
+
+#include "core/error.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+namespace homotex::fuzz {
+
+// A path in a folder of this process's own, with the given name (its extension picks the reader).
+inline std::string temp_path(const std::string& name)
+{
+    static const std::filesystem::path dir = [] {
+        std::filesystem::path d = std::filesystem::temp_directory_path() / ("homotex-fuzz-" + std::to_string(::getpid()));
+        std::filesystem::create_directories(d);
+        return d;
+    }();
+    return (dir / name).string();
+}
+
+// data[0, size) written to temp_path(name); its path.
+inline std::string write_input(const std::string& name, const std::uint8_t* data, std::size_t size)
+{
+    const std::string path = temp_path(name);
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) std::abort();
+    if (size && std::fwrite(data, 1, size, f) != size) std::abort();
+    std::fclose(f);
+    return path;
+}
+
+// f() with InputError as an expected outcome.
+template <class F>
+void expect_input_error_only(const F& f)
+{
+    try {
+        f();
+    } catch (const InputError&) {
+    }
+}
+
+constexpr std::uint64_t max_voxels = std::uint64_t(1) << 22;   // 4 M samples: 16 MB of floats
+
+}  // namespace homotex::fuzz
