@@ -378,6 +378,6 @@ TEST_CASE("gltf reader: an asset reads back as written, in world units with its 
         CHECK(s.camera->yfov_deg == Approx(35));
     }
     std::ofstream(dir.file("bad.glb")) << "glTF but not really";
-    CHECK_THROWS_WITH(read_gltf(dir.file("bad.glb")), Catch::StartsWith(dir.file("bad.glb") + ": cannot read glTF"));
+    CHECK_THROWS_WITH(read_gltf(dir.file("bad.glb")), Catch::StartsWith(dir.file("bad.glb") + ": is too short for binary glTF (19 bytes;"));
     CHECK_THROWS_WITH(read_gltf(dir.file("none.glb")), Catch::EndsWith("none.glb: no such file"));
 }
