@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <set>
 
 namespace homotex {
@@ -114,11 +115,29 @@ void check_json(const std::string& path, bool binary)
             const std::string name = e.is_string() ? e.get<std::string>() : e.dump();
             if (!known.count(name)) throw InputError(path, "requires the glTF extension " + name + ", which this reader does not support (it reads " + *known.begin() + " and plain glTF 2.0)");
         }
+    // Every bufferView within its buffer's byteLength, before tinygltf hands an image's view to the
+    // image decoder as a pointer and a length it does not check (found by tests/fuzz/fuzz_gltf: a
+    // view past a shortened buffer was read past its end).
+    const nlohmann::json* buffers = j.contains("buffers") && j["buffers"].is_array() ? &j["buffers"] : nullptr;
     for (std::size_t i = 0; j.contains("bufferViews") && j["bufferViews"].is_array() && i < j["bufferViews"].size(); ++i) {
         const nlohmann::json& v = j["bufferViews"][i];
-        if (!v.is_object() || !v.contains("byteStride")) continue;
-        const nlohmann::json& s = v["byteStride"];
-        if (!s.is_number_unsigned()) throw InputError(path, "bufferView " + std::to_string(i) + ": byteStride " + s.dump() + " (glTF: a multiple of 4 from 4 to 252)");
+        if (!v.is_object()) continue;
+        if (v.contains("byteStride") && !v["byteStride"].is_number_unsigned())
+            throw InputError(path, "bufferView " + std::to_string(i) + ": byteStride " + v["byteStride"].dump() + " (glTF: a multiple of 4 from 4 to 252)");
+        const auto count = [&](const char* key) -> std::optional<std::uint64_t> {
+            if (!v.contains(key)) return std::uint64_t(0);
+            if (!v[key].is_number_unsigned()) return std::nullopt;
+            return v[key].get<std::uint64_t>();
+        };
+        const std::optional<std::uint64_t> offset = count("byteOffset"), length = count("byteLength"), b = count("buffer");
+        if (!offset || !length || !b) throw InputError(path, "bufferView " + std::to_string(i) + ": its buffer, byteOffset and byteLength must be whole numbers");
+        if (!buffers || *b >= buffers->size() || !(*buffers)[*b].is_object() || !(*buffers)[*b].contains("byteLength") ||
+            !(*buffers)[*b]["byteLength"].is_number_unsigned())
+            throw InputError(path, "bufferView " + std::to_string(i) + ": buffer " + std::to_string(*b) + " is missing or has no byteLength");
+        const std::uint64_t have = (*buffers)[*b]["byteLength"].get<std::uint64_t>();
+        if (*offset > have || *length > have - *offset)
+            throw InputError(path, "bufferView " + std::to_string(i) + " reaches past the end of buffer " + std::to_string(*b) + " (offset " + std::to_string(*offset) +
+                                       " + length " + std::to_string(*length) + " > " + std::to_string(have) + " bytes)");
     }
     for (const char* kind : {"buffers", "images"}) {
         if (!j.contains(kind) || !j[kind].is_array()) continue;

@@ -180,7 +180,11 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
         // An accessor offset near 2^64: start + length would wrap.
         {"offset.gltf", gltf(R"({"bufferView":0,"byteOffset":18446744073709551600,"componentType":5126,"count":3,"type":"VEC3"})", view, one_node, "[0]"),
          "POSITION reaches past the end of its bufferView"},
-        {"view.gltf", gltf(acc, R"({"buffer":0,"byteOffset":40,"byteLength":36})", one_node, "[0]"), "POSITION: its bufferView reaches past the end of its buffer"},
+        // A view past its buffer's byteLength: refused before tinygltf reads it (an image's view
+        // would reach the image decoder unchecked: found by tests/fuzz/fuzz_gltf).
+        {"view.gltf", gltf(acc, R"({"buffer":0,"byteOffset":40,"byteLength":36})", one_node, "[0]"), "bufferView 0 reaches past the end of buffer 0 (offset 40 + length 36 > 44 bytes)"},
+        {"image_view.gltf", gltf(acc, R"({"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":30,"byteLength":1827})", one_node, "[0]").insert(1, R"("images":[{"bufferView":1,"mimeType":"image/png"}],)"),
+         "bufferView 1 reaches past the end of buffer 0 (offset 30 + length 1827 > 44 bytes)"},
         // (tinygltf reads a negative stride as none, and refuses one under 4 itself.)
         {"stride.gltf", gltf(acc, R"({"buffer":0,"byteLength":36,"byteStride":-4})", one_node, "[0]"), "bufferView 0: byteStride -4 (glTF: a multiple of 4 from 4 to 252)"},
         {"stride6.gltf", gltf(acc, R"({"buffer":0,"byteLength":36,"byteStride":6})", one_node, "[0]"), "cannot read glTF: Invalid `byteStride' value"},
