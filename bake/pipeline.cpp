@@ -17,6 +17,15 @@ std::function<void(double)> stage_progress(const BakeParams& p, const char* stag
     return [&p, stage](double fraction) { p.progress(stage, fraction); };
 }
 
+// The bake stage's seconds under the report's names (seams only when solved).
+void add_bake_seconds(const BakeStats& st, bool solved, std::map<std::string, double>& seconds)
+{
+    seconds["atlas"] = st.seconds_atlas;
+    seconds["bake"] = st.seconds_texels;
+    if (solved) seconds["seams"] = st.seconds_seams;
+    seconds["quality"] = st.seconds_quality;
+}
+
 void warn(const BakeParams& p, const std::string& message)
 {
     if (p.warn) p.warn(message);
@@ -107,10 +116,7 @@ VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBa
     bp.mapping_field = r.smoothing->field();
     bp.project = !carved;
     r.bake = bake_surface(r.mesh, ls, pattern, bp, source);
-    r.seconds["atlas"] = r.bake.stats.seconds_atlas;
-    r.seconds["bake"] = r.bake.stats.seconds_texels;
-    if (bp.solve_seams) r.seconds["seams"] = r.bake.stats.seconds_seams;
-    r.seconds["quality"] = r.bake.stats.seconds_quality;
+    add_bake_seconds(r.bake.stats, bp.solve_seams, r.seconds);
     return r;
 }
 
@@ -140,10 +146,7 @@ PatchesBake bake_bezier(std::vector<BezierPatch>& patches, const Image& pattern,
     bp.box = r.box;
     bp.join_blend = r.join_blend = opt.join_blend ? *opt.join_blend : opt.bake.pattern_size / 2;
     r.bake = bake_patches(r.mesh, patches, r.topology, pattern, bp, source);
-    r.seconds["atlas"] = r.bake.stats.seconds_atlas;
-    r.seconds["bake"] = r.bake.stats.seconds_texels;
-    if (bp.solve_seams) r.seconds["seams"] = r.bake.stats.seconds_seams;
-    r.seconds["quality"] = r.bake.stats.seconds_quality;
+    add_bake_seconds(r.bake.stats, bp.solve_seams, r.seconds);
     return r;
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "core/error.h"
+#include "core/volume_io.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -48,5 +49,16 @@ void expect_input_error_only(const F& f)
 }
 
 constexpr std::uint64_t max_voxels = std::uint64_t(1) << 22;   // 4 M samples: 16 MB of floats
+
+// The input written as `name` and read as a volume (its extension picks the reader), with
+// max_voxels and, when given, a raw layout.
+inline void read_volume_input(const std::string& name, const std::uint8_t* data, std::size_t size, const RawLayout* raw = nullptr)
+{
+    const std::string path = write_input(name, data, size);
+    ReadOptions opt;
+    opt.max_voxels = max_voxels;
+    opt.raw = raw;
+    expect_input_error_only([&] { read_volume(path, opt); });
+}
 
 }  // namespace homotex::fuzz

@@ -1,19 +1,14 @@
 // The NRRD reader: the input as an attached .nrrd; and, when it names a detached data file, the
 // same bytes as a .nhdr whose data file is detached.raw in the same folder (the rest of the
 // input's last 64 bytes), so both layouts are reached.
-#include "core/volume_io.h"
 #include "fuzz_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
     using namespace homotex;
-    ReadOptions opt;
-    opt.max_voxels = fuzz::max_voxels;
-    const std::string attached = fuzz::write_input("input.nrrd", data, size);
-    fuzz::expect_input_error_only([&] { read_volume(attached, opt); });
+    fuzz::read_volume_input("input.nrrd", data, size);
     const std::size_t tail = size < 64 ? size : 64;
     fuzz::write_input("detached.raw", data + size - tail, tail);
-    const std::string header = fuzz::write_input("input.nhdr", data, size);
-    fuzz::expect_input_error_only([&] { read_volume(header, opt); });
+    fuzz::read_volume_input("input.nhdr", data, size);
     return 0;
 }

@@ -1,7 +1,6 @@
 // Headerless raw data with the raw options: the first 8 bytes of the input choose the layout
 // (dims 1..64 each, one of the ten voxel types, the byte order, a header of 0..255 bytes); the
 // rest is the file.
-#include "core/volume_io.h"
 #include "fuzz_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
@@ -15,10 +14,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     raw.big_endian = data[4] & 1;
     raw.header_bytes = data[5];
     raw.spacing = Vec3(0.5 + data[6] % 4, 1.0, 0.25 * (1 + data[7] % 8));
-    const std::string path = fuzz::write_input("input.raw", data + 8, size - 8);
-    ReadOptions opt;
-    opt.max_voxels = fuzz::max_voxels;
-    opt.raw = &raw;
-    fuzz::expect_input_error_only([&] { read_volume(path, opt); });
+    fuzz::read_volume_input("input.raw", data + 8, size - 8, &raw);
     return 0;
 }
