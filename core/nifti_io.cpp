@@ -7,6 +7,7 @@
 #include <zlib.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -88,26 +89,27 @@ static StoredHeader stored_header(const std::string& path)
     return s;
 }
 
-// The voxel bytes of a NIfTI file: read here, not by nifti_image_load (nifticlib silently replaces
-// NaN and Inf floats by 0; homotex reports them, check_finite). Compressed files go through zlib
-// itself, whose errors znzread would hide (it returns (size_t)-1, which a count compares as huge),
-// and are read one byte past the voxels so that zlib checks the stream's CRC and length.
-static std::vector<unsigned char> read_voxel_bytes(const std::string& path, const nifti_image& nim)
+// The voxels of a NIfTI file into v (read_samples: a few MB at a time, never the file's bytes
+// whole), read here, not by nifti_image_load (nifticlib silently replaces NaN and Inf floats by 0;
+// homotex reports them, check_finite). Compressed files go through zlib itself, whose errors
+// znzread would hide (it returns (size_t)-1, which a count compares as huge), and are read one
+// byte past the voxels so that zlib checks the stream's CRC and length.
+static void read_voxels(const std::string& path, const nifti_image& nim, VoxelType type, double slope, double inter, Volume& v)
 {
     const std::uint64_t bytes = std::uint64_t(nim.nvox) * std::uint64_t(nim.nbyper);
-    std::vector<unsigned char> raw(bytes);
+    const bool swap = nim.nbyper > 1 && nim.byteorder != nifti_short_order();
     auto truncated = [&](std::uint64_t got) {
         return InputError(path, "truncated: voxel data has " + std::to_string(got) + " of " + std::to_string(bytes) + " bytes (" + std::to_string(nim.nvox) +
                                     " voxels of " + std::to_string(nim.nbyper) + " bytes)");
     };
     if (!nifti_is_gzfile(nim.iname)) {
-        znzFile fp = znzopen(nim.iname, "rb", 0);
-        if (znz_isnull(fp)) throw InputError(path, std::string("cannot open voxel data ") + nim.iname);
+        std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(std::fopen(nim.iname, "rb"), std::fclose);
+        if (!fp) throw InputError(path, std::string("cannot open voxel data ") + nim.iname);
         std::uint64_t got = 0;
-        if (znzseek(fp, znz_off_t(nim.iname_offset), SEEK_SET) >= 0) got = znzread(raw.data(), 1, bytes, fp);
-        znzclose(fp);
-        if (got == std::uint64_t(-1) || got < bytes) throw truncated(got == std::uint64_t(-1) ? 0 : got);
-        return raw;
+        if (::fseeko(fp.get(), off_t(nim.iname_offset), SEEK_SET) == 0)
+            got = read_samples(v, type, swap, slope, inter, [&](unsigned char* to, std::size_t n) { return std::fread(to, 1, n, fp.get()); });
+        if (got < bytes) throw truncated(got);
+        return;
     }
     std::unique_ptr<gzFile_s, int (*)(gzFile)> gz(gzopen(nim.iname, "rb"), gzclose);
     if (!gz) throw InputError(path, std::string("cannot open voxel data ") + nim.iname);
@@ -121,16 +123,20 @@ static std::vector<unsigned char> read_voxel_bytes(const std::string& path, cons
     };
     if (gzseek(gz.get(), z_off_t(nim.iname_offset), SEEK_SET) != z_off_t(nim.iname_offset)) throw zlib_error(0);
     std::uint64_t got = 0;
-    while (got < bytes) {
-        const unsigned chunk = unsigned(std::min<std::uint64_t>(bytes - got, std::uint64_t(1) << 30));
-        const int r = gzread(gz.get(), raw.data() + got, chunk);
-        if (r < 0) throw zlib_error(got);
-        if (r == 0) throw truncated(got);
-        got += std::uint64_t(r);
-    }
+    const std::uint64_t read = read_samples(v, type, swap, slope, inter, [&](unsigned char* to, std::size_t n) {
+        std::size_t put = 0;
+        while (put < n) {
+            const int r = gzread(gz.get(), to + put, unsigned(n - put));
+            if (r < 0) throw zlib_error(got + put);
+            if (r == 0) break;
+            put += std::size_t(r);
+        }
+        got += put;
+        return put;
+    });
+    if (read < bytes) throw truncated(read);
     unsigned char past = 0;
     if (gzread(gz.get(), &past, 1) < 0) throw zlib_error(got);
-    return raw;
 }
 
 Volume read_nifti(const std::string& path, const ReadOptions& opt)
@@ -199,13 +205,10 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
         v.spacing = pixdim;
     }
 
-    std::vector<unsigned char> raw = read_voxel_bytes(path, *nim);
-    if (nim->nbyper > 1 && nim->byteorder != nifti_short_order()) nifti_swap_Nbytes(nim->nvox, nim->nbyper, raw.data());
     double slope = nim->scl_slope, inter = nim->scl_inter;
     if (!std::isfinite(slope) || slope == 0.0) slope = 1.0, inter = 0.0;   // NIfTI: slope 0 means unscaled
     if (!std::isfinite(inter)) inter = 0.0;
-    v.data.resize(v.size());
-    convert_samples(raw.data(), type, v.size(), slope, inter, v.data.data());
+    read_voxels(path, *nim, type, slope, inter, v);
     return v;
 }
 

@@ -3,6 +3,8 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/huge_pages.h"
+#include "core/memory.h"
 
 #include <algorithm>
 #include <bit>
@@ -14,7 +16,7 @@
 
 namespace homotex {
 
-namespace {
+namespace detail {
 std::size_t type_size(VoxelType t)
 {
     switch (t) {
@@ -25,6 +27,10 @@ std::size_t type_size(VoxelType t)
     }
     return 1;
 }
+}  // namespace detail
+
+namespace {
+using detail::type_size;
 
 template <class T>
 void convert_typed(const void* src, std::size_t n, double slope, double inter, float* dst)
@@ -92,6 +98,27 @@ void convert_samples(const void* src, VoxelType t, std::size_t n, double slope, 
     }
 }
 
+std::uint64_t read_samples(Volume& v, VoxelType t, bool swap, double slope, double inter, const std::function<std::size_t(unsigned char*, std::size_t)>& read)
+{
+    const std::size_t ts = type_size(t), n = v.size();
+    reserve_huge(v.data, n);
+    v.data.resize(n);
+    constexpr std::size_t piece = std::size_t(1) << 22;   // samples a read: 4 to 32 MB, whole samples
+    std::vector<unsigned char> buf(std::min(n, piece) * ts);
+    std::uint64_t got = 0;
+    for (std::size_t done = 0; done < n;) {
+        const std::size_t want = std::min(n - done, piece) * ts;
+        const std::size_t r = read(buf.data(), want);
+        got += r;
+        if (r < want) break;
+        if (swap && ts > 1)
+            for (std::size_t i = 0; i < want; i += ts) std::reverse(buf.begin() + std::ptrdiff_t(i), buf.begin() + std::ptrdiff_t(i + ts));
+        convert_samples(buf.data(), t, want / ts, slope, inter, v.data.data() + done);
+        done += want / ts;
+    }
+    return got;
+}
+
 void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt)
 {
     for (int a = 0; a < 3; ++a)
@@ -104,6 +131,7 @@ void check_header(const std::string& path, const std::int64_t dims[3], const Vec
           << " voxels (--max-voxels)";
         throw InputError(path, s.str());
     }
+    check_memory(path, std::uint64_t(voxels) * sizeof(float), "the volume (" + std::to_string(std::uint64_t(voxels)) + " voxels as float)");
     for (int a = 0; a < 3; ++a) {
         if (std::isfinite(spacing[a]) && spacing[a] > 0) continue;
         const char* kind = spacing[a] == 0 ? "zero" : spacing[a] < 0 ? "negative" : "invalid";
@@ -147,22 +175,18 @@ Volume read_raw(const std::string& path, const RawLayout& L, const ReadOptions& 
         throw InputError(path, "size mismatch: " + std::to_string(fsize) + " bytes, " + layout.str() + " needs exactly " +
                                    std::to_string(need) + " (check --raw-dims, --raw-type and --raw-header)");
 
-    std::vector<unsigned char> bytes(n * type_size(L.type));
-    std::ifstream in(path, std::ios::binary);
-    in.seekg(std::streamoff(L.header_bytes));
-    in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
-    if (!in) throw InputError(path, "read failed after " + std::to_string(in.gcount()) + " bytes");
-    const bool host_big = std::endian::native == std::endian::big;
-    const std::size_t ts = type_size(L.type);
-    if (ts > 1 && L.big_endian != host_big)
-        for (std::size_t i = 0; i < n; ++i) std::reverse(bytes.begin() + i * ts, bytes.begin() + (i + 1) * ts);
-
     Volume v;
     v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
     v.spacing = L.spacing;
     v.units = "unknown";
-    v.data.resize(n);
-    convert_samples(bytes.data(), L.type, n, 1.0, 0.0, v.data.data());
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(std::streamoff(L.header_bytes));
+    const bool host_big = std::endian::native == std::endian::big;
+    const std::uint64_t got = read_samples(v, L.type, L.big_endian != host_big, 1.0, 0.0, [&](unsigned char* to, std::size_t bytes) {
+        in.read(reinterpret_cast<char*>(to), std::streamsize(bytes));
+        return std::size_t(in.gcount());
+    });
+    if (got < need - L.header_bytes) throw InputError(path, "read failed after " + std::to_string(got) + " bytes");
     return v;
 }
 

@@ -10,6 +10,7 @@
 #include "core/volume.h"
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 namespace homotex {
@@ -45,7 +46,8 @@ void write_nifti(const std::string& path, const Volume& v);
 void write_nrrd(const std::string& path, const Volume& v, bool gzip);
 
 namespace detail {
-// Checks shared by all readers: dims, spacing, voxel limit (before data is read).
+// Checks shared by all readers: dims, spacing, voxel limit, and the memory the volume needs as
+// float (core/memory.h), before data is read.
 void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt);
 // Throws if any sample is NaN or Inf, naming the count and the first voxel.
 void check_finite(const std::string& path, const Volume& v);
@@ -54,6 +56,13 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt);
 Volume read_raw(const std::string& path, const RawLayout& layout, const ReadOptions& opt);
 // Converts n samples of type t (native byte order) to float with y = slope * x + inter.
 void convert_samples(const void* src, VoxelType t, std::size_t n, double slope, double inter, float* dst);
+std::size_t type_size(VoxelType t);
+// The file's samples into v.data (sized here: v.size() floats, in huge pages), read by `read`
+// (read(buffer, bytes) returns how many bytes it put there: fewer only at the data's end; it
+// throws on an error) a few MB at a time, each piece byte-swapped when `swap` and converted with
+// y = slope * x + inter: the file's bytes are never held whole. Returns the bytes read, fewer
+// than v.size() * type_size(t) when the data ends early.
+std::uint64_t read_samples(Volume& v, VoxelType t, bool swap, double slope, double inter, const std::function<std::size_t(unsigned char*, std::size_t)>& read);
 }  // namespace detail
 
 }  // namespace homotex

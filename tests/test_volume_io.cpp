@@ -1,5 +1,6 @@
 // core/volume_io: each reader on good files, and on each kind of bad file (one line naming it).
 #include "core/error.h"
+#include "core/memory.h"
 #include "core/volume_io.h"
 #include "models/volumes.h"
 #include "test_util.h"
@@ -311,6 +312,42 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
     CHECK_THROWS_WITH(read_volume(dir.file("nodata.nhdr")), Catch::StartsWith(dir.file("nodata.nhdr") + ": NRRD header: couldn't open"));
     write_bytes(dir.file("twod.nrrd"), "NRRD0004\ntype: float\ndimension: 2\nsizes: 4 3\nendian: little\nencoding: raw\n\n" + std::string(48, '\0'));
     CHECK_THROWS_WITH(read_volume(dir.file("twod.nrrd")), dir.file("twod.nrrd") + ": has 2 axes; homotex reads single 3-D scalar volumes");
+}
+
+TEST_CASE("memory estimates: the available memory, byte counts in words, the refusal's line", "[io]")
+{
+    const std::uint64_t available = available_memory();
+    CHECK(available > (std::uint64_t(16) << 20));   // this process runs: some memory is left
+    CHECK(byte_text(12) == "12 bytes");
+    CHECK(byte_text(40'000) == "40 kB");
+    CHECK(byte_text(512'000'000) == "512 MB");
+    CHECK(byte_text(9'649'000'000) == "9.6 GB");
+    CHECK(byte_text(std::uint64_t(108) * 1'000'000'000'000) == "108 TB");
+    CHECK_NOTHROW(check_memory("a.nii", 100, "the volume", 100));
+    CHECK_THROWS_WITH(check_memory("a.nii", 9'649'000'000, "the volume", 7'900'000'000), "a.nii: needs 9.6 GB for the volume, 7.9 GB available");
+}
+
+TEST_CASE("a volume that needs more memory than is available is refused before its data is read", "[io]")
+{
+    test::TempDir dir("vast");
+    // 30000^3 voxels: 108 TB as float, whatever --max-voxels allows: in a NIfTI header with no
+    // data after it, an NRRD header whose gzip data (where the file's size bounds nothing) is
+    // absent, and a raw layout.
+    write_nifti(dir.file("good.nii"), small_volume());
+    std::string b = read_bytes(dir.file("good.nii"));
+    for (int a = 0; a < 3; ++a) patch<std::int16_t>(b, 42 + 2 * a, 30000);
+    b.resize(352);
+    write_bytes(dir.file("vast.nii"), b);
+    write_bytes(dir.file("vast.nrrd"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 30000 30000 30000\nendian: little\nencoding: gzip\n\n");
+    ReadOptions opt;
+    opt.max_voxels = std::uint64_t(1) << 50;
+    const std::string says = ": needs 108 TB for the volume (27000000000000 voxels as float), ";
+    CHECK_THROWS_WITH(read_volume(dir.file("vast.nii"), opt), Catch::StartsWith(dir.file("vast.nii") + says) && Catch::EndsWith(" available"));
+    CHECK_THROWS_WITH(read_volume(dir.file("vast.nrrd"), opt), Catch::StartsWith(dir.file("vast.nrrd") + says) && Catch::EndsWith(" available"));
+    RawLayout raw;
+    raw.dims[0] = raw.dims[1] = raw.dims[2] = 30000;
+    opt.raw = &raw;
+    CHECK_THROWS_WITH(read_volume(dir.file("vast.nii"), opt), Catch::StartsWith(dir.file("vast.nii") + says) && Catch::EndsWith(" available"));
 }
 
 TEST_CASE("the suggested iso: a scan's outer edge, a smooth field's zero level, else Otsu's threshold", "[io]")
