@@ -42,8 +42,10 @@ Volume pad_edges(const Volume& v, int n)
 
 FaceRays::FaceRays(const Volume& v) : v_(v), n_{v.nx, v.ny, v.nz}
 {
-    for (int face = 0; face < 6; ++face)
-        for (int a = 0; a < n_[(face / 2 + 1) % 3]; a += 2) face_.push_back(face), a_.push_back(a);
+    for (int face = 0; face < 6; ++face) {
+        const int line_axis = face / 2 == 2 ? 1 : 2;   // (the axis that is neither the face's nor the rays')
+        for (int a = 0; a < n_[line_axis]; a += 2) face_.push_back(face), a_.push_back(a);
+    }
 }
 
 namespace {

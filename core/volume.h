@@ -62,26 +62,29 @@ void for_each_face_sample(const Volume& v, F&& f)
 }
 
 // The rays that look for the outer surface from outside (volume_stats' outer-edge rule, the fill's
-// outside medium): from every second sample of the six faces, walking inwards along the face's
-// axis. They come in lines, a face and every second sample along its first axis, so the callers
-// can share the lines out among threads; line l holds rays(l) rays of length(l) samples.
+// outside medium): from every second sample of the six faces (both coordinates even), walking
+// inwards along the face's axis. They come in lines, a face and one even coordinate along the
+// line axis, so the callers can share the lines out among threads; line l holds rays(l) rays of
+// length(l) samples, side by side along the ray axis: x, or y for the two x-faces. (So on the
+// y- and z-faces, neighbouring rays of a line read neighbouring samples: a ray walking across the
+// planes finds the cache lines the ray before it loaded.)
 class FaceRays {
 public:
     explicit FaceRays(const Volume& v);
     std::size_t lines() const { return face_.size(); }
-    int rays(std::size_t l) const { return (n_[w(l)] + 1) / 2; }
+    int rays(std::size_t l) const { return (n_[ray_axis(l)] + 1) / 2; }
     int length(std::size_t l) const { return n_[face_[l] / 2]; }
     // Sample t (0: on the face) of ray r of line l.
     float at(std::size_t l, int r, int t) const
     {
-        const int axis = face_[l] / 2;
+        const int axis = face_[l] / 2, ra = ray_axis(l);
         int p[3];
-        p[(axis + 1) % 3] = a_[l], p[w(l)] = 2 * r, p[axis] = face_[l] % 2 == 0 ? t : n_[axis] - 1 - t;
+        p[3 - axis - ra] = a_[l], p[ra] = 2 * r, p[axis] = face_[l] % 2 == 0 ? t : n_[axis] - 1 - t;
         return v_.at(p[0], p[1], p[2]);
     }
 
 private:
-    int w(std::size_t l) const { return (face_[l] / 2 + 2) % 3; }
+    int ray_axis(std::size_t l) const { return face_[l] / 2 == 0 ? 1 : 0; }
     const Volume& v_;
     int n_[3];
     std::vector<int> face_, a_;
