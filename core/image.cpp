@@ -4,6 +4,7 @@
 #include "core/file_util.h"
 #include "core/image_oiio.h"
 #include "core/jpeg.h"
+#include "core/memory.h"
 #include "core/png.h"
 
 #include <dlfcn.h>
@@ -79,13 +80,13 @@ Kind kind_of_file(const std::string& path)
 }
 
 // A PNG or JPEG in memory (kind as kind_of tells), as read_image and decode_image read it.
-Image decode(const unsigned char* bytes, std::size_t size, Kind kind, const std::string& source, PixelDepth* stored_depth)
+Image decode(const unsigned char* bytes, std::size_t size, Kind kind, const std::string& source, PixelDepth* stored_depth, std::size_t max_pixels)
 {
     switch (kind) {
-    case Kind::png: return decode_png(bytes, size, source, stored_depth);
+    case Kind::png: return decode_png(bytes, size, source, stored_depth, max_pixels);
     case Kind::jpeg:
         if (stored_depth) *stored_depth = PixelDepth::u8;
-        return decode_jpeg(bytes, size, source);
+        return decode_jpeg(bytes, size, source, max_pixels);
     default: throw InputError(source, "cannot read image: neither PNG nor JPEG");
     }
 }
@@ -121,12 +122,20 @@ Image read_image(const std::string& path, PixelDepth* stored_depth)
     const Kind kind = kind_of_file(path);
     if (kind == Kind::other) return oiio_read_image(path, stored_depth);
     const std::vector<unsigned char> bytes = read_bytes(path);
-    return decode(bytes.data(), bytes.size(), kind, path, stored_depth);
+    return decode(bytes.data(), bytes.size(), kind, path, stored_depth, max_image_pixels);
 }
 
-Image decode_image(const unsigned char* bytes, std::size_t size, const std::string& source)
+Image decode_image(const unsigned char* bytes, std::size_t size, const std::string& source, std::size_t max_pixels)
 {
-    return decode(bytes, size, kind_of(bytes, size), source, nullptr);
+    return decode(bytes, size, kind_of(bytes, size), source, nullptr, max_pixels);
+}
+
+void check_image_size(const std::string& source, std::size_t width, std::size_t height, int channels, int stored_bytes, std::size_t max_pixels)
+{
+    if (width * height > max_pixels)
+        throw InputError(source, "image of " + std::to_string(width) + " x " + std::to_string(height) + " pixels, more than the " + std::to_string(max_pixels) +
+                                     " homotex reads");
+    check_memory(source, std::uint64_t(width) * height * std::uint64_t(channels) * std::uint64_t(stored_bytes + 4), "the image's pixels");
 }
 
 void write_image(const std::string& path, const Image& img, PixelDepth depth, int png_level)

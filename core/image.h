@@ -31,6 +31,11 @@ inline double linear_to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.0
 // The most pixels an image may have to be read (2^28: 16384 x 16384; as float RGBA, 4 GiB).
 constexpr std::size_t max_image_pixels = std::size_t(1) << 28;
 
+// The checks on an image's header before any pixel is allocated: at most max_pixels pixels, and
+// the memory its decode takes (channels samples a pixel, each stored_bytes as decoded plus a
+// float) no more than is available (core/memory.h). Throws InputError naming `source`.
+void check_image_size(const std::string& source, std::size_t width, std::size_t height, int channels, int stored_bytes, std::size_t max_pixels);
+
 // Reads PNG and JPEG (told by their signatures, whatever the name) and any other format
 // OpenImageIO reads (TIFF, EXR, HDR, ...; 8-bit, 16-bit or float) into float [0,1] (integer
 // formats) or as stored (float formats); at most 4 channels are kept. stored_depth, if given,
@@ -39,8 +44,9 @@ constexpr std::size_t max_image_pixels = std::size_t(1) << 28;
 Image read_image(const std::string& path, PixelDepth* stored_depth = nullptr);
 
 // The PNG or JPEG in bytes[0, size) (an image inside a glTF file, say), as read_image reads it;
-// any other format is refused. `source` names it in errors.
-Image decode_image(const unsigned char* bytes, std::size_t size, const std::string& source);
+// any other format is refused. `source` names it in errors; a larger image than max_pixels is
+// refused before its pixels are allocated.
+Image decode_image(const unsigned char* bytes, std::size_t size, const std::string& source, std::size_t max_pixels = max_image_pixels);
 
 // Writes by extension (.png, .jpg / .jpeg, .tif, .exr, ...) at the given depth (clamped to what
 // the format supports: PNG 8 or 16 bits, JPEG 8), through a temporary file renamed on success.

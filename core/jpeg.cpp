@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <new>
+#include <string>
 
 namespace homotex {
 
@@ -18,7 +19,7 @@ struct TjFree {
 using Handle = std::unique_ptr<void, TjFree>;
 }  // namespace
 
-Image decode_jpeg(const unsigned char* bytes, std::size_t size, const std::string& source)
+Image decode_jpeg(const unsigned char* bytes, std::size_t size, const std::string& source, std::size_t max_pixels)
 {
     Handle tj(tjInitDecompress());
     if (!tj) throw std::bad_alloc();
@@ -27,16 +28,17 @@ Image decode_jpeg(const unsigned char* bytes, std::size_t size, const std::strin
     int width = 0, height = 0, subsampling = 0, colourspace = 0;
     if (tjDecompressHeader3(tj.get(), bytes, static_cast<unsigned long>(size), &width, &height, &subsampling, &colourspace) != 0) throw fail();
     if (width <= 0 || height <= 0) throw InputError(source, "image has no pixels");
-    if (std::size_t(width) * std::size_t(height) > max_image_pixels)
-        throw InputError(source, "image of " + std::to_string(width) + " x " + std::to_string(height) + " pixels, more than the " +
-                                     std::to_string(max_image_pixels) + " homotex reads");
     if (colourspace == TJCS_CMYK || colourspace == TJCS_YCCK) throw InputError(source, "cannot read image: a CMYK JPEG; save it as RGB");
     const bool grey = colourspace == TJCS_GRAY;
     const int channels = grey ? 1 : 3;
+    check_image_size(source, std::size_t(width), std::size_t(height), channels, 1, max_pixels);
     std::vector<unsigned char> raw(std::size_t(width) * std::size_t(height) * std::size_t(channels));
     if (tjDecompress2(tj.get(), bytes, static_cast<unsigned long>(size), raw.data(), width, 0, height, grey ? TJPF_GRAY : TJPF_RGB, 0) != 0) {
-        // A warning (e.g. extraneous bytes after the image) leaves a whole image; an error does not.
+        // A warning (e.g. extraneous bytes between markers) leaves a whole image; an error does
+        // not, nor does the data's early end, which libjpeg warns of and fills in grey.
         if (tjGetErrorCode(tj.get()) != TJERR_WARNING) throw fail();
+        if (std::string(tjGetErrorStr2(tj.get())).find("Premature end") != std::string::npos)
+            throw InputError(source, "cannot read image: JPEG: truncated (" + one_line(tjGetErrorStr2(tj.get())) + ")");
     }
     Image img;
     img.width = width;

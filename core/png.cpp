@@ -45,7 +45,7 @@ struct SpngFree {
 };
 }  // namespace
 
-Image decode_png(const unsigned char* bytes, std::size_t size, const std::string& source, PixelDepth* stored_depth)
+Image decode_png(const unsigned char* bytes, std::size_t size, const std::string& source, PixelDepth* stored_depth, std::size_t max_pixels)
 {
     // Phases: the header (sizes checked before any pixel is allocated), the channels the file
     // stores, the decode to 8- or 16-bit RGBA, the channels kept as floats.
@@ -59,9 +59,7 @@ Image decode_png(const unsigned char* bytes, std::size_t size, const std::string
     spng_ihdr ihdr{};
     if (const int rc = spng_get_ihdr(ctx.get(), &ihdr)) throw fail(rc);
     const std::size_t pixels = std::size_t(ihdr.width) * std::size_t(ihdr.height);
-    if (pixels > max_image_pixels)
-        throw InputError(source, "image of " + std::to_string(ihdr.width) + " x " + std::to_string(ihdr.height) + " pixels, more than the " +
-                                     std::to_string(max_image_pixels) + " homotex reads");
+    check_image_size(source, ihdr.width, ihdr.height, 4, ihdr.bit_depth == 16 ? 2 : 1, max_pixels);   // (decoded as RGBA, kept as float)
 
     spng_trns trns{};
     const bool has_trns = spng_get_trns(ctx.get(), &trns) == 0;

@@ -17,8 +17,10 @@ namespace homotex {
 // 2, RGB and palettes 3, RGBA 4; a tRNS chunk adds the alpha channel. Colour is straight (not
 // premultiplied by alpha), gamma and colour chunks are not applied. stored_depth receives u8 or u16.
 // Refuses (InputError naming `source`) a truncated or corrupt file (CRC, zlib, sizes) and an image
-// of more than max_image_pixels pixels.
-Image decode_png(const unsigned char* bytes, std::size_t size, const std::string& source, PixelDepth* stored_depth = nullptr);
+// of more than max_pixels pixels or more than the memory available (check_image_size), before
+// its pixels are allocated.
+Image decode_png(const unsigned char* bytes, std::size_t size, const std::string& source, PixelDepth* stored_depth = nullptr,
+                 std::size_t max_pixels = max_image_pixels);
 
 // The image as a PNG of 8 or 16 bits a sample (1 to 4 channels: grey, grey + alpha, RGB, RGBA),
 // every sample round(clamp(v, 0, 1) * 255) (or * 65535), stored as given (straight alpha). Every row

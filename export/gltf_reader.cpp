@@ -24,6 +24,7 @@ namespace {
 constexpr std::size_t max_gltf_elements = std::size_t(1) << 28;
 
 struct Decoded {
+    std::size_t max_pixels = max_image_pixels;
     std::vector<Image> images;
     std::string first_error;
 };
@@ -35,7 +36,7 @@ bool decode_image(tinygltf::Image* image, const int index, std::string* err, std
     auto* out = static_cast<Decoded*>(user);
     Image img;
     try {
-        img = homotex::decode_image(bytes, size > 0 ? std::size_t(size) : 0, "image " + std::to_string(index));
+        img = homotex::decode_image(bytes, size > 0 ? std::size_t(size) : 0, "image " + std::to_string(index), out->max_pixels);
     } catch (const InputError& e) {
         if (err) *err = e.what();
         return false;
@@ -275,7 +276,7 @@ std::optional<Vec3> vec3(const tinygltf::Value& v)
 
 }  // namespace
 
-GltfScene read_gltf(const std::string& path)
+GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
@@ -283,6 +284,7 @@ GltfScene read_gltf(const std::string& path)
     if (!binary && !ends_with_ci(path, ".gltf")) throw InputError(path, "expected a .glb or .gltf file");
     tinygltf::TinyGLTF loader;
     Decoded decoded;
+    decoded.max_pixels = max_pixels;
     loader.SetImageLoader(decode_image, &decoded);
     std::error_code fec;
     std::filesystem::path folder = std::filesystem::canonical(std::filesystem::absolute(path).parent_path(), fec);

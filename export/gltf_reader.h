@@ -29,7 +29,8 @@ struct GltfScene {
 // Reads .glb or .gltf: every TRIANGLES primitive of the default scene's mesh nodes, node
 // transforms applied, POSITION (required), NORMAL and TEXCOORD_0 (float, or normalized integers),
 // indices of any unsigned type (or none), the baseColorTexture's image. Throws InputError naming
-// the file for anything it cannot read (with tinygltf's, libspng's or libjpeg-turbo's message).
-GltfScene read_gltf(const std::string& path);
+// the file for anything it cannot read (with tinygltf's, libspng's or libjpeg-turbo's message),
+// and an image of more than max_pixels pixels (core/image.h) before its pixels are allocated.
+GltfScene read_gltf(const std::string& path, std::size_t max_pixels = max_image_pixels);
 
 }  // namespace homotex

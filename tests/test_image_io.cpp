@@ -214,17 +214,25 @@ TEST_CASE("bad PNG and JPEG files: one line naming the file, no allocation from 
     crc[good.size() / 2] ^= 0x40;   // inside the data: its chunk's CRC fails
     refuses("crc.png", crc, ": cannot read image: PNG: ");
     refuses("cut.png", {good.begin(), good.begin() + std::ptrdiff_t(good.size() / 2)}, ": cannot read image: PNG: ");
-    // An IHDR claiming 20000 x 20000 pixels (its CRC made right): refused before decoding.
-    std::vector<unsigned char> huge = good;
-    for (int k = 0; k < 2; ++k) {
-        const std::uint32_t side = 20000;
-        for (int b = 0; b < 4; ++b) huge[std::size_t(16 + 4 * k + b)] = std::uint8_t(side >> (24 - 8 * b));
-    }
-    const std::uint32_t c = std::uint32_t(crc32(0, huge.data() + 12, 17));
-    for (int b = 0; b < 4; ++b) huge[std::size_t(29 + b)] = std::uint8_t(c >> (24 - 8 * b));
-    refuses("huge.png", huge, ": image of 20000 x 20000 pixels, more than the 268435456 homotex reads");
+    // An IHDR claiming side x side pixels (its CRC made right): refused before decoding, by the
+    // pixel limit, or (the limit lifted) by the memory its decode would take.
+    auto claiming = [&](std::uint32_t side) {
+        std::vector<unsigned char> huge = good;
+        for (int k = 0; k < 2; ++k)
+            for (int b = 0; b < 4; ++b) huge[std::size_t(16 + 4 * k + b)] = std::uint8_t(side >> (24 - 8 * b));
+        const std::uint32_t c = std::uint32_t(crc32(0, huge.data() + 12, 17));
+        for (int b = 0; b < 4; ++b) huge[std::size_t(29 + b)] = std::uint8_t(c >> (24 - 8 * b));
+        return huge;
+    };
+    refuses("huge.png", claiming(20000), ": image of 20000 x 20000 pixels, more than the 268435456 homotex reads");
+    CHECK_THROWS_WITH(decode_image(good.data(), good.size(), "image 1", 4000), "image 1: image of 64 x 64 pixels, more than the 4000 homotex reads");
+    const std::vector<unsigned char> vast = claiming(std::uint32_t(1) << 24);   // 2.8e14 pixels, decoded as RGBA8 and kept as float: 5.6 PB
+    CHECK_THROWS_WITH(decode_image(vast.data(), vast.size(), "image 2", std::size_t(-1)),
+                      Catch::StartsWith("image 2: needs 5.6 PB for the image's pixels, ") && Catch::EndsWith(" available"));
     const std::vector<unsigned char> jpeg = encode_jpeg(models::skin(64));
     refuses("cut.jpg", {jpeg.begin(), jpeg.begin() + 200}, ": cannot read image: JPEG: ");
+    // Cut after its header: libjpeg would fill the rest in grey with a warning.
+    refuses("half.jpg", {jpeg.begin(), jpeg.begin() + std::ptrdiff_t(jpeg.size() / 2)}, ": cannot read image: JPEG: truncated (Premature end of JPEG file)");
     CHECK_THROWS_WITH(decode_image(good.data() + 1, good.size() - 1, "image 3"), "image 3: cannot read image: neither PNG nor JPEG");
 }
 

@@ -6,6 +6,6 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
     using namespace homotex;
-    fuzz::expect_input_error_only([&] { decode_image(data, size, "pattern"); });
+    fuzz::expect_input_error_only([&] { decode_image(data, size, "pattern", fuzz::max_pixels); });
     return 0;
 }
