@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/huge_pages.h"
+#include "core/memory.h"
 
 #include <oneapi/tbb/parallel_for.h>
 
@@ -346,6 +347,9 @@ void pack_charts(Atlas& at, const std::vector<V2>& uv, const AtlasOptions& opt, 
         if (opt.progress && n % 64 == 0) opt.progress(0.8 + 0.2 * double(n) / double(order.size()));
     }
     for (const int u : used) at.pages.push_back({width, std::min(opt.max_texture, (u + 3) / 4 * 4)});
+    std::uint64_t texels = 0;
+    for (const auto& [w, h] : at.pages) texels += std::uint64_t(w) * std::uint64_t(h);
+    check_memory(source, texels * sizeof(std::int32_t), "the atlas's owner maps (" + std::to_string(at.pages.size()) + " pages, " + std::to_string(texels) + " texels)");
     for (const auto& [w, h] : at.pages) {
         at.owner.emplace_back();
         reserve_huge(at.owner.back(), std::size_t(w) * std::size_t(h));

@@ -2,6 +2,7 @@
 
 #include "bake/uv_mesh.h"
 #include "core/error.h"
+#include "core/memory.h"
 #include "core/timer.h"
 
 #include <cmath>
@@ -13,6 +14,9 @@ namespace {
 // The automatic texel size's limits (docs/bake.md, "The texel size").
 constexpr double texels_per_instance_least = 64;   // the coarsest automatic texel: pattern size / 64
 constexpr double usual_utilization = 0.6;          // what the packing reaches on scans (0.61-0.63 on the head)
+// The memory a page texel takes after the atlas's owner map (its float colour, the seam solve, the
+// 8-bit page and its PNG): peak resident memory over page texels, measured (docs/measurements.md).
+constexpr std::uint64_t bytes_per_page_texel = 32;
 }  // namespace
 
 Image bake_pattern(const Image& pattern, double texel, double pattern_size)
@@ -84,6 +88,10 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
     }
     r.stats.texel_size = texel;
     r.stats.seconds_atlas = clock.lap();
+    std::uint64_t page_texels = 0;
+    for (const auto& wh : r.atlas.pages) page_texels += std::uint64_t(wh[0]) * std::uint64_t(wh[1]);
+    check_memory(source, page_texels * bytes_per_page_texel,
+                 "the pages (" + std::to_string(r.atlas.pages.size()) + " pages, " + std::to_string(page_texels) + " texels)");
 
     // The pattern averaged over a texel's footprint: one texel spans texel / pattern_size of an
     // instance, which the size-preserving mapping keeps nearly constant over the surface.

@@ -1,6 +1,7 @@
 #include "bake/pipeline.h"
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "core/timer.h"
 
 #include <algorithm>
@@ -54,12 +55,26 @@ Mesh extract_surface(const Volume& v, const LevelSet& ls, const VolumeBakeOption
     return extract_level_set(v, ls, mo, opt.extract_supersample, r.supersampling);
 }
 
+// The memory the volume's working copies take beside the volume itself (float samples): the
+// outer fill's copy and its mask (a byte a sample), the field's copy padded by field_pad samples
+// on every face, and, where the mapping is smoothed, the smoothed copy and (choosing the width)
+// one trial's beside it.
+constexpr int field_pad = 3;
+std::uint64_t working_copies_bytes(const Volume& v, const VolumeBakeOptions& opt)
+{
+    const std::uint64_t voxels = v.size();
+    const std::uint64_t padded = std::uint64_t(v.nx + 2 * field_pad) * std::uint64_t(v.ny + 2 * field_pad) * std::uint64_t(v.nz + 2 * field_pad);
+    const int smoothed = !opt.pattern_smooth ? 2 : *opt.pattern_smooth > 0 ? 1 : 0;
+    return (opt.outer ? voxels * (sizeof(float) + 1) : 0) + padded * sizeof(float) + std::uint64_t(smoothed) * voxels * sizeof(float);
+}
+
 }  // namespace
 
 VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBakeOptions& opt, const std::string& source)
 {
     VolumeBake r;
     Stopwatch clock;
+    check_memory(source, working_copies_bytes(input, opt), "the volume's working copies (fill, field, smoothing)");
 
     // 1. The iso, and the outer surface's fill.
     r.stats = volume_stats(input, {});
@@ -77,7 +92,7 @@ VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBa
     // 2. The field (padded: the caps that close the surface half a voxel outside the grid, and the
     // Newton steps near them, are evaluated from whole rows, not through clamped indices), the
     // mapping's box, and the mapping's variables from a smoothed copy (needed before carving).
-    const Field f(v, 3);
+    const Field f(v, field_pad);
     const LevelSet ls{f, r.iso, opt.inside};
     r.box = surface_box(ls, source);
     r.seconds["box"] = clock.lap();

@@ -109,14 +109,24 @@ SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const Sm
     widths.erase(std::unique(widths.begin(), widths.end()), widths.end());
 
     SmoothChoice c;
-    std::vector<std::optional<Volume>> copies;   // per trial, its smoothed copy
+    // The best trial so far and its smoothed copy (the others' are freed as soon as they lose): the
+    // smallest width that held, else the least spread.
+    std::optional<std::size_t> best;
     auto holds = [&](std::size_t w, SmoothEdges edges) {
         std::optional<Volume> smoothed = mapping_volume(v, widths[w], edges);
         std::optional<Field> f;
         if (smoothed) f.emplace(*smoothed);
         c.tried.push_back({widths[w], edges, scale_at_points(ls, f ? &*f : nullptr, o.map, points, step)});
-        copies.push_back(std::move(smoothed));
-        return o.bounds.holds(c.tried.back().scale);
+        const std::size_t t = c.tried.size() - 1;
+        const ScaleStats& s = c.tried[t].scale;
+        const bool held = o.bounds.holds(s);
+        if ((held && !(c.holds && c.tried[*best].sigma < c.tried[t].sigma)) || (!held && !c.holds && (!best || spread(s) < spread(c.tried[*best].scale)))) {
+            best = t;
+            c.holds = c.holds || held;
+            f.reset();
+            c.smoothed = std::move(smoothed);
+        }
+        return held;
     };
     // The volume itself first (it costs no smoothing, and a smooth field holds there); then, taking
     // the scale to improve with the width, from the width of one pattern size downwards while the
@@ -135,15 +145,6 @@ SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const Sm
     search(SmoothEdges::clamped);
     const bool clamped_held = std::any_of(c.tried.begin(), c.tried.end(), [&](const SmoothCandidate& t) { return o.bounds.holds(t.scale); });
     if (!clamped_held && reaches_a_face(v, ls)) search(SmoothEdges::continued);
-    // The smallest width that held, else the least spread.
-    std::optional<std::size_t> best;
-    for (std::size_t t = 0; t < c.tried.size(); ++t) {
-        const ScaleStats& s = c.tried[t].scale;
-        const bool held = o.bounds.holds(s);
-        if (held && !(c.holds && c.tried[*best].sigma < c.tried[t].sigma)) best = t, c.holds = true;
-        else if (!c.holds && (!best || spread(s) < spread(c.tried[*best].scale))) best = t;
-    }
-    if (best) c.smoothed = std::move(copies[*best]);
     std::ostringstream r;
     r.precision(3);
     if (!best) {

@@ -660,14 +660,15 @@ TEST_CASE("out of memory: one line naming the input, exit 1, no output", "[cli]"
     const std::string ball = dir.file("ball.nii"), skin = dir.file("skin.png"), out = dir.file("out.glb"), err = dir.file("err.txt");
     REQUIRE(run_homotex("models ball --size 41 -o '" + ball + "'").exit_code == 0);
     REQUIRE(run_homotex("models skin -o '" + skin + "'").exit_code == 0);
-    // 300 MB of address space, where the bake needs 600 MB resident: its page cannot be allocated.
+    // 300 MB of address space, where the bake needs 600 MB resident: its pages are refused by the
+    // memory estimate before they are allocated.
     const std::string cmd = "ulimit -v 300000; '" + std::string(HOMOTEX_EXE) + "' bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 2 -o '" + out + "' 2>'" + err + "' >/dev/null";
     const int status = std::system(("/bin/sh -c \"" + cmd + "\"").c_str());
     REQUIRE(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 1);
     std::ifstream in(err);
     const std::string text((std::istreambuf_iterator<char>(in)), {});
-    CHECK(text.rfind("homotex: " + ball + ": out of memory: ", 0) == 0);
+    CHECK_THAT(text, Catch::StartsWith("homotex: " + ball + ": needs ") && Catch::Contains(" MB for the atlas's owner maps (") && Catch::EndsWith(" available\n"));
     CHECK(homotex::test::count_lines(text) == 1);
     CHECK(!std::filesystem::exists(out));
 }
