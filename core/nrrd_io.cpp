@@ -54,6 +54,18 @@ bool voxel_type_of(int t, VoxelType& out)
     }
 }
 
+// The signs that turn coordinates in a 3-D NRRD space into RAS.
+Vec3 space_to_ras(int space)
+{
+    switch (space) {
+    case nrrdSpaceLeftPosteriorSuperior:
+    case nrrdSpaceScannerXYZ: return Vec3(-1, -1, 1);
+    case nrrdSpaceLeftAnteriorSuperior:
+    case nrrdSpace3DLeftHanded: return Vec3(-1, 1, 1);
+    default: return Vec3(1, 1, 1);   // RAS, 3-D right-handed, or no named space
+    }
+}
+
 // The three spatial axes, the spacing and directions of each, the origin.
 struct NrrdGeometry {
     unsigned first = 0;  // index of the first spatial axis (1 when axis 0 is a length-1 axis)
@@ -100,6 +112,13 @@ NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_give
     if (sdim == 3) {
         for (int r = 0; r < 3; ++r) g.scanner_origin[r] = std::isfinite(n->spaceOrigin[r]) ? n->spaceOrigin[r] : 0.0;
         if (n->spaceUnits[0] && *n->spaceUnits[0]) g.units = n->spaceUnits[0];
+        // The directions and the origin turned from the file's space into RAS, the project's
+        // scanner frame (NIfTI's): LPS (DICOM's, 3D Slicer's and ITK's) and scanner-xyz (the same
+        // as LPS for a patient lying as usual) flip x and y, LAS flips x; a 3-D right-handed space
+        // is taken as it is, a left-handed one mirrored in x (docs/mapping.md §1).
+        const Vec3 flip = space_to_ras(n->space);
+        g.axes = flip.asDiagonal() * g.axes;
+        g.scanner_origin = flip.cwiseProduct(g.scanner_origin);
     } else {
         for (unsigned a = 0; a < 3; ++a) {
             const NrrdAxisInfo& ax = n->axis[g.first + a];
@@ -166,7 +185,7 @@ void write_nrrd(const std::string& path, const Volume& v, bool gzip)
         std::unique_ptr<Nrrd, detail::NrrdNixer> n(nrrdNew());
         if (nrrdWrap_va(n.get(), const_cast<float*>(v.data.data()), nrrdTypeFloat, 3, size_t(v.nx), size_t(v.ny), size_t(v.nz)))
             throw InputError(path, "NRRD: " + detail::teem_error());
-        nrrdSpaceDimensionSet(n.get(), 3);
+        nrrdSpaceSet(n.get(), nrrdSpaceRightAnteriorSuperior);   // named, so that readers that assume LPS (ITK, 3D Slicer) do not
         const Vec3 o = v.axes * v.origin;
         const double origin[3] = {o.x(), o.y(), o.z()};
         nrrdSpaceOriginSet(n.get(), origin);

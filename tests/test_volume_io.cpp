@@ -170,6 +170,55 @@ TEST_CASE("NRRD round trip: raw and gzip encodings, detached headers, big-endian
     for (int i = 0; i < 24; ++i) CHECK(d.data[std::size_t(i)] == float(i * 300 - 2000));
 }
 
+TEST_CASE("NRRD space: LPS, scanner-xyz, LAS and 3-D right-handed files read as the same RAS volume as the NIfTI", "[io]")
+{
+    test::TempDir dir("nrrd_space");
+    // A volume rotated in the scanner (RAS); as NIfTI it reads back within the sform's float32.
+    Volume v = small_volume();
+    v.axes = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+    write_nifti(dir.file("ref.nii"), v);
+    const Volume nifti = read_volume(dir.file("ref.nii"));
+    CHECK((nifti.axes - v.axes).norm() < 1e-6);
+    CHECK((nifti.origin - v.origin).norm() < 1e-5);
+    CHECK(nifti.data == v.data);
+    std::string data(v.data.size() * sizeof(float), '\0');
+    std::memcpy(data.data(), v.data.data(), data.size());
+    write_bytes(dir.file("data.raw"), data);
+    // The same scan as each space would hold it: directions and origin in that space's signs.
+    const struct {
+        const char* space;
+        Vec3 from_ras;
+    } spaces[] = {{"left-posterior-superior", Vec3(-1, -1, 1)}, {"scanner-xyz", Vec3(-1, -1, 1)}, {"left-anterior-superior", Vec3(-1, 1, 1)},
+                  {"right-anterior-superior", Vec3(1, 1, 1)},   {"3D-right-handed", Vec3(1, 1, 1)}};
+    for (const auto& sp : spaces) {
+        INFO(sp.space);
+        char line[512];
+        std::string h = std::string("NRRD0004\ntype: float\ndimension: 3\nspace: ") + sp.space + "\nsizes: 5 4 3\nspace directions:";
+        for (int a = 0; a < 3; ++a) {
+            const Vec3 d = sp.from_ras.cwiseProduct(v.axes.col(a) * v.spacing[a]);
+            std::snprintf(line, sizeof line, " (%.17g,%.17g,%.17g)", d.x(), d.y(), d.z());
+            h += line;
+        }
+        const Vec3 o = sp.from_ras.cwiseProduct(v.axes * v.origin);
+        std::snprintf(line, sizeof line, "\nspace origin: (%.17g,%.17g,%.17g)\n", o.x(), o.y(), o.z());
+        h += line;
+        h += "space units: \"mm\" \"mm\" \"mm\"\nendian: little\nencoding: raw\ndata file: data.raw\n\n";
+        write_bytes(dir.file("v.nhdr"), h);
+        const Volume r = read_volume(dir.file("v.nhdr"));
+        CHECK((r.axes - v.axes).norm() < 1e-9);
+        CHECK((r.origin - v.origin).norm() < 1e-9);
+        CHECK((r.spacing - v.spacing).norm() < 1e-9);
+        CHECK(r.units == "mm");
+        CHECK(r.data == v.data);
+    }
+    // homotex's own NRRD names its space, so that readers assuming LPS read it right.
+    write_nrrd(dir.file("own.nrrd"), v, false);
+    CHECK(read_bytes(dir.file("own.nrrd")).find("\nspace: right-anterior-superior\n") != std::string::npos);
+    const Volume own = read_volume(dir.file("own.nrrd"));
+    CHECK((own.axes - v.axes).norm() < 1e-9);
+    CHECK((own.origin - v.origin).norm() < 1e-9);
+}
+
 TEST_CASE("raw files: dims, type, spacing and byte order as given", "[io]")
 {
     test::TempDir dir("raw");
