@@ -208,7 +208,7 @@ TEST_CASE("an atlas that cannot fit is one clear error", "[bake]")
     CHECK_THROWS_WITH(build_atlas(m, ao, "ball.nii"), "ball.nii: the atlas needs more than 2 pages of 64 texels at texel size 0.05; raise --texel-size or --max-texture");
 }
 
-TEST_CASE("the ball with the ramp: the size read from the texture alone is the specification's, the baselines are worse", "[bake]")
+TEST_CASE("the ball with the ramp: the size read from the texture alone is the specification's, the baselines are worse", "[bake][slow]")
 {
     const Scene s(models::ball());   // radius 30 in a 101^3 grid at 1 mm
     const Image ramp = models::ramp(512);
@@ -277,7 +277,7 @@ TEST_CASE("seams: both sides of every seam agree on the skin pattern, and the me
     for (const SeamFigures& l : flat.levels) CHECK(l.max < 1e-9);
 }
 
-TEST_CASE("baking is deterministic: the same bytes at 1 and 2 threads", "[bake]")
+TEST_CASE("baking is deterministic: the same bytes at 1 and 2 threads", "[bake][slow]")
 {
     const Scene s(models::torus(48));
     const Image skin = models::skin(256);
@@ -294,7 +294,7 @@ TEST_CASE("baking is deterministic: the same bytes at 1 and 2 threads", "[bake]"
     CHECK(r[0].stats.scale.area_median == r[1].stats.scale.area_median);
 }
 
-TEST_CASE("textured glTF: ball, torus and dipole pass the validator and read back as written", "[bake][export]")
+TEST_CASE("textured glTF: ball, torus and dipole pass the validator and read back as written", "[bake][export][slow]")
 {
     test::TempDir dir("bakegltf");
     const Image skin = models::skin(256);
@@ -431,7 +431,7 @@ TEST_CASE("a dose cloud cropped through its surface: the caps carry the pattern 
     CHECK(side.area_p95 <= 1.20);
 }
 
-TEST_CASE("the head with the coordinate ramp at the defaults: the size read from the texture alone", "[bake][mri]")
+TEST_CASE("the head with the coordinate ramp at the defaults: the size read from the texture alone", "[bake][mri][slow]")
 {
     // bake's default pipeline on the MRI head (the suggested iso, the visible surface, decimation to
     // 200,000 triangles, the smoothing width chosen, the automatic texel), the ramp at 12 mm per

@@ -179,7 +179,7 @@ TEST_CASE("carving: a carved mesh decimates against the carved field, closed and
     CHECK(rep.error.mean < 0.1);
 }
 
-TEST_CASE("carving: the ray-cast reference and the baked carved ball agree", "[cavity][render]")
+TEST_CASE("carving: the ray-cast reference and the baked carved ball agree", "[cavity][render][slow]")
 {
     test::TempDir dir("cavity");
     const Model ball(models::ball(101));
@@ -260,7 +260,7 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
     test::check_bad_input(cases, dir);
 }
 
-TEST_CASE("carving the MRI head: a validator-clean, closed, manifold asset whose depths follow the pattern", "[cavity][mri]")
+TEST_CASE("carving the MRI head: a validator-clean, closed, manifold asset whose depths follow the pattern", "[cavity][mri][slow]")
 {
     test::TempDir dir("cavity_head");
     const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz", skin = dir.file("skin.png"), out = dir.file("carved.glb"), rep = dir.file("carved.json");

@@ -257,7 +257,7 @@ TEST_CASE("extract writes a closed mesh and reports it, bad input gets one line"
     check_bad_input(cases, dir);
 }
 
-TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get a warning", "[cli][bake]")
+TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get a warning", "[cli][bake][slow]")
 {
     TempDir dir("bake");
     const std::string ball = dir.file("ball.nii.gz"), ramp = dir.file("ramp.png"), out = dir.file("ball.glb"), report = dir.file("ball.json");
@@ -426,7 +426,7 @@ TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and
     check_bad_input(cases, dir);
 }
 
-TEST_CASE("bake on the MRI head, as the demo runs it (defaults only): valid, upright, life-sized, seamless, size kept", "[cli][bake][mri]")
+TEST_CASE("bake on the MRI head, as the demo runs it (defaults only): valid, upright, life-sized, seamless, size kept", "[cli][bake][mri][slow]")
 {
     TempDir dir("bakehead");
     const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz", skin = dir.file("skin.png"), out = dir.file("head.glb"), rep = dir.file("head.json");
@@ -654,7 +654,7 @@ TEST_CASE("usage errors: one line naming what was wrong with the nearest valid w
     CHECK(run_homotex("--version").exit_code == 0);
 }
 
-TEST_CASE("out of memory: one line naming the input, exit 1, no output", "[cli]")
+TEST_CASE("out of memory: one line naming the input, exit 1, no output", "[cli][ulimit]")
 {
     TempDir dir("oom");
     const std::string ball = dir.file("ball.nii"), skin = dir.file("skin.png"), out = dir.file("out.glb"), err = dir.file("err.txt");

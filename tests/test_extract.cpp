@@ -117,7 +117,7 @@ TEST_CASE("ball, torus and genus 2: closed, manifold, outward, Euler 2, 0, -2, o
     CHECK(a.area == Approx(4 * M_PI * r * r).epsilon(5e-3));
 }
 
-TEST_CASE("100 seeded noise volumes: no boundary edges, nothing non-manifold, at ties too", "[extract][noise]")
+TEST_CASE("100 seeded noise volumes: no boundary edges, nothing non-manifold, at ties too", "[extract][noise][slow]")
 {
     // Seeds 1..50: white noise of integers at iso 127 (the median; about 1/256 of the voxels equal
     // it) and 127.5. Seeds 51..100: blocky noise at iso 127, where the grid itself ties with iso.

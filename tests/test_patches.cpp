@@ -256,7 +256,7 @@ TEST_CASE("patches: the teapot's signed distance volume is positive inside, its 
     CHECK(st.inside > 0);
 }
 
-TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, creases are reported, bad input refused", "[patches][cli]")
+TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, creases are reported, bad input refused", "[patches][cli][slow]")
 {
     test::TempDir dir("patches_cli");
     const std::string teapot = std::string(HOMOTEX_SOURCE_DIR) + "/models/teapot.bpt", skin = dir.file("skin.png"), out = dir.file("teapot.glb"),
@@ -351,7 +351,7 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
     test::check_bad_input(cases, dir);
 }
 
-TEST_CASE("the volumetric teapot bakes through the head's pipeline and agrees with the patch-baked teapot in pattern scale", "[patches][cli]")
+TEST_CASE("the volumetric teapot bakes through the head's pipeline and agrees with the patch-baked teapot in pattern scale", "[patches][cli][slow]")
 {
     test::TempDir dir("teapot_volume");
     const std::string teapot = std::string(HOMOTEX_SOURCE_DIR) + "/models/teapot.bpt", skin = dir.file("skin.png"), vol = dir.file("teapot.nii.gz");

@@ -286,7 +286,7 @@ TEST_CASE("compare: statistics over interior pixels, silhouettes left out", "[re
     CHECK_THROWS_WITH(compare_images(a, small), Catch::Contains("differ in size"));
 }
 
-TEST_CASE("consistency: texels against the ray-caster and rays against the texture, ball, torus and dipole", "[render][bake]")
+TEST_CASE("consistency: texels against the ray-caster and rays against the texture, ball, torus and dipole", "[render][bake][slow]")
 {
     TempDir dir("consistency");
     const Image skin = models::skin(512);
