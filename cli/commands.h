@@ -23,6 +23,7 @@ struct VolumeInput {
     std::string raw_dims, raw_type = "uint8", raw_spacing = "1,1,1", raw_endian = "little";
     std::uint64_t raw_header = 0;
     std::uint64_t max_voxels = std::uint64_t(1) << 30;
+    std::optional<std::uint64_t> frame;
 
     void add_options(CLI::App* app);
     Volume read() const;

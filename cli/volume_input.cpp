@@ -109,12 +109,14 @@ void VolumeInput::add_options(CLI::App* app)
     app->add_option("--raw-endian", raw_endian, "Raw byte order: little or big")->capture_default_str();
     app->add_option("--raw-header", raw_header, "Raw header bytes to skip")->capture_default_str();
     app->add_option("--max-voxels", max_voxels, "Refuse volumes with more samples than this")->capture_default_str();
+    app->add_option("--frame", frame, "The frame of a 4-D volume (NIfTI dim[4], an NRRD's non-spatial axis) to read, from 0");
 }
 
 Volume VolumeInput::read() const
 {
     ReadOptions opt;
     opt.max_voxels = max_voxels;
+    opt.frame = frame;
     RawLayout raw;
     if (!raw_dims.empty()) {
         const auto d = parse_list(raw_dims, 3, "--raw-dims");

@@ -92,21 +92,23 @@ static StoredHeader stored_header(const std::string& path)
 // The voxels of a NIfTI file into v (read_samples: a few MB at a time, never the file's bytes
 // whole), read here, not by nifti_image_load (nifticlib silently replaces NaN and Inf floats by 0;
 // homotex reports them, check_finite). Compressed files go through zlib itself, whose errors
-// znzread would hide (it returns (size_t)-1, which a count compares as huge), and are read one
-// byte past the voxels so that zlib checks the stream's CRC and length.
-static void read_voxels(const std::string& path, const nifti_image& nim, VoxelType type, double slope, double inter, Volume& v)
+// znzread would hide (it returns (size_t)-1, which a count compares as huge), and are read to
+// their end so that zlib checks the stream's CRC and length. frame: a 4-D file's, whose voxels
+// follow frame * v.size() voxels.
+static void read_voxels(const std::string& path, const nifti_image& nim, std::uint64_t frame, VoxelType type, double slope, double inter, Volume& v)
 {
-    const std::uint64_t bytes = std::uint64_t(nim.nvox) * std::uint64_t(nim.nbyper);
+    const std::uint64_t voxels = v.size(), bytes = voxels * std::uint64_t(nim.nbyper);
+    const std::uint64_t offset = std::uint64_t(nim.iname_offset) + frame * bytes;   // (the frame's: frames follow each other)
     const bool swap = nim.nbyper > 1 && nim.byteorder != nifti_short_order();
     auto truncated = [&](std::uint64_t got) {
-        return InputError(path, "truncated: voxel data has " + std::to_string(got) + " of " + std::to_string(bytes) + " bytes (" + std::to_string(nim.nvox) +
-                                    " voxels of " + std::to_string(nim.nbyper) + " bytes)");
+        return InputError(path, "truncated: voxel data has " + std::to_string(got) + " of " + std::to_string(bytes) + " bytes (" + std::to_string(voxels) +
+                                    " voxels of " + std::to_string(nim.nbyper) + " bytes" + (frame > 0 ? ", frame " + std::to_string(frame) : "") + ")");
     };
     if (!nifti_is_gzfile(nim.iname)) {
         std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(std::fopen(nim.iname, "rb"), std::fclose);
         if (!fp) throw InputError(path, std::string("cannot open voxel data ") + nim.iname);
         std::uint64_t got = 0;
-        if (::fseeko(fp.get(), off_t(nim.iname_offset), SEEK_SET) == 0)
+        if (::fseeko(fp.get(), off_t(offset), SEEK_SET) == 0)
             got = read_samples(v, type, swap, slope, inter, [&](unsigned char* to, std::size_t n) { return std::fread(to, 1, n, fp.get()); });
         if (got < bytes) throw truncated(got);
         return;
@@ -121,7 +123,12 @@ static void read_voxels(const std::string& path, const nifti_image& nim, VoxelTy
         if (const std::string prefix = std::string(nim.iname) + ": "; what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());   // (zlib names the file)
         return InputError(path, "corrupt compressed data: " + what + (got > 0 ? " after " + std::to_string(got) + " of " + std::to_string(bytes) + " voxel bytes" : ""));
     };
-    if (gzseek(gz.get(), z_off_t(nim.iname_offset), SEEK_SET) != z_off_t(nim.iname_offset)) throw zlib_error(0);
+    if (gzseek(gz.get(), z_off_t(offset), SEEK_SET) != z_off_t(offset)) {
+        int code = 0;
+        gzerror(gz.get(), &code);
+        if (code == Z_OK || code == Z_BUF_ERROR) throw truncated(0);   // the stream ends before the frame
+        throw zlib_error(0);
+    }
     std::uint64_t got = 0;
     const std::uint64_t read = read_samples(v, type, swap, slope, inter, [&](unsigned char* to, std::size_t n) {
         std::size_t put = 0;
@@ -135,8 +142,11 @@ static void read_voxels(const std::string& path, const nifti_image& nim, VoxelTy
         return put;
     });
     if (read < bytes) throw truncated(read);
-    unsigned char past = 0;
-    if (gzread(gz.get(), &past, 1) < 0) throw zlib_error(got);
+    // The rest of the stream (the frames after this one, or one byte past the end), so that zlib
+    // checks the stream's CRC and length.
+    std::vector<unsigned char> rest(std::size_t(1) << 20);
+    for (int r = 1; r > 0;)
+        if ((r = gzread(gz.get(), rest.data(), unsigned(rest.size()))) < 0) throw zlib_error(got);
 }
 
 Volume read_nifti(const std::string& path, const ReadOptions& opt)
@@ -159,10 +169,12 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
     if (!voxel_type_of(nim->datatype, type))
         throw InputError(path, std::string("unsupported datatype ") + nifti_datatype_string(nim->datatype) + " (code " +
                                    std::to_string(nim->datatype) + "); homotex reads scalar integer and float volumes");
-    for (int d = 4; d <= 7; ++d)
+    for (int d = 5; d <= 7; ++d)
         if (nim->dim[0] >= d && nim->dim[d] > 1)
             throw InputError(path, "has " + std::to_string(nim->dim[0]) + " dimensions (dim[" + std::to_string(d) + "] = " +
-                                       std::to_string(nim->dim[d]) + "); homotex reads single 3-D volumes");
+                                       std::to_string(nim->dim[d]) + "); homotex reads 3-D volumes and one frame of a 4-D one");
+    const std::uint64_t frames = nim->dim[0] >= 4 && nim->dim[4] > 1 ? std::uint64_t(nim->dim[4]) : 1;
+    const std::uint64_t frame = chosen_frame(path, frames, opt);
     const std::int64_t dims[3] = {nim->nx, nim->ny, nim->nz};
     // pixdim and vox_offset are checked as stored in the file: nifticlib replaces a zero spacing
     // by 1 and an invalid offset by 348 on reading (which would shift every voxel).
@@ -208,7 +220,7 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
     double slope = nim->scl_slope, inter = nim->scl_inter;
     if (!std::isfinite(slope) || slope == 0.0) slope = 1.0, inter = 0.0;   // NIfTI: slope 0 means unscaled
     if (!std::isfinite(inter)) inter = 0.0;
-    read_voxels(path, *nim, type, slope, inter, v);
+    read_voxels(path, *nim, frame, type, slope, inter, v);
     return v;
 }
 

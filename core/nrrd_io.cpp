@@ -1,12 +1,15 @@
 // NRRD (.nrrd, .nhdr with detached data; raw and gzip encodings) through teem's nrrd library.
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/memory.h"
 #include "core/volume_io.h"
 
 #include <teem/nrrd.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <vector>
 #include <memory>
 
 namespace homotex::detail {
@@ -66,9 +69,36 @@ Vec3 space_to_ras(int space)
     }
 }
 
+// Colour kinds: an axis of them is a colour's channels, not frames.
+bool is_colour(int kind)
+{
+    return kind == nrrdKindRGBColor || kind == nrrdKindRGBAColor || kind == nrrdKindHSVColor || kind == nrrdKindXYZColor;
+}
+
+// The axis of a 4-D NRRD that is not spatial: a length-1 axis 0, else the one axis whose kind is
+// not a domain kind (time, list, vector ...), else the one axis without a space direction where
+// the others have one. Refuses a colour axis and a file where no single axis is told apart.
+int frame_axis_of(const std::string& path, const Nrrd* n)
+{
+    if (n->axis[0].size == 1) return 0;
+    std::vector<int> by_kind, by_direction;
+    for (int a = 0; a < 4; ++a) {
+        const int kind = n->axis[a].kind;
+        if (is_colour(kind))
+            throw InputError(path, "axis " + std::to_string(a) + " is of kind " + airEnumStr(nrrdKind, kind) + ", not a spatial axis; homotex reads single 3-D scalar volumes");
+        if (kind == nrrdKindTime || (kind != nrrdKindUnknown && !nrrdKindIsDomain(kind))) by_kind.push_back(a);   // (teem counts time as a domain kind)
+        if (n->spaceDim > 0 && !std::isfinite(n->axis[a].spaceDirection[0])) by_direction.push_back(a);
+    }
+    if (by_kind.size() == 1) return by_kind[0];
+    if (by_kind.empty() && by_direction.size() == 1) return by_direction[0];
+    throw InputError(path, "has 4 axes and no one of them is told apart as the frames' (a kind such as time or list, or no space direction); homotex reads 3-D scalar volumes and one frame of a 4-D one");
+}
+
 // The three spatial axes, the spacing and directions of each, the origin.
 struct NrrdGeometry {
-    unsigned first = 0;  // index of the first spatial axis (1 when axis 0 is a length-1 axis)
+    unsigned spatial[3] = {0, 1, 2};   // the file's axes that are the grid's x, y, z
+    int frame_axis = -1;               // a 4-D file's other axis (a length-1 axis 0, time, a list ...)
+    std::uint64_t frames = 1;
     std::int64_t dims[3] = {0, 0, 0};
     Vec3 spacing = Vec3::Ones();
     Mat3 axes = Mat3::Identity();
@@ -80,22 +110,27 @@ struct NrrdGeometry {
 NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_given)
 {
     NrrdGeometry g;
-    if (n->dim == 4 && n->axis[0].size == 1) g.first = 1;
-    else if (n->dim != 3)
-        throw InputError(path, "has " + std::to_string(n->dim) + " axes; homotex reads single 3-D scalar volumes");
+    if (n->dim == 4) {
+        g.frame_axis = frame_axis_of(path, n);
+        for (unsigned a = 0, s = 0; a < 4; ++a)
+            if (int(a) != g.frame_axis) g.spatial[s++] = a;
+        g.frames = n->axis[g.frame_axis].size;
+    } else if (n->dim != 3) {
+        throw InputError(path, "has " + std::to_string(n->dim) + " axes; homotex reads 3-D scalar volumes and one frame of a 4-D one");
+    }
     const unsigned sdim = n->spaceDim;
     if (sdim != 0 && sdim != 3) throw InputError(path, "space dimension " + std::to_string(sdim) + " (expected 3)");
     for (unsigned a = 0; a < 3; ++a) {
-        const NrrdAxisInfo& ax = n->axis[g.first + a];
+        const NrrdAxisInfo& ax = n->axis[g.spatial[a]];
         g.dims[a] = std::int64_t(ax.size);
         if (ax.kind != nrrdKindUnknown && !nrrdKindIsDomain(ax.kind))
-            throw InputError(path, "axis " + std::to_string(g.first + a) + " is of kind " + airEnumStr(nrrdKind, ax.kind) +
+            throw InputError(path, "axis " + std::to_string(g.spatial[a]) + " is of kind " + airEnumStr(nrrdKind, ax.kind) +
                                        ", not a spatial axis; homotex reads single 3-D scalar volumes");
         if (spacings_given && std::isnan(ax.spacing) && n->spaceDim == 0)
-            throw InputError(path, "spacings: axis " + std::to_string(g.first + a) + " has none (nan); give every spatial axis its spacing");
+            throw InputError(path, "spacings: axis " + std::to_string(g.spatial[a]) + " has none (nan); give every spatial axis its spacing");
         double sp = 1.0;
         double vec[NRRD_SPACE_DIM_MAX];
-        const int status = nrrdSpacingCalculate(n, g.first + a, &sp, vec);
+        const int status = nrrdSpacingCalculate(n, g.spatial[a], &sp, vec);
         if (status == nrrdSpacingStatusDirection) {
             g.axes.col(a) = Vec3(vec[0], vec[1], vec[2]);
         } else if (status == nrrdSpacingStatusScalarNoSpace) {
@@ -121,7 +156,7 @@ NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_give
         g.scanner_origin = flip.cwiseProduct(g.scanner_origin);
     } else {
         for (unsigned a = 0; a < 3; ++a) {
-            const NrrdAxisInfo& ax = n->axis[g.first + a];
+            const NrrdAxisInfo& ax = n->axis[g.spatial[a]];
             if (std::isfinite(ax.min)) g.scanner_origin[a] = ax.min;
             if (ax.units && *ax.units) g.units = ax.units;
         }
@@ -151,6 +186,10 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt)
     NrrdGeometry g = geometry(path, hdr.get(), nio->seen[nrrdField_spacings] != 0);
     check_header(path, g.dims, g.spacing, opt);
     if (std::abs(g.axes.determinant()) < 1e-6) throw InputError(path, "space directions are not independent");
+    const std::uint64_t frame = chosen_frame(path, g.frames, opt);
+    const std::uint64_t voxels = std::uint64_t(g.dims[0]) * std::uint64_t(g.dims[1]) * std::uint64_t(g.dims[2]);
+    if (g.frames > 1)   // (teem reads every frame)
+        check_memory(path, g.frames * voxels * type_size(type), "the file's " + std::to_string(g.frames) + " frames as stored");
 
     std::unique_ptr<Nrrd, NrrdDeleter> n(nrrdNew());
     {
@@ -169,8 +208,25 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt)
     v.axes = g.axes;
     v.origin = g.axes.inverse() * g.scanner_origin;
     v.units = g.units;
+    // The frame's samples: a block of them when the frames' axis is the slowest, else gathered
+    // at the axis's stride.
+    const std::size_t ts = type_size(type);
+    std::uint64_t stride = 1;
+    for (int a = 0; a < g.frame_axis; ++a) stride *= n->axis[a].size;
+    const auto* bytes = static_cast<const unsigned char*>(n->data);
     v.data.resize(v.size());
-    convert_samples(n->data, type, v.size(), 1.0, 0.0, v.data.data());
+    if (g.frame_axis < 0 || g.frame_axis == 3 || g.frames == 1) {
+        convert_samples(bytes + frame * voxels * ts, type, v.size(), 1.0, 0.0, v.data.data());
+        return v;
+    }
+    // Sample s of the frame (s counted along the spatial axes) sits at its index below the frames'
+    // axis, plus the frame, plus the rest above it.
+    std::vector<unsigned char> gathered(voxels * ts);
+    for (std::uint64_t i = 0; i < voxels; ++i) {
+        const std::uint64_t below = i % stride, above = i / stride;
+        std::memcpy(&gathered[i * ts], bytes + ((above * g.frames + frame) * stride + below) * ts, ts);
+    }
+    convert_samples(gathered.data(), type, v.size(), 1.0, 0.0, v.data.data());
     return v;
 }
 

@@ -141,6 +141,18 @@ void check_header(const std::string& path, const std::int64_t dims[3], const Vec
     }
 }
 
+std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const ReadOptions& opt)
+{
+    const std::string range = frames > 1 ? " (--frame 0 .. " + std::to_string(frames - 1) + ")" : " (--frame 0)";
+    if (!opt.frame) {
+        if (frames > 1) throw InputError(path, "a 4-D volume of " + std::to_string(frames) + " frames: choose one with --frame 0 .. " + std::to_string(frames - 1));
+        return 0;
+    }
+    if (*opt.frame >= frames)
+        throw InputError(path, "--frame " + std::to_string(*opt.frame) + ": the file has " + std::to_string(frames) + (frames == 1 ? " frame" : " frames") + range);
+    return *opt.frame;
+}
+
 void check_finite(const std::string& path, const Volume& v)
 {
     std::size_t bad = 0, first = 0;
@@ -162,6 +174,7 @@ Volume read_raw(const std::string& path, const RawLayout& L, const ReadOptions& 
 {
     const std::int64_t dims[3] = {L.dims[0], L.dims[1], L.dims[2]};
     check_header(path, dims, L.spacing, opt);
+    chosen_frame(path, 1, opt);
     std::error_code ec;
     const auto fsize = std::filesystem::file_size(path, ec);
     if (ec) throw InputError(path, "cannot read: " + ec.message());

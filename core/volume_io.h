@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace homotex {
@@ -29,6 +30,10 @@ struct RawLayout {
 struct ReadOptions {
     std::uint64_t max_voxels = std::uint64_t(1) << 30;  // refuse larger grids (4 GiB as float)
     const RawLayout* raw = nullptr;                     // set: read the file as raw, whatever its name
+    // A 4-D file's frame (0-based), read as the volume: NIfTI's dim[4], an NRRD's one non-spatial
+    // axis. A 4-D file of more than one frame without it is refused, naming how many it has; a
+    // 3-D file has the one frame 0.
+    std::optional<std::uint64_t> frame;
 };
 
 Volume read_volume(const std::string& path, const ReadOptions& opt = {});
@@ -49,6 +54,9 @@ namespace detail {
 // Checks shared by all readers: dims, spacing, voxel limit, and the memory the volume needs as
 // float (core/memory.h), before data is read.
 void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt);
+// The frame to read of a file with `frames` frames (opt.frame, or 0 for a file of one); refuses
+// a missing or out-of-range --frame, naming how many frames there are.
+std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const ReadOptions& opt);
 // Throws if any sample is NaN or Inf, naming the count and the first voxel.
 void check_finite(const std::string& path, const Volume& v);
 Volume read_nifti(const std::string& path, const ReadOptions& opt);

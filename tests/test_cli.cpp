@@ -11,6 +11,7 @@
 #include "core/volume_io.h"
 #include "test_util.h"
 
+#include <nifti2_io.h>
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
@@ -671,4 +672,26 @@ TEST_CASE("out of memory: one line naming the input, exit 1, no output", "[cli][
     CHECK_THAT(text, Catch::StartsWith("homotex: " + ball + ": needs ") && Catch::Contains(" MB for the atlas's owner maps (") && Catch::EndsWith(" available\n"));
     CHECK(homotex::test::count_lines(text) == 1);
     CHECK(!std::filesystem::exists(out));
+}
+
+TEST_CASE("a 4-D NIfTI from the CLI: info --frame reads one frame, and without it the error counts the frames", "[cli]")
+{
+    TempDir dir("frame_cli");
+    const std::int64_t dims[8] = {4, 5, 4, 3, 2, 1, 1, 1};
+    nifti_image* nim = nifti_make_new_nim(dims, DT_UINT8, 1);
+    REQUIRE(nim);
+    for (std::int64_t i = 0; i < 120; ++i) static_cast<std::uint8_t*>(nim->data)[i] = std::uint8_t(i < 60 ? 7 : 200);   // frame 0: 7, frame 1: 200
+    const std::string path = dir.file("series.nii");
+    REQUIRE(nifti_set_filenames(nim, path.c_str(), 0, 1) == 0);
+    nifti_image_write(nim);
+    nifti_image_free(nim);
+    const auto none = run_homotex("info '" + path + "'");
+    CHECK(none.exit_code == 1);
+    CHECK(none.err == "homotex: " + path + ": a 4-D volume of 2 frames: choose one with --frame 0 .. 1\n");
+    const auto second = run_homotex("info '" + path + "' --frame 1");
+    CHECK(second.exit_code == 0);
+    CHECK(second.out.find("range        200 .. 200, mean 200\n") != std::string::npos);
+    const auto past = run_homotex("info '" + path + "' --frame 2");
+    CHECK(past.exit_code == 1);
+    CHECK(past.err == "homotex: " + path + ": --frame 2: the file has 2 frames (--frame 0 .. 1)\n");
 }

@@ -219,6 +219,60 @@ TEST_CASE("NRRD space: LPS, scanner-xyz, LAS and 3-D right-handed files read as 
     CHECK((own.origin - v.origin).norm() < 1e-9);
 }
 
+TEST_CASE("4-D volumes: --frame picks one frame of a NIfTI (plain and gzip) or an NRRD (frames' axis last or first), else the error counts them", "[io]")
+{
+    test::TempDir dir("frames");
+    // 3 frames of 4 x 3 x 2: frame f's sample i is 100 f + i.
+    const std::int64_t dims[8] = {4, 4, 3, 2, 3, 1, 1, 1};
+    nifti_image* nim = nifti_make_new_nim(dims, DT_FLOAT32, 1);
+    REQUIRE(nim);
+    for (std::int64_t f = 0; f < 3; ++f)
+        for (std::int64_t i = 0; i < 24; ++i) static_cast<float*>(nim->data)[f * 24 + i] = float(100 * f + i);
+    for (const char* name : {"series.nii", "series.nii.gz"}) {
+        REQUIRE(nifti_set_filenames(nim, dir.file(name).c_str(), 0, 1) == 0);
+        nifti_image_write(nim);
+    }
+    nifti_image_free(nim);
+    // The same as NRRDs: the frames' axis last (time), and first (a list, as a DWI's gradients).
+    std::string last, first;
+    for (int f = 0; f < 3; ++f)
+        for (int i = 0; i < 24; ++i) {
+            const float x = float(100 * f + i);
+            last.append(reinterpret_cast<const char*>(&x), 4);
+        }
+    for (int i = 0; i < 24; ++i)
+        for (int f = 0; f < 3; ++f) {
+            const float x = float(100 * f + i);
+            first.append(reinterpret_cast<const char*>(&x), 4);
+        }
+    write_bytes(dir.file("last.nrrd"), "NRRD0004\ntype: float\ndimension: 4\nsizes: 4 3 2 3\nkinds: domain domain domain time\nendian: little\nencoding: raw\n\n" + last);
+    write_bytes(dir.file("first.nrrd"), "NRRD0004\ntype: float\ndimension: 4\nspace: left-posterior-superior\nsizes: 3 4 3 2\n"
+                                        "space directions: none (1,0,0) (0,1,0) (0,0,1)\nkinds: list domain domain domain\nendian: little\nencoding: raw\n\n" + first);
+    for (const char* name : {"series.nii", "series.nii.gz", "last.nrrd", "first.nrrd"}) {
+        INFO(name);
+        const std::string path = dir.file(name);
+        CHECK_THROWS_WITH(read_volume(path), path + ": a 4-D volume of 3 frames: choose one with --frame 0 .. 2");
+        ReadOptions opt;
+        for (std::uint64_t f = 0; f < 3; ++f) {
+            opt.frame = f;
+            const Volume v = read_volume(path, opt);
+            REQUIRE((v.nx == 4 && v.ny == 3 && v.nz == 2));
+            for (int i = 0; i < 24; ++i) CHECK(v.data[std::size_t(i)] == float(100 * int(f) + i));
+        }
+        opt.frame = 3;
+        CHECK_THROWS_WITH(read_volume(path, opt), path + ": --frame 3: the file has 3 frames (--frame 0 .. 2)");
+    }
+    // A 3-D file has the one frame 0; a 4-D NRRD whose frames' axis cannot be told apart is refused.
+    write_nifti(dir.file("three.nii"), small_volume());
+    ReadOptions opt;
+    opt.frame = 0;
+    CHECK(read_volume(dir.file("three.nii"), opt).data == small_volume().data);
+    opt.frame = 1;
+    CHECK_THROWS_WITH(read_volume(dir.file("three.nii"), opt), dir.file("three.nii") + ": --frame 1: the file has 1 frame (--frame 0)");
+    write_bytes(dir.file("plain4.nrrd"), "NRRD0004\ntype: float\ndimension: 4\nsizes: 4 3 2 3\nendian: little\nencoding: raw\n\n" + last);
+    CHECK_THROWS_WITH(read_volume(dir.file("plain4.nrrd")), Catch::StartsWith(dir.file("plain4.nrrd") + ": has 4 axes and no one of them is told apart as the frames'"));
+}
+
 TEST_CASE("raw files: dims, type, spacing and byte order as given", "[io]")
 {
     test::TempDir dir("raw");
@@ -285,7 +339,8 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
         {variant("huge.nii", [](std::string& b) { patch<std::int16_t>(b, 42, 30000), patch<std::int16_t>(b, 44, 30000), patch<std::int16_t>(b, 46, 30000); }),
          ": dims 30000x30000x30000 (2.7e+13 voxels) exceed the limit of 1073741824 voxels (--max-voxels)"},
         {variant("flat.nii", [](std::string& b) { patch<std::int16_t>(b, 46, 1); }), ": dims 5x4x1: a volume needs at least 2 samples on every axis"},
-        {variant("time.nii", [](std::string& b) { patch<std::int16_t>(b, 40, 4), patch<std::int16_t>(b, 48, 3); }), ": has 4 dimensions (dim[4] = 3)"},
+        {variant("time.nii", [](std::string& b) { patch<std::int16_t>(b, 40, 4), patch<std::int16_t>(b, 48, 3); }), ": a 4-D volume of 3 frames: choose one with --frame 0 .. 2"},
+        {variant("five.nii", [](std::string& b) { patch<std::int16_t>(b, 40, 5), patch<std::int16_t>(b, 50, 2); }), ": has 5 dimensions (dim[5] = 2)"},
         {variant("nan.nii", [](std::string& b) {
              const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
              patch<float>(b, 352 + 4 * 7, nan), patch<float>(b, 352 + 4 * 9, inf);
@@ -360,7 +415,7 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
     write_bytes(dir.file("nodata.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: absent.raw\n\n");
     CHECK_THROWS_WITH(read_volume(dir.file("nodata.nhdr")), Catch::StartsWith(dir.file("nodata.nhdr") + ": NRRD header: couldn't open"));
     write_bytes(dir.file("twod.nrrd"), "NRRD0004\ntype: float\ndimension: 2\nsizes: 4 3\nendian: little\nencoding: raw\n\n" + std::string(48, '\0'));
-    CHECK_THROWS_WITH(read_volume(dir.file("twod.nrrd")), dir.file("twod.nrrd") + ": has 2 axes; homotex reads single 3-D scalar volumes");
+    CHECK_THROWS_WITH(read_volume(dir.file("twod.nrrd")), dir.file("twod.nrrd") + ": has 2 axes; homotex reads 3-D scalar volumes and one frame of a 4-D one");
 }
 
 TEST_CASE("memory estimates: the available memory, byte counts in words, the refusal's line", "[io]")
