@@ -24,7 +24,7 @@ AtlasOptions limited_radii(const AtlasOptions& opt)
     return o;
 }
 
-}  // namespace atlas_detail
+}   // namespace atlas_detail
 
 namespace {
 
@@ -61,12 +61,12 @@ void count_edges(const Mesh& m, const std::vector<std::int64_t>& nb, Atlas& at)
                 return std::pair{at.corners[6 * tri + 2 * j], at.corners[6 * tri + 2 * j + 1]};
             };
             const bool same = at.triangle_chart[t] == at.triangle_chart[std::size_t(u)] && corner(t, a) == corner(std::size_t(u), a) &&
-                              corner(t, b) == corner(std::size_t(u), b);
+                corner(t, b) == corner(std::size_t(u), b);
             (same ? at.unfolded_edges : at.seam_edges) += 1;
         }
 }
 
-}  // namespace
+}   // namespace
 
 // The directed edges sorted, and each edge's reverse looked up.
 std::vector<std::int64_t> edge_neighbours(const Mesh& m)
@@ -111,7 +111,6 @@ double surface_area(const Mesh& m)
     return a;
 }
 
-
 Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& source)
 {
     using namespace atlas_detail;
@@ -136,4 +135,4 @@ Atlas build_atlas(const Mesh& m, const AtlasOptions& opt, const std::string& sou
     return at;
 }
 
-}  // namespace homotex
+}   // namespace homotex

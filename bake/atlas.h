@@ -18,29 +18,29 @@
 namespace homotex {
 
 struct AtlasOptions {
-    double texel_size = 1;     // world units per texel; > 0
-    int max_texture = 4096;    // page side limit, texels
-    int gutter = 4;            // texels around every chart (bilinear filtering and the first mip level)
-    int max_pages = 16;        // more pages than this is an error (raise the texel size)
-    double chart_radius = 512; // texels a chart may reach from its seed triangle (at most half a page)
+    double texel_size = 1;   // world units per texel; > 0
+    int max_texture = 4096;   // page side limit, texels
+    int gutter = 4;   // texels around every chart (bilinear filtering and the first mip level)
+    int max_pages = 16;   // more pages than this is an error (raise the texel size)
+    double chart_radius = 512;   // texels a chart may reach from its seed triangle (at most half a page)
     double max_normal_angle = 90;   // degrees a chart's triangles may turn from its seed's normal
-    double max_mismatch = 0.5;      // texels two nearby chart triangles may disagree on the surface they show
+    double max_mismatch = 0.5;   // texels two nearby chart triangles may disagree on the surface they show
     // Conformal charts (0 disk_radius: unfolded charts only).
-    double disk_spacing = 200;      // texels between the seeds of one round's disks, along the surface (halved each round)
-    double disk_radius = 400;       // texels a disk may reach from its seed, along the surface
-    double disk_curvature = 0.3;    // radians of Gaussian curvature (angle defect) a disk's interior vertices may hold
-    double disk_bumpiness = 2;      // radians of absolute angle defect they may hold
-    int disk_rounds = 6;            // rounds of disks over the triangles earlier rounds refused
-    int min_disk = 64;              // triangles a disk (and what its layout keeps) needs to become a chart
-    double max_stretch = 0.019;     // relative error in edge length a conformally laid out triangle may have
-    int gap_chart = 64;             // charts at most this many texels wide and high go into gaps between bigger ones
+    double disk_spacing = 200;   // texels between the seeds of one round's disks, along the surface (halved each round)
+    double disk_radius = 400;   // texels a disk may reach from its seed, along the surface
+    double disk_curvature = 0.3;   // radians of Gaussian curvature (angle defect) a disk's interior vertices may hold
+    double disk_bumpiness = 2;   // radians of absolute angle defect they may hold
+    int disk_rounds = 6;   // rounds of disks over the triangles earlier rounds refused
+    int min_disk = 64;   // triangles a disk (and what its layout keeps) needs to become a chart
+    double max_stretch = 0.019;   // relative error in edge length a conformally laid out triangle may have
+    int gap_chart = 64;   // charts at most this many texels wide and high go into gaps between bigger ones
     std::function<void(double)> progress;   // fraction done, from the calling thread
 };
 
 struct Chart {
     int page = 0;
     int x = 0, y = 0, width = 0, height = 0;   // placement on the page, gutter included
-    std::vector<std::uint32_t> triangles;      // mesh triangle ids, in the order they joined
+    std::vector<std::uint32_t> triangles;   // mesh triangle ids, in the order they joined
 };
 
 // Page texel (i, j) covers [i, i+1] x [j, j+1] in page coordinates, row j = 0 at the top of the
@@ -49,16 +49,16 @@ struct Chart {
 struct Atlas {
     double texel_size = 1;
     int gutter = 0;
-    std::vector<std::array<int, 2>> pages;     // width, height of each page
+    std::vector<std::array<int, 2>> pages;   // width, height of each page
     std::vector<Chart> charts;
-    std::vector<std::uint32_t> triangle_chart; // per mesh triangle
-    std::vector<float> corners;                // 6 per triangle: page positions of its 3 corners
+    std::vector<std::uint32_t> triangle_chart;   // per mesh triangle
+    std::vector<float> corners;   // 6 per triangle: page positions of its 3 corners
     // Per page, per texel (row-major): the triangle whose gutter-dilated footprint holds the texel
     // centre nearest (0 inside; ties to the chart's earlier triangle), or -1. No texel is within
     // the gutter of two charts.
     std::vector<std::vector<std::int32_t>> owner;
-    long unfolded_edges = 0;                   // mesh edges inside charts with both sides laid out continuously
-    long seam_edges = 0;                       // mesh edges whose two sides are laid out apart
+    long unfolded_edges = 0;   // mesh edges inside charts with both sides laid out continuously
+    long seam_edges = 0;   // mesh edges whose two sides are laid out apart
 };
 
 // Lays out every triangle of m. Throws InputError naming `source` when a triangle does not fit a
@@ -78,7 +78,7 @@ public:
 
 private:
     Eigen::Vector2d q_[3], n_[3];   // corners; unit inward normals of the edges opposite each corner
-    double c_[3], h_[3];            // edge lines n.p + c (distance, positive inside); altitudes
+    double c_[3], h_[3];   // edge lines n.p + c (distance, positive inside); altitudes
 };
 
 // The squared distance from p to the segment ab, and the distance.
@@ -116,4 +116,4 @@ std::vector<std::int64_t> edge_neighbours(const Mesh& m);
 // The mesh's total triangle area (world units squared): texels inside triangles ~ area / texel_size^2.
 double surface_area(const Mesh& m);
 
-}  // namespace homotex
+}   // namespace homotex

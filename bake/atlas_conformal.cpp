@@ -47,7 +47,8 @@ VertexFans vertex_fans(const Mesh& m)
         for (std::size_t k = 0; k < 3; ++k) {
             const std::uint32_t v = m.indices[3 * t + k];
             f.tris[fill[v]++] = std::uint32_t(t);
-            const V3 a = mesh_vertex(m, m.indices[3 * t + (k + 1) % 3]) - mesh_vertex(m, v), b = mesh_vertex(m, m.indices[3 * t + (k + 2) % 3]) - mesh_vertex(m, v);
+            const V3 a = mesh_vertex(m, m.indices[3 * t + (k + 1) % 3]) - mesh_vertex(m, v),
+                     b = mesh_vertex(m, m.indices[3 * t + (k + 2) % 3]) - mesh_vertex(m, v);
             f.defect[v] -= std::atan2(a.cross(b).norm(), a.dot(b));
         }
     return f;
@@ -204,7 +205,7 @@ std::vector<std::uint32_t> check_disk(const Mesh& m, const AtlasOptions& opt, co
     return kept;
 }
 
-}  // namespace
+}   // namespace
 
 void conformal_charts(ChartLayout& lay, const AtlasOptions& opt, std::vector<Chart>& charts, std::size_t& done)
 {
@@ -213,7 +214,8 @@ void conformal_charts(ChartLayout& lay, const AtlasOptions& opt, std::vector<Cha
     const AtlasOptions limited = limited_radii(opt);
     const VertexFans fans = opt.disk_radius > 0 ? vertex_fans(m) : VertexFans{};
     for (int round = 0; opt.disk_radius > 0 && round < opt.disk_rounds; ++round) {
-        std::vector<std::vector<std::uint32_t>> disks = grow_disks(m, limited, lay.nb, fans, lay.chart_of, opt.disk_spacing * opt.texel_size / double(1 << round));
+        std::vector<std::vector<std::uint32_t>> disks = grow_disks(m, limited, lay.nb, fans, lay.chart_of,
+                                                                   opt.disk_spacing * opt.texel_size / double(1 << round));
         std::erase_if(disks, [&](const std::vector<std::uint32_t>& d) { return d.size() < std::size_t(opt.min_disk); });
         std::vector<std::vector<std::uint32_t>> kept(disks.size());
         tbb::parallel_for(std::size_t(0), disks.size(), [&](std::size_t i) {   // each disk writes its own triangles' uv
@@ -234,4 +236,4 @@ void conformal_charts(ChartLayout& lay, const AtlasOptions& opt, std::vector<Cha
     }
 }
 
-}  // namespace homotex::atlas_detail
+}   // namespace homotex::atlas_detail

@@ -27,7 +27,6 @@ bool overlap(const V2* a, const V2* b, double tol)
     return true;
 }
 
-
 bool separated(const V2* a, const V2* b, double d)
 {
     const double d2 = d * d;
@@ -49,7 +48,6 @@ bool separated(const V2* a, const V2* b, double d)
     return std::sqrt(least) >= d;
 }
 
-
 PlaneMap plane_map(const V3* P, const V2* Q)
 {
     Eigen::Matrix2d E;
@@ -65,7 +63,6 @@ PlaneMap plane_map(const V3* P, const V2* Q)
     return pm;
 }
 
-
 bool even_edges(const V3* P, const V2* q, double s, double stretch)
 {
     for (int k = 0; k < 3; ++k) {
@@ -75,7 +72,6 @@ bool even_edges(const V3* P, const V2* q, double s, double stretch)
     return true;
 }
 
-
 bool share_corner(const Mesh& m, std::size_t t, std::size_t u)
 {
     for (std::size_t i = 0; i < 3; ++i)
@@ -84,5 +80,4 @@ bool share_corner(const Mesh& m, std::size_t t, std::size_t u)
     return false;
 }
 
-
-}  // namespace homotex::atlas_detail
+}   // namespace homotex::atlas_detail

@@ -52,7 +52,7 @@ struct PlaneGrid {
     double reach = 0;
     std::vector<Eigen::AlignedBox2d> boxes;   // per slot
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells;
-    std::vector<std::uint32_t> stamp;         // per slot: the last query that saw it
+    std::vector<std::uint32_t> stamp;   // per slot: the last query that saw it
     std::uint32_t query = 0;
     static constexpr double cell = 16;
 
@@ -104,4 +104,4 @@ struct PlaneGrid {
     }
 };
 
-}  // namespace homotex::atlas_detail
+}   // namespace homotex::atlas_detail

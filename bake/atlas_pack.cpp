@@ -31,7 +31,7 @@ using V2 = Eigen::Vector2d;
 struct Mask {
     int width = 0, height = 0, words = 0;
     std::vector<std::uint64_t> bits;   // row r: bits[r * words ..]
-    std::vector<int> first, last;      // per row: first and last set column (first > last: empty)
+    std::vector<int> first, last;   // per row: first and last set column (first > last: empty)
     std::vector<std::int32_t> owner;   // per texel: the nearest triangle within the gutter, or -1
     std::size_t count = 0;
     const std::uint64_t* row(int r) const { return &bits[std::size_t(r) * std::size_t(words)]; }
@@ -182,8 +182,7 @@ private:
     int hint_ = 0;
 };
 
-
-}  // namespace
+}   // namespace
 
 void orient_charts(std::vector<Chart>& charts, std::vector<V2>& uv, int gutter)
 {
@@ -228,8 +227,8 @@ void pack_charts(Atlas& at, const std::vector<V2>& uv, const AtlasOptions& opt, 
     for (const Chart& c : at.charts) {
         if (c.width > opt.max_texture || c.height > opt.max_texture) {
             std::ostringstream s;
-            s << "triangle " << c.triangles[0] << " spans " << c.width << " x " << c.height << " texels with its gutter, more than a "
-              << opt.max_texture << "-texel page; raise --texel-size or --max-texture";
+            s << "triangle " << c.triangles[0] << " spans " << c.width << " x " << c.height << " texels with its gutter, more than a " << opt.max_texture
+              << "-texel page; raise --texel-size or --max-texture";
             throw InputError(source, s.str());
         }
         widest = std::max(widest, c.width);
@@ -238,9 +237,7 @@ void pack_charts(Atlas& at, const std::vector<V2>& uv, const AtlasOptions& opt, 
         const Chart& c = at.charts[ci];
         masks[ci] = chart_mask(c.triangles, uv, c.width, c.height, opt.gutter);
     });
-    for (const Mask& mk : masks) {
-        reserved += double(mk.count);
-    }
+    for (const Mask& mk : masks) { reserved += double(mk.count); }
 
     // Page width: the power of two that holds the charts in about a square, at most max_texture.
     int width = 64;
@@ -268,9 +265,8 @@ void pack_charts(Atlas& at, const std::vector<V2>& uv, const AtlasOptions& opt, 
     std::vector<std::vector<int>> sky;
     std::vector<int> used;
     // Small charts, after the others: first into a gap the big charts left (GapFiller), else the skyline.
-    const auto small = std::stable_partition(order.begin(), order.end(), [&](std::size_t ci) {
-        return std::max(at.charts[ci].width, at.charts[ci].height) > opt.gap_chart;
-    });
+    const auto small = std::stable_partition(order.begin(), order.end(),
+                                             [&](std::size_t ci) { return std::max(at.charts[ci].width, at.charts[ci].height) > opt.gap_chart; });
     const std::size_t first_small = std::size_t(small - order.begin());
     std::vector<GapFiller> gaps;
     std::vector<std::pair<int, int>> no_gap;   // sizes of charts that found no gap
@@ -280,11 +276,13 @@ void pack_charts(Atlas& at, const std::vector<V2>& uv, const AtlasOptions& opt, 
         const std::vector<int>&l = lo[ci], &h = hi[ci];
         if (n == first_small) {   // the big charts are placed: their pages' gaps, up to the rows in use
             for (std::size_t pg = 0; pg < sky.size(); ++pg) gaps.emplace_back(width, used[pg]);
-            for (std::size_t k = 0; k < first_small; ++k) gaps[std::size_t(at.charts[order[k]].page)].occupy(masks[order[k]], at.charts[order[k]].x, at.charts[order[k]].y);
+            for (std::size_t k = 0; k < first_small; ++k)
+                gaps[std::size_t(at.charts[order[k]].page)].occupy(masks[order[k]], at.charts[order[k]].x, at.charts[order[k]].y);
         }
         // A chart at least as wide and as tall as one that found no gap will hardly find one (gaps
         // only fill up): it goes straight to the skyline, so a full atlas is not searched again.
-        const bool hopeless = std::any_of(no_gap.begin(), no_gap.end(), [&](const std::pair<int, int>& f) { return c.width >= f.first && c.height >= f.second; });
+        const bool hopeless = std::any_of(no_gap.begin(), no_gap.end(),
+                                          [&](const std::pair<int, int>& f) { return c.width >= f.first && c.height >= f.second; });
         if (n >= first_small && !hopeless) {
             bool placed = false;
             for (std::size_t pg = 0; pg < gaps.size() && !placed; ++pg)
@@ -349,7 +347,8 @@ void pack_charts(Atlas& at, const std::vector<V2>& uv, const AtlasOptions& opt, 
     for (const int u : used) at.pages.push_back({width, std::min(opt.max_texture, (u + 3) / 4 * 4)});
     std::uint64_t texels = 0;
     for (const auto& [w, h] : at.pages) texels += std::uint64_t(w) * std::uint64_t(h);
-    check_memory(source, texels * sizeof(std::int32_t), "the atlas's owner maps (" + std::to_string(at.pages.size()) + " pages, " + std::to_string(texels) + " texels)");
+    check_memory(source, texels * sizeof(std::int32_t),
+                 "the atlas's owner maps (" + std::to_string(at.pages.size()) + " pages, " + std::to_string(texels) + " texels)");
     for (const auto& [w, h] : at.pages) {
         at.owner.emplace_back();
         reserve_huge(at.owner.back(), std::size_t(w) * std::size_t(h));
@@ -364,7 +363,6 @@ void pack_charts(Atlas& at, const std::vector<V2>& uv, const AtlasOptions& opt, 
                 if (const std::int32_t t = mk.owner[std::size_t(y) * std::size_t(mk.width) + std::size_t(x)]; t >= 0)
                     page[std::size_t(c.y + y) * std::size_t(width) + std::size_t(c.x + x)] = t;
     });
-
 }
 
-}  // namespace homotex::atlas_detail
+}   // namespace homotex::atlas_detail

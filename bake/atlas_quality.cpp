@@ -16,7 +16,7 @@ namespace homotex {
 
 namespace {
 Eigen::Vector2d corner(const Atlas& a, std::size_t t, int k) { return {a.corners[6 * t + 2 * k], a.corners[6 * t + 2 * k + 1]}; }
-}  // namespace
+}   // namespace
 
 std::vector<double> texel_density_ratios(const Mesh& m, const Atlas& atlas)
 {
@@ -25,7 +25,8 @@ std::vector<double> texel_density_ratios(const Mesh& m, const Atlas& atlas)
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
         double worst = 1;
         for (int k = 0; k < 3; ++k) {
-            const double l3 = (mesh_vertex(m, m.indices[3 * t + std::size_t((k + 1) % 3)]) - mesh_vertex(m, m.indices[3 * t + std::size_t(k)])).norm() / atlas.texel_size;
+            const double l3 = (mesh_vertex(m, m.indices[3 * t + std::size_t((k + 1) % 3)]) - mesh_vertex(m, m.indices[3 * t + std::size_t(k)])).norm() /
+                atlas.texel_size;
             const double l2 = (corner(atlas, t, (k + 1) % 3) - corner(atlas, t, k)).norm();
             if (l3 < 0.5) continue;   // below half a texel, the float corners (1/2048 texel at 4096) dominate
             const double q = l2 / l3;
@@ -55,10 +56,10 @@ namespace {
 // level a viewer stores (exact: the level whose interval holds it) or to a continuous one (4096
 // steps, linearly interpolated: within a hundredth of a level).
 struct Srgb {
-    std::array<double, 256> lin{};       // level -> linear
-    std::array<double, 256> upper{};     // linear values below upper[i] round to level <= i
-    std::array<double, 4097> enc{};      // linear i / 4096 -> sRGB in levels
-    std::vector<std::uint8_t> guess;     // linear i / 65536 -> the level of its cell's low end
+    std::array<double, 256> lin{};   // level -> linear
+    std::array<double, 256> upper{};   // linear values below upper[i] round to level <= i
+    std::array<double, 4097> enc{};   // linear i / 4096 -> sRGB in levels
+    std::vector<std::uint8_t> guess;   // linear i / 65536 -> the level of its cell's low end
     Srgb() : guess(65537)
     {
         for (int i = 0; i < 256; ++i) {
@@ -153,7 +154,7 @@ SeamFigures figures(std::vector<double>& d, long edges)
     }
     return f;
 }
-}  // namespace
+}   // namespace
 
 std::vector<SeamEdge> seam_edges(const Mesh& m, const Atlas& atlas, const Box* grid, long* rims)
 {
@@ -206,17 +207,21 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
     for (std::size_t p = 0; p < pages.size(); ++p) {
         const Image& pg = pages[p];
         const int ch = std::min(3, pg.channels);
-        mips[p][0] = half(pg.width, pg.height, ch, [&](int x, int y, int c) { return quantize(pg.at(x, y)[c]); }, srgb);
+        mips[p][0] = half(
+            pg.width, pg.height, ch, [&](int x, int y, int c) { return quantize(pg.at(x, y)[c]); }, srgb);
         const Level& l1 = mips[p][0];
-        mips[p][1] = half(l1.width, l1.height, ch, [&](int x, int y, int c) { return l1.at(x, y, c); }, srgb);
+        mips[p][1] = half(
+            l1.width, l1.height, ch, [&](int x, int y, int c) { return l1.at(x, y, c); }, srgb);
     }
     auto sample = [&](int page, int level, double x, double y, double* out) {
         if (level == 0) {
             const Image& pg = pages[std::size_t(page)];
-            return sample_level(pg.width, pg.height, std::min(3, pg.channels), 1.0, [&](int i, int j, int c) { return quantize(pg.at(i, j)[c]); }, x, y, srgb, out);
+            return sample_level(
+                pg.width, pg.height, std::min(3, pg.channels), 1.0, [&](int i, int j, int c) { return quantize(pg.at(i, j)[c]); }, x, y, srgb, out);
         }
         const Level& l = mips[std::size_t(page)][std::size_t(level - 1)];
-        sample_level(l.width, l.height, l.channels, std::ldexp(1.0, level), [&](int i, int j, int c) { return l.at(i, j, c); }, x, y, srgb, out);
+        sample_level(
+            l.width, l.height, l.channels, std::ldexp(1.0, level), [&](int i, int j, int c) { return l.at(i, j, c); }, x, y, srgb, out);
     };
     SeamStats s;
     const std::vector<SeamEdge> edges = seam_edges(m, atlas, grid, &s.rim_edges);
@@ -224,7 +229,7 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
     const std::size_t block = 2048, nblocks = (edges.size() + block - 1) / block;
     struct Block {
         std::array<std::vector<double>, seam_levels> all;   // per level, every seam sample
-        std::vector<double> borders, cracks;                 // level 0 by kind
+        std::vector<double> borders, cracks;   // level 0 by kind
     };
     std::vector<Block> blocks(nblocks);
     tbb::parallel_for(std::size_t(0), nblocks, [&](std::size_t bi) {
@@ -272,4 +277,4 @@ double utilization(const Atlas& atlas, long inside_texels)
     return total > 0 ? double(inside_texels) / total : 0;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -29,7 +29,7 @@ struct SeamEdge {
     std::size_t t = 0, u = 0;
     int pa = 0, pb = 0;
     Eigen::Vector2d a0, a1, b0, b1;
-    double length = 0;     // world units
+    double length = 0;   // world units
     bool border = false;   // between two charts (else a crack inside one)
 };
 
@@ -45,12 +45,12 @@ struct SeamFigures {
 constexpr int seam_levels = 3;   // mip levels 0, 1, 2
 
 struct SeamStats {
-    long edges = 0;                  // seam edges measured
-    long rim_edges = 0;              // seam edges on a rim, left out (below)
+    long edges = 0;   // seam edges measured
+    long rim_edges = 0;   // seam edges on a rim, left out (below)
     long samples = 0;
     double median = 0, p99 = 0, max = 0;   // level 0, every kind (levels[0])
     std::array<SeamFigures, seam_levels> levels;   // every seam edge, by mip level
-    SeamFigures borders, cracks;                   // level 0: edges between charts, and cut inside one chart
+    SeamFigures borders, cracks;   // level 0: edges between charts, and cut inside one chart
 };
 
 // For every mesh edge whose two sides are laid out apart, both sides' colours sampled at points
@@ -68,4 +68,4 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
 // The atlas utilization: texels whose centre lies inside a triangle over all page texels.
 double utilization(const Atlas& atlas, long inside_texels);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -43,4 +43,4 @@ void orient_charts(std::vector<Chart>& charts, std::vector<Eigen::Vector2d>& uv,
 // naming `source` for a chart larger than a page or an atlas past opt.max_pages.
 void pack_charts(Atlas& at, const std::vector<Eigen::Vector2d>& uv, const AtlasOptions& opt, const std::string& source);
 
-}  // namespace homotex::atlas_detail
+}   // namespace homotex::atlas_detail

@@ -26,12 +26,12 @@ struct Grower {
     const AtlasOptions& opt;
     const std::vector<std::int64_t>& nb;
     std::vector<std::int64_t>& chart_of;   // -1: free
-    std::vector<V2>& uv;                   // 3 per triangle, chart-local texels during growth
+    std::vector<V2>& uv;   // 3 per triangle, chart-local texels during growth
 
     // Per chart state.
     std::vector<std::uint32_t> members;
-    std::vector<PlaneMap> maps;            // parallel to members
-    PlaneGrid grid;                        // slots parallel to members
+    std::vector<PlaneMap> maps;   // parallel to members
+    PlaneGrid grid;   // slots parallel to members
 
     void add(std::uint32_t t, const V2* q, std::int64_t chart)
     {
@@ -141,7 +141,7 @@ struct Grower {
             int ta = 0;
             while (m.indices[3 * t + ta] != b) ++ta;   // t's corner ta is b, ta+1 is a
             const int tb = (ta + 1) % 3, tc = (ta + 2) % 3;
-            if (m.indices[3 * t + tb] != a) continue;  // inconsistent orientation: not unfolded
+            if (m.indices[3 * t + tb] != a) continue;   // inconsistent orientation: not unfolded
             const V2 A = uv[3 * p + (k + 1) % 3], B = uv[3 * p + k];   // t's first two corners: b, a
             const V3 Pa = mesh_vertex(m, b), Pb = mesh_vertex(m, a), Pc = mesh_vertex(m, m.indices[3 * t + tc]);
             const V2 e = B - A;
@@ -174,7 +174,7 @@ struct Grower {
     }
 };
 
-}  // namespace
+}   // namespace
 
 void unfold_charts(ChartLayout& lay, const AtlasOptions& opt, std::vector<Chart>& charts, std::size_t& done)
 {
@@ -198,4 +198,4 @@ void unfold_charts(ChartLayout& lay, const AtlasOptions& opt, std::vector<Chart>
     }
 }
 
-}  // namespace homotex::atlas_detail
+}   // namespace homotex::atlas_detail

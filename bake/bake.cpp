@@ -13,11 +13,11 @@ namespace homotex {
 namespace {
 // The automatic texel size's limits (docs/bake.md, "The texel size").
 constexpr double texels_per_instance_least = 64;   // the coarsest automatic texel: pattern size / 64
-constexpr double usual_utilization = 0.6;          // what the packing reaches on scans (0.61-0.63 on the head)
+constexpr double usual_utilization = 0.6;   // what the packing reaches on scans (0.61-0.63 on the head)
 // The memory a page texel takes after the atlas's owner map (its float colour, the seam solve, the
 // 8-bit page and its PNG): peak resident memory over page texels, measured (docs/measurements.md).
 constexpr std::uint64_t bytes_per_page_texel = 32;
-}  // namespace
+}   // namespace
 
 Image bake_pattern(const Image& pattern, double texel, double pattern_size)
 {
@@ -135,7 +135,7 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
     return r;
 }
 
-}  // namespace
+}   // namespace
 
 BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern, const BakeParams& p, const std::string& source)
 {
@@ -147,8 +147,9 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
 BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Image& pattern, const BakeParams& p,
                         const std::string& source)
 {
-    return bake_mesh(pm.mesh, pattern, p, source,
-                     [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_patch_texels(pm, patches, topo, a, img, o); }, nullptr);
+    return bake_mesh(
+        pm.mesh, pattern, p, source,
+        [&](const Atlas& a, const Image& img, const TexelBakeOptions& o) { return bake_patch_texels(pm, patches, topo, a, img, o); }, nullptr);
 }
 
-}  // namespace homotex
+}   // namespace homotex

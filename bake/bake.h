@@ -15,17 +15,17 @@ namespace homotex {
 
 struct BakeParams {
     double pattern_size = 10;   // world units per pattern instance (1 / density); > 0
-    double texel_size = 0;      // world units per texel; 0: automatic (bake_mesh: one page filled, 64 to pattern-width texels per instance)
-    int auto_max_pages = 4;     // the automatic texel size keeps the atlas within this many pages
+    double texel_size = 0;   // world units per texel; 0: automatic (bake_mesh: one page filled, 64 to pattern-width texels per instance)
+    int auto_max_pages = 4;   // the automatic texel size keeps the atlas within this many pages
     int max_texture = 4096;
     int gutter = 4;
     MappingKind mapping = MappingKind::homotopy;
-    Box box;                    // the mapping's box (surface_box)
+    Box box;   // the mapping's box (surface_box)
     const Field* mapping_field = nullptr;   // --pattern-smooth's field, or nothing
-    bool project = true;        // false: the mesh is not the level set (a carved surface); see TexelBakeOptions
-    double join_blend = 0;      // patches: see TexelBakeOptions
+    bool project = true;   // false: the mesh is not the level set (a carved surface); see TexelBakeOptions
+    double join_blend = 0;   // patches: see TexelBakeOptions
     int scale_every = 64;
-    bool solve_seams = true;    // seam-aware texels after the evaluation (bake/seam_solve.h; off: --no-seam-solve)
+    bool solve_seams = true;   // seam-aware texels after the evaluation (bake/seam_solve.h; off: --no-seam-solve)
     std::function<void(const std::string& stage, double fraction)> progress;
     std::function<void(const std::string& message)> warn;
 };
@@ -65,4 +65,4 @@ BakeResult bake_surface(const Mesh& m, const LevelSet& ls, const Image& pattern,
 BakeResult bake_patches(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Image& pattern, const BakeParams& p,
                         const std::string& source);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -17,7 +17,7 @@ using Kernel = CGAL::Simple_cartesian<double>;
 using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using VertexIndex = SurfaceMesh::Vertex_index;
 namespace SMP = CGAL::Surface_mesh_parameterization;
-}  // namespace
+}   // namespace
 
 bool conformal_layout(const Mesh& m, const std::vector<std::uint32_t>& tris, double texel_size, double tolerance, std::vector<Eigen::Vector2d>& uv)
 {
@@ -73,4 +73,4 @@ bool conformal_layout(const Mesh& m, const std::vector<std::uint32_t>& tris, dou
     return true;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -18,4 +18,4 @@ namespace homotex {
 // (relative). Returns false (uv untouched) when CGAL cannot parameterize the set.
 bool conformal_layout(const Mesh& m, const std::vector<std::uint32_t>& tris, double texel_size, double tolerance, std::vector<Eigen::Vector2d>& uv);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -68,7 +68,7 @@ std::uint64_t working_copies_bytes(const Volume& v, const VolumeBakeOptions& opt
     return (opt.outer ? voxels * (sizeof(float) + 1) : 0) + padded * sizeof(float) + std::uint64_t(smoothed) * voxels * sizeof(float);
 }
 
-}  // namespace
+}   // namespace
 
 VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBakeOptions& opt, const std::string& source)
 {
@@ -165,4 +165,4 @@ PatchesBake bake_bezier(std::vector<BezierPatch>& patches, const Image& pattern,
     return r;
 }
 
-}  // namespace homotex
+}   // namespace homotex

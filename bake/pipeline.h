@@ -29,38 +29,38 @@ namespace homotex {
 struct CavityOptions {
     const Image* image = nullptr;   // none: no carving
     CavitySpec spec;
-    int supersample = 2;            // fine samples per voxel along each axis for the carved surface, 1 .. 8
+    int supersample = 2;   // fine samples per voxel along each axis for the carved surface, 1 .. 8
 };
 
 struct VolumeBakeOptions {
-    std::optional<double> iso;               // none: the volume's suggestion (volume_stats), with its caution as a warning
+    std::optional<double> iso;   // none: the volume's suggestion (volume_stats), with its caution as a warning
     Inside inside = Inside::greater;
-    bool outer = true;                       // only the surface seen from outside (fill_cavities; --surfaces outer)
-    ComponentFilter keep;                    // connected components kept (all)
-    std::optional<int> extract_supersample;  // K; none: extract_level_set's choice (not for a carved surface)
-    std::size_t max_triangles = 200000;      // decimated to at most this many; 0: not decimated
-    double max_error = 0;                    // the decimation's bound, world units; 0: half a voxel
-    std::optional<double> pattern_smooth;    // the mapping field's width; none: PatternSmoothing's choice
+    bool outer = true;   // only the surface seen from outside (fill_cavities; --surfaces outer)
+    ComponentFilter keep;   // connected components kept (all)
+    std::optional<int> extract_supersample;   // K; none: extract_level_set's choice (not for a carved surface)
+    std::size_t max_triangles = 200000;   // decimated to at most this many; 0: not decimated
+    double max_error = 0;   // the decimation's bound, world units; 0: half a voxel
+    std::optional<double> pattern_smooth;   // the mapping field's width; none: PatternSmoothing's choice
     CavityOptions cavity;
-    BakeParams bake;                         // pattern size, texel size, pages, mapping, seams; progress and warn serve every stage
+    BakeParams bake;   // pattern size, texel size, pages, mapping, seams; progress and warn serve every stage
 };
 
 // What bake_volume did, stage by stage: the report's sources.
 struct VolumeBake {
-    VolumeStats stats;                            // of the volume as given
+    VolumeStats stats;   // of the volume as given
     double iso = 0;
-    FillReport fill;                              // outer only
-    SurfaceBoxInfo box;                           // the mapping's box
-    std::unique_ptr<PatternSmoothing> smoothing;  // the width chosen and why (holds the smoothed field)
-    SupersampleChoice supersampling;              // the level set's mesh (not carved)
-    CavityParams cavity;                          // carved only
-    CarveStats carve;                             // carved only
-    std::size_t extracted = 0;                    // triangles before the components were filtered
+    FillReport fill;   // outer only
+    SurfaceBoxInfo box;   // the mapping's box
+    std::unique_ptr<PatternSmoothing> smoothing;   // the width chosen and why (holds the smoothed field)
+    SupersampleChoice supersampling;   // the level set's mesh (not carved)
+    CavityParams cavity;   // carved only
+    CarveStats carve;   // carved only
+    std::size_t extracted = 0;   // triangles before the components were filtered
     ComponentReport components;
     DecimateReport decimation;
-    Mesh mesh;                                    // the surface baked
+    Mesh mesh;   // the surface baked
     BakeResult bake;
-    std::map<std::string, double> seconds;        // fill, box, smooth, extract, decimate, atlas, bake, seams (when solved), quality
+    std::map<std::string, double> seconds;   // fill, box, smooth, extract, decimate, atlas, bake, seams (when solved), quality
 };
 
 // Fills (outer), extracts or carves, keeps components, decimates, sizes the box and bakes. Throws
@@ -69,7 +69,7 @@ struct VolumeBake {
 VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBakeOptions& opt, const std::string& source);
 
 struct PatchBakeOptions {
-    double max_error = 0;               // the tessellation's chordal error; 0: 0.1% of the control points' bounding-box diagonal
+    double max_error = 0;   // the tessellation's chordal error; 0: 0.1% of the control points' bounding-box diagonal
     std::optional<double> join_blend;   // world units the curvature is blended over across smooth joins; none: half the pattern size
     BakeParams bake;
 };
@@ -78,9 +78,9 @@ struct PatchesBake {
     PatchTopology topology;
     PatchMesh mesh;
     double max_error = 0, join_blend = 0;   // as used
-    Box box, surface;                       // the mapping's box; the tessellation's bounds
+    Box box, surface;   // the mapping's box; the tessellation's bounds
     BakeResult bake;
-    std::map<std::string, double> seconds;  // joins, tessellate, atlas, bake, seams (when solved), quality
+    std::map<std::string, double> seconds;   // joins, tessellate, atlas, bake, seams (when solved), quality
 };
 
 // Orients and joins the patches (reorienting `patches` where they disagree), tessellates them
@@ -88,4 +88,4 @@ struct PatchesBake {
 // control point is the same point or the atlas cannot fit.
 PatchesBake bake_bezier(std::vector<BezierPatch>& patches, const Image& pattern, const PatchBakeOptions& opt, const std::string& source);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -19,8 +19,11 @@ namespace {
 // The pages' texels numbered in one range (page after page, row-major).
 struct PageGrid {
     std::vector<std::array<int, 2>> size;   // per page: width, height
-    std::vector<std::uint32_t> offset;      // per page: its first texel's id; then the total
-    std::uint32_t id(int page, int x, int y) const { return offset[std::size_t(page)] + std::uint32_t(y) * std::uint32_t(size[std::size_t(page)][0]) + std::uint32_t(x); }
+    std::vector<std::uint32_t> offset;   // per page: its first texel's id; then the total
+    std::uint32_t id(int page, int x, int y) const
+    {
+        return offset[std::size_t(page)] + std::uint32_t(y) * std::uint32_t(size[std::size_t(page)][0]) + std::uint32_t(x);
+    }
     std::size_t page_of(std::uint32_t t) const { return std::size_t(std::upper_bound(offset.begin(), offset.end(), t) - offset.begin() - 1); }
 };
 
@@ -62,7 +65,7 @@ void cell_crossings(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, std::v
 struct Rows {
     std::vector<std::uint32_t> end;   // terms of row r: [end[r - 1], end[r])
     std::vector<Term> terms;
-    std::vector<float> weight;        // per row and channel: the squared slope of the sRGB encoding at the row's colour (1: linear light)
+    std::vector<float> weight;   // per row and channel: the squared slope of the sRGB encoding at the row's colour (1: linear light)
 };
 
 // An edge's rows: the integral along the edge of (A's lookup - B's)^2 by quadrature: between the
@@ -92,10 +95,14 @@ void edge_rows(const SeamEdge& e, const PageGrid& g, Rows& out)
             std::sort(row.begin(), row.end(), [](const Term& p, const Term& q) { return p.texel < q.texel; });
             const std::size_t start = out.terms.size();
             for (const Term& t : row) {
-                if (out.terms.size() > start && out.terms.back().texel == t.texel) out.terms.back().coef += t.coef;
-                else out.terms.push_back(t);
+                if (out.terms.size() > start && out.terms.back().texel == t.texel)
+                    out.terms.back().coef += t.coef;
+                else
+                    out.terms.push_back(t);
             }
-            out.terms.erase(std::remove_if(out.terms.begin() + std::ptrdiff_t(start), out.terms.end(), [&](const Term& t) { return std::abs(t.coef) < 1e-9f * w; }), out.terms.end());
+            out.terms.erase(
+                std::remove_if(out.terms.begin() + std::ptrdiff_t(start), out.terms.end(), [&](const Term& t) { return std::abs(t.coef) < 1e-9f * w; }),
+                out.terms.end());
             if (out.terms.size() > start) out.end.push_back(std::uint32_t(out.terms.size()));
         }
     }
@@ -132,7 +139,8 @@ PageGrid page_grid(const std::vector<Image>& pages)
     g.offset.push_back(0);
     for (const Image& p : pages) {
         g.size.push_back({p.width, p.height});
-        HOMOTEX_CHECK(std::uint64_t(g.offset.back()) + std::uint64_t(p.width) * std::uint64_t(p.height) < (std::uint64_t(1) << 32), "solve_seams: pages past 2^32 texels");
+        HOMOTEX_CHECK(std::uint64_t(g.offset.back()) + std::uint64_t(p.width) * std::uint64_t(p.height) < (std::uint64_t(1) << 32),
+                      "solve_seams: pages past 2^32 texels");
         g.offset.push_back(g.offset.back() + std::uint32_t(p.width) * std::uint32_t(p.height));
     }
     return g;
@@ -235,7 +243,7 @@ struct NormalEquations {
     const std::vector<Rows>& rows;
     const EdgeColours& colours;
     const std::vector<float>& data;   // per unknown: D's entry
-    std::vector<float> diag;          // per unknown and channel: the matrix's diagonal
+    std::vector<float> diag;   // per unknown and channel: the matrix's diagonal
 
     NormalEquations(const std::vector<Rows>& r, const EdgeColours& ec, const std::vector<float>& d) : rows(r), colours(ec), data(d), diag(d.size() * C)
     {
@@ -248,7 +256,8 @@ struct NormalEquations {
             std::uint32_t k0 = 0;
             for (std::size_t r = 0; r < er.end.size(); ++r) {
                 for (std::uint32_t k = k0; k < er.end[r]; ++k)
-                    for (int c = 0; c < C; ++c) diag[std::size_t(er.terms[k].texel) * C + std::size_t(c)] += er.terms[k].coef * er.terms[k].coef * er.weight[r * C + std::size_t(c)];
+                    for (int c = 0; c < C; ++c)
+                        diag[std::size_t(er.terms[k].texel) * C + std::size_t(c)] += er.terms[k].coef * er.terms[k].coef * er.weight[r * C + std::size_t(c)];
                 k0 = er.end[r];
             }
         });
@@ -399,7 +408,7 @@ SeamSolveStats solve(const std::vector<SeamEdge>& edges, const Atlas& atlas, std
     st.changed = long(std::count(moved.begin(), moved.end(), 1));
     return st;
 }
-}  // namespace
+}   // namespace
 
 SeamSolveStats solve_seams(const Mesh& m, const Atlas& atlas, std::vector<Image>& pages, const Box* grid, const SeamSolveOptions& opt)
 {
@@ -409,13 +418,13 @@ SeamSolveStats solve_seams(const Mesh& m, const Atlas& atlas, std::vector<Image>
     const int channels = pages[0].channels;
     for (const Image& p : pages) HOMOTEX_CHECK(p.channels == channels, "solve_seams: pages with different channel counts");
     switch (channels) {
-        case 1: return solve<1>(edges, atlas, pages, opt);
-        case 2: return solve<2>(edges, atlas, pages, opt);
-        case 3: return solve<3>(edges, atlas, pages, opt);
-        case 4: return solve<4>(edges, atlas, pages, opt);
-        default: HOMOTEX_CHECK(false, "solve_seams: pages with " + std::to_string(channels) + " channels");
+    case 1: return solve<1>(edges, atlas, pages, opt);
+    case 2: return solve<2>(edges, atlas, pages, opt);
+    case 3: return solve<3>(edges, atlas, pages, opt);
+    case 4: return solve<4>(edges, atlas, pages, opt);
+    default: HOMOTEX_CHECK(false, "solve_seams: pages with " + std::to_string(channels) + " channels");
     }
     return {};
 }
 
-}  // namespace homotex
+}   // namespace homotex

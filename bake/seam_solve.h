@@ -18,18 +18,18 @@ struct SeamSolveOptions {
     // length): small, so the seams close; not zero, so every texel is held. A texel no chart
     // owns (read only where the gutter is narrower than a texel) weighs unowned_weight times as much.
     double data_weight = 1e-4, unowned_weight = 0.1;
-    int iterations = 8;               // conjugate-gradient steps per solve
-    int bound_rounds = 2;             // solves: the first, then with the texels it took out of [0, 1] held at the bound
-    double bound_slack = 1e-4;        // how far past a bound counts (linear light)
+    int iterations = 8;   // conjugate-gradient steps per solve
+    int bound_rounds = 2;   // solves: the first, then with the texels it took out of [0, 1] held at the bound
+    double bound_slack = 1e-4;   // how far past a bound counts (linear light)
 };
 
 struct SeamSolveStats {
-    long seam_edges = 0;                 // edges in the energy (chart borders and cracks, rims left out)
-    long rows = 0;                       // quadrature points of the seam integral
-    long texels = 0;                     // page texels the rows read (the unknowns)
-    long changed = 0;                    // of them, those whose value changed
-    long held = 0;                       // texel channels held at a bound of [0, 1]
-    int rounds = 0;                      // solves (the first, then one per round of holding)
+    long seam_edges = 0;   // edges in the energy (chart borders and cracks, rims left out)
+    long rows = 0;   // quadrature points of the seam integral
+    long texels = 0;   // page texels the rows read (the unknowns)
+    long changed = 0;   // of them, those whose value changed
+    long held = 0;   // texel channels held at a bound of [0, 1]
+    int rounds = 0;   // solves (the first, then one per round of holding)
 };
 
 // For each channel in linear light (the pages are sRGB, which viewers decode before they filter;
@@ -51,4 +51,4 @@ struct SeamSolveStats {
 // in order, so the result is the same at any thread count.
 SeamSolveStats solve_seams(const Mesh& m, const Atlas& atlas, std::vector<Image>& pages, const Box* grid, const SeamSolveOptions& opt = {});
 
-}  // namespace homotex
+}   // namespace homotex

@@ -58,7 +58,7 @@ struct Evaluated {
     const SurfaceFrame* frame = nullptr;   // ... or this one (the evaluator's, as the sample) ...
     const SurfaceFrame* plane = nullptr;   // ... or this one (the triangle's plane) moved to P
     bool planar = false;   // mapped with the triangle's own plane
-    double moved2 = 0;     // squared world units from the triangle's point to the frame's
+    double moved2 = 0;   // squared world units from the triangle's point to the frame's
     const SurfaceFrame* given() const { return frame ? frame : plane; }
     SurfaceFrame made(Inside inside) const
     {
@@ -227,8 +227,10 @@ TexelBakeResult bake_with(const Atlas& atlas, const Image& pattern, const TexelB
                 for (std::size_t l = 0; l < n; ++l) {
                     const Pending& p = pending[l];
                     const Evaluated& e = evaluated[l];
-                    if (e.planar) ++o.planar;
-                    else if (p.dist == 0) o.max_move2 = std::max(o.max_move2, e.moved2);   // (a gutter texel's point is extrapolated off the surface)
+                    if (e.planar)
+                        ++o.planar;
+                    else if (p.dist == 0)
+                        o.max_move2 = std::max(o.max_move2, e.moved2);   // (a gutter texel's point is extrapolated off the surface)
                     const Color col = lanes ? sample_pattern(pattern, uv[l][0], uv[l][1]) : shade_frame(e.made(inside), opt.map, pattern);
                     if (!e.planar && p.dist == 0 && opt.scale_every > 0 && picked(c.page, p.x, p.y, opt.scale_every))
                         if (auto sc = measure_scale(frame_at, e.made(inside), opt.map, step)) o.scale.push_back(*sc);
@@ -318,10 +320,10 @@ struct LevelSetEvaluator {
     struct Lane {
         double b[3];
         double dist;
-        std::size_t tri;    // in the chart's list
+        std::size_t tri;   // in the chart's list
         std::size_t slot;   // in X, q: the projected texels' (no_slot for caps)
-        int face;           // a cap texel's grid face (faces[face]), else -1
-        Vec3 X;             // the texel's point on its triangle
+        int face;   // a cap texel's grid face (faces[face]), else -1
+        Vec3 X;   // the texel's point on its triangle
     };
     static constexpr std::size_t no_slot = std::size_t(-1);
 
@@ -332,14 +334,13 @@ struct LevelSetEvaluator {
     ProjectOptions near_surface;
     std::vector<Triangle> triangles;   // the chart's
     std::array<Lane, batch> lanes;
-    std::array<Vec3, batch> X;                     // the projected texels' points on their triangles
+    std::array<Vec3, batch> X;   // the projected texels' points on their triangles
     std::array<const ProjectOptions*, batch> po;   // and how far they may move (all: near_surface)
     std::array<std::optional<SurfaceSample>, batch> q;   // the batch's samples (kept: not made anew for every batch)
     std::array<std::optional<SurfaceFrame>, batch> made;   // and frames, where a texel has no sample
     std::size_t n = 0, projected = 0;
 
-    LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o)
-        : m(mesh), surface(ls), opt(o)
+    LevelSetEvaluator(const Mesh& mesh, const LevelSet& ls, const TexelBakeOptions& o) : m(mesh), surface(ls), opt(o)
     {
         for (int f = 0; f < 6; ++f) faces[std::size_t(f)] = face_frame(f);
         po.fill(&near_surface);
@@ -421,10 +422,10 @@ struct PatchEvaluator {
     Vec3 P[3] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
     TrianglePlane plane{};
     Vec2 last = Vec2::Zero();   // the last texel's (u, v): where near() starts
-    Vec3 X = Vec3::Zero();      // the last texel's point on the triangle
-    std::optional<SurfaceFrame> made{};           // the last texel's frame
+    Vec3 X = Vec3::Zero();   // the last texel's point on the triangle
+    std::optional<SurfaceFrame> made{};   // the last texel's frame
     std::span<const std::uint32_t> triangles{};   // the chart's
-    std::uint32_t current = std::uint32_t(-1);  // the triangle P, q and plane are of
+    std::uint32_t current = std::uint32_t(-1);   // the triangle P, q and plane are of
 
     std::optional<SurfaceFrame> at(double u, double v) const
     {
@@ -470,17 +471,17 @@ struct PatchEvaluator {
     }
 };
 
-}  // namespace
+}   // namespace
 
 TexelBakeResult bake_texels(const Mesh& m, const Atlas& atlas, const LevelSet& surface, const Image& pattern, const TexelBakeOptions& opt)
 {
     return bake_with(atlas, pattern, opt, surface.inside, [&] { return LevelSetEvaluator(m, surface, opt); });
 }
 
-TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Atlas& atlas, const Image& pattern,
-                                  const TexelBakeOptions& opt)
+TexelBakeResult bake_patch_texels(const PatchMesh& pm, const std::vector<BezierPatch>& patches, const PatchTopology& topo, const Atlas& atlas,
+                                  const Image& pattern, const TexelBakeOptions& opt)
 {
     return bake_with(atlas, pattern, opt, Inside::greater, [&] { return PatchEvaluator{pm, patches, topo, opt}; });   // (patch frames come made)
 }
 
-}  // namespace homotex
+}   // namespace homotex

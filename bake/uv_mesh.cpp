@@ -60,7 +60,10 @@ std::vector<Mesh> atlas_meshes(const Mesh& m, const Atlas& atlas)
         bool operator==(const Key&) const = default;
     };
     struct Hash {
-        std::size_t operator()(const Key& k) const { return (std::size_t(k.v) * 0x9e3779b97f4a7c15ull) ^ (std::size_t(k.x) << 21) ^ k.y ^ (std::size_t(k.crease) << 56); }
+        std::size_t operator()(const Key& k) const
+        {
+            return (std::size_t(k.v) * 0x9e3779b97f4a7c15ull) ^ (std::size_t(k.x) << 21) ^ k.y ^ (std::size_t(k.crease) << 56);
+        }
     };
     std::vector<std::unordered_map<Key, std::uint32_t, Hash>> ids(parts.size());
     const bool normals = m.normals.size() == m.positions.size();
@@ -88,4 +91,4 @@ std::vector<Mesh> atlas_meshes(const Mesh& m, const Atlas& atlas)
     return parts;
 }
 
-}  // namespace homotex
+}   // namespace homotex

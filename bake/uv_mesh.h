@@ -17,8 +17,8 @@ namespace homotex {
 // within 30 degrees of its group's first face, in triangle order), and each group's corners take
 // its area-weighted mean. group[3 t + k]: corner k of triangle t's group (0: the vertex's normal);
 // normal[3 (3 t + k) ..]: that corner's normal where group > 0.
-constexpr double crease_cosine = 0.5;    // cos 60 degrees
-constexpr double cluster_cosine = 0.866; // cos 30 degrees
+constexpr double crease_cosine = 0.5;   // cos 60 degrees
+constexpr double cluster_cosine = 0.866;   // cos 30 degrees
 struct CreaseNormals {
     std::vector<std::uint8_t> group;
     std::vector<float> normal;
@@ -30,4 +30,4 @@ CreaseNormals crease_normals(const Mesh& m);
 // top row).
 std::vector<Mesh> atlas_meshes(const Mesh& m, const Atlas& atlas);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -38,8 +38,8 @@ int main(int argc, char** argv)
         const std::vector<double> d = texel_density_ratios(m, atlas);
         const auto [lo, hi] = std::minmax_element(d.begin(), d.end());
         std::printf("%s: %zu triangles, %zu charts, %zu page(s) (first %dx%d), utilization %.3f, seam edges %ld of %ld, density %.4f..%.4f, %.2f s\n",
-                    radius > 0 ? "conformal + unfolded" : "unfolded only", m.triangle_count(), atlas.charts.size(), atlas.pages.size(),
-                    atlas.pages[0][0], atlas.pages[0][1], surface_area(m) / (ao.texel_size * ao.texel_size) / texels, atlas.seam_edges,
-                    atlas.seam_edges + atlas.unfolded_edges, *lo, *hi, s);
+                    radius > 0 ? "conformal + unfolded" : "unfolded only", m.triangle_count(), atlas.charts.size(), atlas.pages.size(), atlas.pages[0][0],
+                    atlas.pages[0][1], surface_area(m) / (ao.texel_size * ao.texel_size) / texels, atlas.seam_edges, atlas.seam_edges + atlas.unfolded_edges,
+                    *lo, *hi, s);
     }
 }

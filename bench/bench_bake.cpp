@@ -35,8 +35,8 @@ int main(int argc, char** argv)
             for (const auto& [stage, s] : vb.seconds) best[stage] = run ? std::min(best[stage], s) : s;
         }
         if (threads == 1)
-            std::printf("%s: iso %g, %zu triangles, %zu charts, %zu page(s), texel %.4g\n", path.c_str(), vb.iso, vb.mesh.triangle_count(), vb.bake.atlas.charts.size(),
-                        vb.bake.atlas.pages.size(), vb.bake.stats.texel_size);
+            std::printf("%s: iso %g, %zu triangles, %zu charts, %zu page(s), texel %.4g\n", path.c_str(), vb.iso, vb.mesh.triangle_count(),
+                        vb.bake.atlas.charts.size(), vb.bake.atlas.pages.size(), vb.bake.stats.texel_size);
         const double n = double(vb.bake.texels.inside_texels + vb.bake.texels.gutter_texels);
         std::printf("%d thread%s:", threads, threads > 1 ? "s" : "");
         for (const auto& [stage, s] : best) std::printf(" %s %.2f", stage.c_str(), s);

@@ -53,8 +53,8 @@ int main(int argc, char** argv)
     ComponentReport cr;
     const Mesh m = filter_components(raw, parse_keep("largest"), &cr);
     const MeshAnalysis an = analyze_mesh(m, false);
-    std::printf("%s: carve %.1f mm deep at K = %d: fine grid %dx%dx%d, %ld field samples, %ld undecided by the field alone, %.2f s\n", path.c_str(), depth, K, st.dims[0],
-                st.dims[1], st.dims[2], st.samples, st.undecided_samples, carve_s);
+    std::printf("%s: carve %.1f mm deep at K = %d: fine grid %dx%dx%d, %ld field samples, %ld undecided by the field alone, %.2f s\n", path.c_str(), depth, K,
+                st.dims[0], st.dims[1], st.dims[2], st.samples, st.undecided_samples, carve_s);
     std::printf("%zu triangles in %zu components; the largest %zu triangles, closed and manifold: %s, genus %ld\n", raw.triangle_count(), cr.components,
                 m.triangle_count(), an.closed_manifold() ? "yes" : "no", an.genus);
     // The depth at every vertex against the pattern's: d(x) by the walk, p(x) as carved.
@@ -78,6 +78,6 @@ int main(int argc, char** argv)
     std::sort(e.begin(), e.end());
     const double half = 0.5 * f.min_spacing() / K;
     const auto within = std::count_if(e.begin(), e.end(), [&](double x) { return x <= half; });
-    std::printf("depth - %.1f p at %zu vertices: median %.3f, p99 %.3f, max %.3f mm; within half a fine voxel (%.3f mm): %zu, all but %zu\n", depth,
-                e.size(), e[e.size() / 2], e[e.size() * 99 / 100], e.back(), half, std::size_t(within), e.size() - std::size_t(within));
+    std::printf("depth - %.1f p at %zu vertices: median %.3f, p99 %.3f, max %.3f mm; within half a fine voxel (%.3f mm): %zu, all but %zu\n", depth, e.size(),
+                e[e.size() / 2], e[e.size() * 99 / 100], e.back(), half, std::size_t(within), e.size() - std::size_t(within));
 }

@@ -23,11 +23,8 @@
 using namespace homotex;
 
 namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0)
-{
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
+double seconds_since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+}   // namespace
 
 int main(int argc, char** argv)
 {
@@ -79,8 +76,8 @@ int main(int argc, char** argv)
             th += seconds_since(t0);
             points += 20 * long(batch);
         }
-        std::printf("1 thread, batches of %zu points 0.19 mm apart: value and gradient %.1f ns a point, with the Hessian %.1f ns (%g)\n", batch, tv / double(points) * 1e9,
-                    th / double(points) * 1e9, acc);
+        std::printf("1 thread, batches of %zu points 0.19 mm apart: value and gradient %.1f ns a point, with the Hessian %.1f ns (%g)\n", batch,
+                    tv / double(points) * 1e9, th / double(points) * 1e9, acc);
     }
 
     const int max_threads = tbb::info::default_concurrency();

@@ -33,7 +33,7 @@ using namespace homotex;
 
 namespace {
 double since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
-}  // namespace
+}   // namespace
 
 int main(int argc, char** argv)
 {
@@ -109,9 +109,8 @@ int main(int argc, char** argv)
             renderer.draw(rr);
             raster_s = std::min(raster_s, since(t0));
         }
-        std::printf("%d thread%s: %.0f pattern evaluations/s (%zu in %.4f s); ray-cast 512x512 %.3f s (%.0f rays/s, %ld hits), raster %.4f s (%.1fx)",
-                    threads, threads > 1 ? "s" : "", double(hits.size()) / pe, hits.size(), pe, ray_s, double(st.rays) / ray_s, st.hits, raster_s,
-                    ray_s / raster_s);
+        std::printf("%d thread%s: %.0f pattern evaluations/s (%zu in %.4f s); ray-cast 512x512 %.3f s (%.0f rays/s, %ld hits), raster %.4f s (%.1fx)", threads,
+                    threads > 1 ? "s" : "", double(hits.size()) / pe, hits.size(), pe, ray_s, double(st.rays) / ray_s, st.hits, raster_s, ray_s / raster_s);
         if (threads == all) std::printf("; the bake (%.2f s) pays back after %.0f frames", bake_s, std::ceil(bake_s / (ray_s - raster_s)));
         std::printf("\n");
     }

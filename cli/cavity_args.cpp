@@ -18,8 +18,7 @@ void CavityArgs::add_options(CLI::App* app)
 void CavityArgs::check() const
 {
     if (!given()) {
-        if (mode != "intensity" || depth != 0 || !range.empty() || supersample != 2)
-            throw InputError("--cavity", "the cavity options need --cavity IMG");
+        if (mode != "intensity" || depth != 0 || !range.empty() || supersample != 2) throw InputError("--cavity", "the cavity options need --cavity IMG");
         return;
     }
     const CavityMode m = parse_cavity_mode(mode);
@@ -47,4 +46,4 @@ CavitySpec CavityArgs::spec() const
 
 CavityParams CavityArgs::params(double iso, Inside inside, const VolumeStats& st) const { return cavity_params(spec(), iso, inside, st); }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

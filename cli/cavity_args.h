@@ -27,4 +27,4 @@ struct CavityArgs {
     CavityParams params(double iso, Inside inside, const VolumeStats& stats) const;
 };
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

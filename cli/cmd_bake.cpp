@@ -56,8 +56,10 @@ Image read_pattern(const BakeArgs& a, EdgeMismatch& em)
             pattern = reconcile_edges(pattern);
             std::printf("%s: bottom row and left column differed by up to %.3g (mean %.3g); reconciled (--fix-edges)\n", a.pattern.c_str(), em.max, em.mean);
         } else {
-            std::fprintf(stderr, "homotex: warning: %s: bottom row and left column differ by up to %.3g (mean %.3g, of 1); the box edges will show it; --fix-edges reconciles them\n",
-                         a.pattern.c_str(), em.max, em.mean);
+            std::fprintf(
+                stderr,
+                "homotex: warning: %s: bottom row and left column differ by up to %.3g (mean %.3g, of 1); the box edges will show it; --fix-edges reconciles them\n",
+                a.pattern.c_str(), em.max, em.mean);
         }
     }
     return pattern;
@@ -147,7 +149,8 @@ SizeVerdict size_verdict(const BakeResult& br, MappingKind kind, const PatternSm
     if (kind != MappingKind::homotopy)
         v.cause = std::string(mapping_name(kind)) + " is a baseline that does not keep the size; --mapping homotopy does";
     else if (smoothing && !smoothing->automatic)
-        v.cause = "--pattern-smooth " + format_number(smoothing->choice.sigma) + " may leave the scanner's noise in the mapping's normal; --pattern-smooth auto measures the width";
+        v.cause = "--pattern-smooth " + format_number(smoothing->choice.sigma) +
+            " may leave the scanner's noise in the mapping's normal; --pattern-smooth auto measures the width";
     else if (smoothing)
         v.cause = "no smoothing width held the bounds: the surface is folded or thin at the scale of the pattern (a brain's sulci, a label map's thin parts; "
                   "docs/mapping.md, \"Where the size cannot hold\"); a smaller --pattern-size follows the folds more closely";
@@ -197,13 +200,10 @@ void report_bake(nlohmann::ordered_json& r, const BakeResult& br, const SizeVerd
         return nlohmann::ordered_json{{"edges", f.edges}, {"samples", f.samples}, {"median", f.median}, {"p99", f.p99}, {"max", f.max}};
     };
     const SeamSolveStats& ss = br.stats.seam_solve;
-    r["seam_solve"] = {{"solved", ss.seam_edges > 0},
-                       {"seam_edges", ss.seam_edges},
-                       {"rows", ss.rows},
-                       {"texels", ss.texels},
-                       {"changed", ss.changed},
-                       {"held_at_bounds", ss.held},
-                       {"rounds", ss.rounds}};
+    r["seam_solve"] = {
+        {"solved", ss.seam_edges > 0}, {"seam_edges", ss.seam_edges}, {"rows", ss.rows},     {"texels", ss.texels},
+        {"changed", ss.changed},       {"held_at_bounds", ss.held},   {"rounds", ss.rounds},
+    };
     r["seam_error_8bit"] = {{"edges", br.stats.seams.edges},
                             {"rim_edges_left_out", br.stats.seams.rim_edges},
                             {"samples", br.stats.seams.samples},
@@ -215,12 +215,14 @@ void report_bake(nlohmann::ordered_json& r, const BakeResult& br, const SizeVerd
                             {"mip_1", seam_figures(br.stats.seams.levels[1])},
                             {"mip_2", seam_figures(br.stats.seams.levels[2])}};
     const ScaleStats& s = br.stats.scale;
-    r["scale"] = {{"samples", s.count},
-                  {"area_p5", s.area_p5},
-                  {"area_median", s.area_median},
-                  {"area_p95", s.area_p95},
-                  {"anisotropy_median", s.aniso_median},
-                  {"anisotropy_p95", s.aniso_p95}};
+    r["scale"] = {
+        {"samples", s.count},
+        {"area_p5", s.area_p5},
+        {"area_median", s.area_median},
+        {"area_p95", s.area_p95},
+        {"anisotropy_median", s.aniso_median},
+        {"anisotropy_p95", s.aniso_p95},
+    };
     const SizeBounds b;
     r["size"] = {{"preserved", size.held},
                  {"bounds", {{"area_p5_min", b.p5_min}, {"area_median_tolerance", b.median_tolerance}, {"area_p95_max", b.p95_max}}},
@@ -250,28 +252,30 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
     for (std::size_t i = 0; i < br.atlas.pages.size(); ++i) std::printf("%s%dx%d", i ? ", " : "", br.atlas.pages[i][0], br.atlas.pages[i][1]);
     std::printf("), %zu charts, utilization %.3f, texel %.4g %s (%.1f per pattern instance)\n", br.atlas.charts.size(), br.stats.utilization,
                 br.stats.texel_size, units == "unknown" ? "world units (mm assumed)" : units.c_str(), a.pattern_size / br.stats.texel_size);
-    std::printf("seams: median %.2f, p99 %.2f of 255 over %ld edges%s, p99 %.2f and %.2f at mip levels 1 and 2; scale: area %.3f / %.3f / %.3f (p5/median/p95), "
-                "anisotropy %.3f median\n",
-                br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges,
-                br.stats.seams.rim_edges ? (" (" + std::to_string(br.stats.seams.rim_edges) + " on the caps' rims left out)").c_str() : "",
-                br.stats.seams.levels[1].p99, br.stats.seams.levels[2].p99,
-                br.stats.scale.area_p5, br.stats.scale.area_median,
-                br.stats.scale.area_p95, br.stats.scale.aniso_median);
-    if (size.held) std::printf("size preserved: %s\n", size.figures.c_str());
-    else std::fprintf(stderr, "homotex: warning: the pattern's size is not preserved: %s; %s\n", size.figures.c_str(), size.cause.c_str());
+    std::printf(
+        "seams: median %.2f, p99 %.2f of 255 over %ld edges%s, p99 %.2f and %.2f at mip levels 1 and 2; scale: area %.3f / %.3f / %.3f (p5/median/p95), "
+        "anisotropy %.3f median\n",
+        br.stats.seams.median, br.stats.seams.p99, br.stats.seams.edges,
+        br.stats.seams.rim_edges ? (" (" + std::to_string(br.stats.seams.rim_edges) + " on the caps' rims left out)").c_str() : "",
+        br.stats.seams.levels[1].p99, br.stats.seams.levels[2].p99, br.stats.scale.area_p5, br.stats.scale.area_median, br.stats.scale.area_p95,
+        br.stats.scale.aniso_median);
+    if (size.held)
+        std::printf("size preserved: %s\n", size.figures.c_str());
+    else
+        std::fprintf(stderr, "homotex: warning: the pattern's size is not preserved: %s; %s\n", size.figures.c_str(), size.cause.c_str());
     char seams[32] = "";
     if (seconds.count("seams")) std::snprintf(seams, sizeof seams, ", seams %.2f", seconds["seams"]);
-    std::printf("wrote %s in %.2f s (%s %.2f, %s %.2f, atlas %.2f, bake %.2f%s) on %d thread%s\n", a.out.c_str(), seconds["total"], stages[0], seconds[stages[0]],
-                stages[1], seconds[stages[1]], seconds["atlas"], seconds["bake"], seams, threads, threads > 1 ? "s" : "");
+    std::printf("wrote %s in %.2f s (%s %.2f, %s %.2f, atlas %.2f, bake %.2f%s) on %d thread%s\n", a.out.c_str(), seconds["total"], stages[0],
+                seconds[stages[0]], stages[1], seconds[stages[1]], seconds["atlas"], seconds["bake"], seams, threads, threads > 1 ? "s" : "");
 }
-
 
 // homotex bake PATCHES.bpt: orient and join the patches, tessellate them to --max-error, bake the
 // texels at their true (u, v), export (bake_bezier). Volume options are refused by name.
 void bake_bezier_file(const BakeArgs& a, const CLI::App& sub, const Stopwatch& clock, MappingKind kind, GltfOptions g, int threads)
 {
-    for (const char* o : {"--iso", "--inside", "--outer", "--surfaces", "--keep", "--max-triangles", "--pattern-smooth", "--cavity", "--cavity-mode", "--cavity-depth",
-                          "--cavity-range", "--supersample", "--extract-supersample", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-header"})
+    for (const char* o :
+         {"--iso", "--inside", "--outer", "--surfaces", "--keep", "--max-triangles", "--pattern-smooth", "--cavity", "--cavity-mode", "--cavity-depth",
+          "--cavity-range", "--supersample", "--extract-supersample", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-header"})
         if (sub.count(o)) throw InputError(a.in.path, std::string(o) + " applies to volumes, not to Bezier patches");
     Stopwatch read;
     EdgeMismatch em;
@@ -322,20 +326,14 @@ void bake_bezier_file(const BakeArgs& a, const CLI::App& sub, const Stopwatch& c
             if (j.max_angle <= topo.crease_angle) smooth_max = std::max(smooth_max, j.max_angle);
         nlohmann::ordered_json flipped = nlohmann::ordered_json::array();
         for (int f : topo.flipped) flipped.push_back(f + 1);
-        r["patches"] = {{"components", topo.components},
-                        {"joins", topo.joins.size()},
-                        {"smooth_joins_max_angle_deg", smooth_max},
-                        {"creases", cr},
-                        {"poles", topo.poles.size()},
-                        {"open_sides", topo.open.size()},
-                        {"unorientable_joins", topo.unorientable},
-                        {"flipped", flipped}};
-        r["mesh"] = {{"triangles", pm.mesh.triangle_count()},
-                     {"vertices", pm.mesh.vertex_count()},
-                     {"exported_vertices", exported},
-                     {"chordal_error", pm.max_error},
-                     {"boundary_edges", an.boundary_edges},
-                     {"area", an.area}};
+        r["patches"] = {
+            {"components", topo.components}, {"joins", topo.joins.size()},     {"smooth_joins_max_angle_deg", smooth_max}, {"creases", cr},
+            {"poles", topo.poles.size()},    {"open_sides", topo.open.size()}, {"unorientable_joins", topo.unorientable},  {"flipped", flipped},
+        };
+        r["mesh"] = {
+            {"triangles", pm.mesh.triangle_count()}, {"vertices", pm.mesh.vertex_count()},  {"exported_vertices", exported},
+            {"chordal_error", pm.max_error},         {"boundary_edges", an.boundary_edges}, {"area", an.area},
+        };
         report_bake(r, br, size);
         write_report(a.report, r, seconds);
     }
@@ -344,11 +342,12 @@ void bake_bezier_file(const BakeArgs& a, const CLI::App& sub, const Stopwatch& c
                 pm.mesh.triangle_count(), pm.max_error);
     for (std::size_t c : creases) {
         const PatchJoin& j = topo.joins[c];
-        std::printf("crease: patches %d and %d meet with only C0 continuity (normals differ by up to %.2f degrees); the pattern has a seam there\n", j.a.patch + 1,
-                    j.b.patch + 1, j.max_angle);
+        std::printf("crease: patches %d and %d meet with only C0 continuity (normals differ by up to %.2f degrees); the pattern has a seam there\n",
+                    j.a.patch + 1, j.b.patch + 1, j.max_angle);
     }
     if (topo.unorientable)
-        std::fprintf(stderr, "homotex: warning: %s: %d joins run the same way on both sides even after reorienting (a one-sided set of patches); they are left open\n",
+        std::fprintf(stderr,
+                     "homotex: warning: %s: %d joins run the same way on both sides even after reorienting (a one-sided set of patches); they are left open\n",
                      a.in.path.c_str(), topo.unorientable);
     print_bake(a, br, units, seconds, threads, {"tessellate", "joins"}, size);
 }
@@ -372,7 +371,7 @@ void check_bake_args(const BakeArgs& a, const CLI::App& sub)
     if (a.join_blend && !ends_with_ci(a.in.path, ".bpt")) throw InputError(a.in.path, "--join-blend applies to Bezier patches (.bpt), not to volumes");
     a.cavity.check();
     parse_inside(a.inside);   // validates
-    parse_keep(a.keep);       // validates
+    parse_keep(a.keep);   // validates
 }
 
 // The pipeline's options from the command line (the cavity image read already, or empty).
@@ -429,8 +428,10 @@ nlohmann::ordered_json volume_params(const BakeArgs& a, const VolumeBake& vb, Ma
     if (a.cavity.given()) {
         params["cavity"] = a.cavity.image;
         params["cavity_mode"] = a.cavity.mode;
-        if (a.cavity.mode == "depth") params["cavity_depth"] = a.cavity.depth;
-        else params["cavity_range"] = {vb.cavity.lo, vb.cavity.hi};
+        if (a.cavity.mode == "depth")
+            params["cavity_depth"] = a.cavity.depth;
+        else
+            params["cavity_range"] = {vb.cavity.lo, vb.cavity.hi};
         params["supersample"] = a.cavity.supersample;
     }
     params["box"] = {{"lo", vec(vb.box.box.lo)}, {"hi", vec(vb.box.box.hi)}};
@@ -480,8 +481,8 @@ void bake_volume_file(const BakeArgs& a, const Stopwatch& clock, MappingKind kin
     if (!a.report.empty()) {
         const MeshAnalysis an = analyze_mesh(mesh, false);
         nlohmann::ordered_json r;
-        report_start(r, a, {{"volume", a.in.path}, {"dims", {input.nx, input.ny, input.nz}}, {"spacing", vec(input.spacing)}, {"units", input.units}}, pattern, em,
-                     params, threads);
+        report_start(r, a, {{"volume", a.in.path}, {"dims", {input.nx, input.ny, input.nz}}, {"spacing", vec(input.spacing)}, {"units", input.units}}, pattern,
+                     em, params, threads);
         r["mesh"] = {{"filled_samples", vb.fill.filled},
                      {"air_level", vb.fill.air_level},
                      {"extracted_triangles", vb.extracted},
@@ -503,13 +504,13 @@ void bake_volume_file(const BakeArgs& a, const Stopwatch& clock, MappingKind kin
         report_bake(r, br, size);
         write_report(a.report, r, seconds);
     }
-    std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a.in.path.c_str(), iso_label(iso, bool(a.iso), st).c_str(), vb.extracted, vb.components.kept,
-                vb.components.components, mesh.triangle_count());
+    std::printf("%s: %s, %zu triangles extracted, %zu kept of %zu components, %zu after decimation\n", a.in.path.c_str(),
+                iso_label(iso, bool(a.iso), st).c_str(), vb.extracted, vb.components.kept, vb.components.components, mesh.triangle_count());
     if (!a.cavity.given()) std::printf("%s\n", supersample_rule.c_str());
     std::printf("%s\n", smoothing.describe(units).c_str());
     print_bake(a, br, units, seconds, threads, {"extract", "decimate"}, size);
 }
-}  // namespace
+}   // namespace
 
 void add_bake(CLI::App& app)
 {
@@ -525,22 +526,34 @@ void add_bake(CLI::App& app)
     a->extract_supersample.add_options(sub);
     sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
     sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
-    sub->add_option("--max-error", a->max_error, "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel); for .bpt the chordal error of the tessellation (default: 0.1% of the control points' bounding-box diagonal)");
-    sub->add_option("--texel-size", a->texel_size, "World units per texel (default: the size that fills one --max-texture page, between 64 texels per pattern instance and one texel per pattern pixel; raised with a warning past 4 pages)");
+    sub->add_option(
+        "--max-error", a->max_error,
+        "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel); for .bpt the chordal error of the tessellation (default: 0.1% of the control points' bounding-box diagonal)");
+    sub->add_option(
+        "--texel-size", a->texel_size,
+        "World units per texel (default: the size that fills one --max-texture page, between 64 texels per pattern instance and one texel per pattern pixel; raised with a warning past 4 pages)");
     sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
     sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
-    sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width at which the pattern keeps its size")->capture_default_str();
+    sub->add_option(
+           "--pattern-smooth", a->smooth,
+           "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width at which the pattern keeps its size")
+        ->capture_default_str();
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (docs/mapping.md §6)");
     sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
     sub->add_flag("--jpeg", a->jpeg, "Store the atlas as JPEG instead of PNG");
     sub->add_option("--copyright", a->copyright, "The asset's copyright notice (glTF asset.copyright)");
-    sub->add_flag("--center", a->center, "Put the centre of the surface's bounding box at glTF's origin (the offset is recorded in asset.extras.world_to_gltf.origin)");
-    sub->add_flag("--no-seam-solve", a->no_seam_solve, "Keep the evaluated texels as they are: no seam solve (by default the texels bilinear lookups read along the seams are moved so both sides agree: docs/bake.md, \"Seams\")");
+    sub->add_flag("--center", a->center,
+                  "Put the centre of the surface's bounding box at glTF's origin (the offset is recorded in asset.extras.world_to_gltf.origin)");
+    sub->add_flag(
+        "--no-seam-solve", a->no_seam_solve,
+        "Keep the evaluated texels as they are: no seam solve (by default the texels bilinear lookups read along the seams are moved so both sides agree: docs/bake.md, \"Seams\")");
     sub->add_option("--up", a->up, "The scanner axis that becomes glTF +Y (+x, -x, +y, -y, +z, -z)")->capture_default_str();
     sub->add_option("--units", a->units, "The input's units, overriding a volume file's: mm, cm, m, um or in (.bpt files have none: mm unless given)");
     sub->add_option("--camera", a->camera, "Add a camera: eye=x,y,z:target=x,y,z[:up=x,y,z][:fov=deg] (world units)");
-    sub->add_option("--join-blend", a->join_blend, "Bezier patches: world units over which the curvature the mapping sees is blended across smooth joins, so the pattern does not step there (default: half the pattern size; 0: none)");
+    sub->add_option(
+        "--join-blend", a->join_blend,
+        "Bezier patches: world units over which the curvature the mapping sees is blended across smooth joins, so the pattern does not step there (default: half the pattern size; 0: none)");
     a->cavity.add_options(sub);
     sub->add_option("--report", a->report, "Write the bake report (JSON) here");
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
@@ -555,9 +568,11 @@ void add_bake(CLI::App& app)
         if (!a->camera.empty()) g.camera = parse_camera(a->camera);
         const int threads = a->threads ? a->threads : tbb::info::default_concurrency();
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-        if (ends_with_ci(a->in.path, ".bpt")) bake_bezier_file(*a, *sub, clock, kind, g, threads);
-        else bake_volume_file(*a, clock, kind, g, threads);
+        if (ends_with_ci(a->in.path, ".bpt"))
+            bake_bezier_file(*a, *sub, clock, kind, g, threads);
+        else
+            bake_volume_file(*a, clock, kind, g, threads);
     });
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

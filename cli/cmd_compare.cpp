@@ -14,7 +14,7 @@ struct CompareArgs {
     std::string a, b, out;
     int radius = 1;
 };
-}  // namespace
+}   // namespace
 
 void add_compare(CLI::App& app)
 {
@@ -37,4 +37,4 @@ void add_compare(CLI::App& app)
     });
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

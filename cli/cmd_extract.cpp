@@ -31,7 +31,7 @@ struct ExtractArgs {
     SupersampleOption supersample;
     int threads = 0;
 };
-}  // namespace
+}   // namespace
 
 void add_extract(CLI::App& app)
 {
@@ -87,8 +87,8 @@ void add_extract(CLI::App& app)
         }
         ComponentReport cr;
         mesh = filter_components(mesh, keep, &cr);
-        std::printf("%s: %s, %zu components, kept %zu (%zu triangles dropped); Marching Cubes %.2f s on %d thread%s\n", a->in.path.c_str(), iso_label(iso, bool(a->iso), st).c_str(),
-                    cr.components, cr.kept, cr.triangles_dropped, t_mc, threads, threads > 1 ? "s" : "");
+        std::printf("%s: %s, %zu components, kept %zu (%zu triangles dropped); Marching Cubes %.2f s on %d thread%s\n", a->in.path.c_str(),
+                    iso_label(iso, bool(a->iso), st).c_str(), cr.components, cr.kept, cr.triangles_dropped, t_mc, threads, threads > 1 ? "s" : "");
         std::printf("%s\n", describe(sc, !a->supersample.given(), v.spacing.minCoeff()).c_str());
         if (a->max_triangles || a->ratio > 0) {
             DecimateOptions d;
@@ -100,9 +100,9 @@ void add_extract(CLI::App& app)
             DecimateReport dr;
             mesh = decimate(mesh, ls, d, &dr);
             dbar.finish();
-            std::printf("decimated %zu -> %zu triangles in %.2f s%s; distance to the level set: max %.4g, mean %.4g %s (%zu samples)\n",
-                        dr.triangles_before, dr.triangles_after, dbar.seconds(), dr.reached_target ? "" : " (the error bound stopped it before the target)",
-                        dr.error.max, dr.error.mean, v.units == "unknown" ? "world units" : v.units.c_str(), dr.error.samples);
+            std::printf("decimated %zu -> %zu triangles in %.2f s%s; distance to the level set: max %.4g, mean %.4g %s (%zu samples)\n", dr.triangles_before,
+                        dr.triangles_after, dbar.seconds(), dr.reached_target ? "" : " (the error bound stopped it before the target)", dr.error.max,
+                        dr.error.mean, v.units == "unknown" ? "world units" : v.units.c_str(), dr.error.samples);
         }
         const MeshAnalysis an = analyze_mesh(mesh, a->self_intersections);
         std::printf("%s\n", describe(an).c_str());
@@ -120,4 +120,4 @@ void add_extract(CLI::App& app)
     });
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

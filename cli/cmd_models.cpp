@@ -17,21 +17,27 @@ struct ModelArgs {
     int size = 0;
     std::uint64_t seed = 1;
 };
-}  // namespace
+}   // namespace
 
 void add_models(CLI::App& app)
 {
     auto a = std::make_shared<ModelArgs>();
-    CLI::App* sub = app.add_subcommand("models", "Write a generated volume (ball torus genus2 dipole noise ct-head dose teapot-volume) or pattern (checker ramp skin waves)");
+    CLI::App* sub = app.add_subcommand(
+        "models", "Write a generated volume (ball torus genus2 dipole noise ct-head dose teapot-volume) or pattern (checker ramp skin waves)");
     sub->add_option("name", a->name, "ball, torus, genus2, dipole, noise, ct-head, dose, teapot-volume, checker, ramp, skin or waves")->required();
     sub->add_option("-o,--output", a->out, "Output: .nii/.nii.gz/.nrrd for volumes, an image (.png, .tif, .exr) for patterns")->required();
-    sub->add_option("--size", a->size, "Samples per axis (volumes; default 101, noise 64, ct-head 160, dose 100 along x, teapot-volume 128 along its longest side) or pixels per side (patterns; default 512)");
+    sub->add_option(
+        "--size", a->size,
+        "Samples per axis (volumes; default 101, noise 64, ct-head 160, dose 100 along x, teapot-volume 128 along its longest side) or pixels per side (patterns; default 512)");
     sub->add_option("--seed", a->seed, "Seed for noise and skin")->capture_default_str();
     sub->callback([a] {
         auto write_volume = [&](const Volume& v) {
-            if (ends_with_ci(a->out, ".nrrd")) write_nrrd(a->out, v, true);
-            else if (ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz")) write_nifti(a->out, v);
-            else throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
+            if (ends_with_ci(a->out, ".nrrd"))
+                write_nrrd(a->out, v, true);
+            else if (ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz"))
+                write_nifti(a->out, v);
+            else
+                throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
         };
         if (a->name == "teapot-volume") {
             const int n = a->size ? a->size : 128;
@@ -45,13 +51,14 @@ void add_models(CLI::App& app)
             write_volume(v);
             std::printf("%s: the Utah teapot (models/teapot.bpt) as signed distance, positive inside; %dx%dx%d samples at %.5g (the patches' units); iso 0\n",
                         a->out.c_str(), v.nx, v.ny, v.nz, st.spacing);
-            std::printf("distance and winding number on %zu triangles (chordal error %.3g); %ld samples inside, %ld with winding number in 0.25 .. 0.75; %.2f s\n",
-                        st.triangles, st.chordal_error, st.inside, st.ambiguous,
-                        clock.seconds());
+            std::printf(
+                "distance and winding number on %zu triangles (chordal error %.3g); %ld samples inside, %ld with winding number in 0.25 .. 0.75; %.2f s\n",
+                st.triangles, st.chordal_error, st.inside, st.ambiguous, clock.seconds());
             return;
         }
         models::VolumeModel vm;
-        const bool is_volume = a->name == "ball" || a->name == "torus" || a->name == "genus2" || a->name == "dipole" || a->name == "noise" || a->name == "ct-head" || a->name == "dose";
+        const bool is_volume = a->name == "ball" || a->name == "torus" || a->name == "genus2" || a->name == "dipole" || a->name == "noise" ||
+            a->name == "ct-head" || a->name == "dose";
         if (is_volume) {
             const int n = a->size ? a->size : a->name == "noise" ? 64 : a->name == "ct-head" ? 160 : a->name == "dose" ? 100 : 101;
             if (n < 8 || n > 1024) throw InputError("--size", "volumes take 8 to 1024 samples per axis, got " + std::to_string(n));
@@ -65,15 +72,20 @@ void add_models(CLI::App& app)
         if (n < 4 || n > 16384) throw InputError("--size", "patterns take 4 to 16384 pixels per side, got " + std::to_string(n));
         Image img;
         PixelDepth depth = PixelDepth::u8;
-        if (a->name == "checker") img = models::checker(n);
-        else if (a->name == "ramp") img = models::ramp(n), depth = PixelDepth::u16;
-        else if (a->name == "skin") img = models::skin(n, a->seed);
-        else if (a->name == "waves") img = models::waves(n);
-        else throw InputError(a->name, "unknown model (use ball, torus, genus2, dipole, noise, ct-head, dose, teapot-volume, checker, ramp, skin or waves)");
+        if (a->name == "checker")
+            img = models::checker(n);
+        else if (a->name == "ramp")
+            img = models::ramp(n), depth = PixelDepth::u16;
+        else if (a->name == "skin")
+            img = models::skin(n, a->seed);
+        else if (a->name == "waves")
+            img = models::waves(n);
+        else
+            throw InputError(a->name, "unknown model (use ball, torus, genus2, dipole, noise, ct-head, dose, teapot-volume, checker, ramp, skin or waves)");
         if (ends_with_ci(a->out, ".exr")) depth = PixelDepth::f32;
         write_image(a->out, img, depth);
         std::printf("%s: %s pattern, %dx%d\n", a->out.c_str(), a->name.c_str(), n, n);
     });
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

@@ -19,7 +19,7 @@ void print_mismatch(const std::string& path, const Image& img, const EdgeMismatc
     std::printf("%s: %dx%d, %d channel%s; bottom row vs left column (docs/mapping.md §6): max %.4f (%.1f/255), mean %.4f, p99 %.4f over %d points\n",
                 path.c_str(), img.width, img.height, img.channels, img.channels > 1 ? "s" : "", m.max, m.max * 255, m.mean, m.p99, m.samples);
 }
-}  // namespace
+}   // namespace
 
 void add_pattern(CLI::App& app)
 {
@@ -58,4 +58,4 @@ void add_pattern(CLI::App& app)
     });
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

@@ -22,7 +22,7 @@ struct ProbeArgs {
 using Json = nlohmann::ordered_json;   // keys in the documented order
 Json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 Json vec(const Vec2& v) { return {v.x(), v.y()}; }
-}  // namespace
+}   // namespace
 
 void add_probe(CLI::App& app)
 {
@@ -55,8 +55,8 @@ void add_probe(CLI::App& app)
             if (!((p.box.hi.array() > p.box.lo.array()).all())) throw InputError("--box", "needs x1 > x0, y1 > y0 and z1 > z0");
         } else {
             p.box = surface_box(ls, a->in.path).box;
-            std::fprintf(stderr, "box %g,%g,%g,%g,%g,%g (level-set bounds grown by one voxel)\n", p.box.lo.x(), p.box.lo.y(), p.box.lo.z(),
-                         p.box.hi.x(), p.box.hi.y(), p.box.hi.z());
+            std::fprintf(stderr, "box %g,%g,%g,%g,%g,%g (level-set bounds grown by one voxel)\n", p.box.lo.x(), p.box.lo.y(), p.box.lo.z(), p.box.hi.x(),
+                         p.box.hi.y(), p.box.hi.z());
         }
 
         // Points may start far from the surface: allow the walk to cross the whole grid.
@@ -98,4 +98,4 @@ void add_probe(CLI::App& app)
     });
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

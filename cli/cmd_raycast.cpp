@@ -33,7 +33,7 @@ struct RaycastArgs {
     SurfacesOption surfaces{"outer"};
     CavityArgs cavity;
 };
-}  // namespace
+}   // namespace
 
 void add_raycast(CLI::App& app)
 {
@@ -49,9 +49,13 @@ void add_raycast(CLI::App& app)
     a->view.add_options(sub);
     sub->add_option("--samples", a->samples, "Rays per pixel along each axis (samples^2 per pixel)")->capture_default_str();
     sub->add_option("--shading", a->shading, "unlit or lambert (a headlight)")->capture_default_str();
-    sub->add_option("--mode", a->mode, "surface (first crossing of the level set) or paint (volume painting through a transfer function)")->capture_default_str();
+    sub->add_option("--mode", a->mode, "surface (first crossing of the level set) or paint (volume painting through a transfer function)")
+        ->capture_default_str();
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
-    sub->add_option("--pattern-smooth", a->smooth, "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width that keeps the pattern's size, as bake")->capture_default_str();
+    sub->add_option(
+           "--pattern-smooth", a->smooth,
+           "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width that keeps the pattern's size, as bake")
+        ->capture_default_str();
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column first, as bake");
     sub->add_option("--pattern-filter", a->pattern_filter,
                     "World units the pattern is averaged over before sampling (default: one pixel at the target's distance; a bake's is 2.5 texels)");
@@ -134,16 +138,16 @@ void add_raycast(CLI::App& app)
             bar.finish();
             const double s = ray_clock.seconds();
             std::printf("%s: %s, %dx%d, %ld rays, %ld hit (%.1f%%), %ld pattern evaluations; %.2f s (%.0f rays/s) on %d thread%s\n", a->in.path.c_str(),
-                        iso_label(iso, bool(a->iso), st).c_str(), w, h, rs.rays, rs.hits, 100.0 * double(rs.hits) / double(std::max(1L, rs.rays)), rs.pattern_evaluations, s,
-                        double(rs.rays) / s, threads, threads > 1 ? "s" : "");
+                        iso_label(iso, bool(a->iso), st).c_str(), w, h, rs.rays, rs.hits, 100.0 * double(rs.hits) / double(std::max(1L, rs.rays)),
+                        rs.pattern_evaluations, s, double(rs.rays) / s, threads, threads > 1 ? "s" : "");
         }
         std::printf("%s\n", smoothing.describe(input.units).c_str());
         write_image(a->out, img);
         const double total = clock.seconds();
-        std::printf("wrote %s in %.2f s; camera eye=%g,%g,%g:target=%g,%g,%g:up=%g,%g,%g:fov=%g\n", a->out.c_str(), total, ro.camera.eye.x(),
-                    ro.camera.eye.y(), ro.camera.eye.z(), ro.camera.target.x(), ro.camera.target.y(), ro.camera.target.z(), ro.camera.up.x(),
-                    ro.camera.up.y(), ro.camera.up.z(), ro.camera.yfov_deg);
+        std::printf("wrote %s in %.2f s; camera eye=%g,%g,%g:target=%g,%g,%g:up=%g,%g,%g:fov=%g\n", a->out.c_str(), total, ro.camera.eye.x(), ro.camera.eye.y(),
+                    ro.camera.eye.z(), ro.camera.target.x(), ro.camera.target.y(), ro.camera.target.z(), ro.camera.up.x(), ro.camera.up.y(), ro.camera.up.z(),
+                    ro.camera.yfov_deg);
     });
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

@@ -22,7 +22,7 @@ struct RenderArgs {
     ViewArgs view;
     int samples = 2, threads = 0;
 };
-}  // namespace
+}   // namespace
 
 void add_render(CLI::App& app)
 {
@@ -77,9 +77,9 @@ void add_render(CLI::App& app)
             img = rasterize(scene, ro, &rs);
             bar.finish();
             const double s = raster_clock.seconds();
-            std::printf("%s: %zu triangles in %zu part%s, %ld drawn (%ld clipped), %dx%d at %dx%d samples; %.3f s on %d thread%s\n", a->in.c_str(),
-                        triangles, scene.asset.parts.size(), scene.asset.parts.size() > 1 ? "s" : "", rs.triangles, rs.clipped, w, h, a->samples,
-                        a->samples, s, threads, threads > 1 ? "s" : "");
+            std::printf("%s: %zu triangles in %zu part%s, %ld drawn (%ld clipped), %dx%d at %dx%d samples; %.3f s on %d thread%s\n", a->in.c_str(), triangles,
+                        scene.asset.parts.size(), scene.asset.parts.size() > 1 ? "s" : "", rs.triangles, rs.clipped, w, h, a->samples, a->samples, s, threads,
+                        threads > 1 ? "s" : "");
         }
         write_image(a->out, img);
         const double total = clock.seconds();
@@ -89,4 +89,4 @@ void add_render(CLI::App& app)
     });
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

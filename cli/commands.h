@@ -83,4 +83,4 @@ std::string format_number(double x);
 // Parses "a,b,c" (or "a b c") into exactly n doubles; throws InputError naming `what`.
 std::vector<double> parse_list(const std::string& s, std::size_t n, const std::string& what);
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

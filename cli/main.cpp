@@ -88,7 +88,7 @@ std::string usage_error(const CLI::App& app, const CLI::ParseError& e)
     }
     return prefix + homotex::one_line(e.what()) + "; " + help;
 }
-}  // namespace
+}   // namespace
 
 int main(int argc, char** argv)
 {
@@ -120,7 +120,8 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "homotex: %s\n", e.what());
         return 1;
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "homotex: %s: out of memory: the input needs more than this machine can give (--max-voxels, --max-triangles and --max-texture bound it)\n",
+        std::fprintf(stderr,
+                     "homotex: %s: out of memory: the input needs more than this machine can give (--max-voxels, --max-triangles and --max-texture bound it)\n",
                      input_of(app).c_str());
         return 1;
     } catch (const std::out_of_range& e) {

@@ -63,4 +63,4 @@ private:
     std::unique_ptr<Progress> bar_;
 };
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

@@ -27,10 +27,14 @@ Camera parse_camera(const std::string& s)
         }
         const std::vector<double> v = parse_list(val, 3, "--camera " + key);
         const Vec3 p(v[0], v[1], v[2]);
-        if (key == "eye") c.eye = p, eye = true;
-        else if (key == "target") c.target = p, target = true;
-        else if (key == "up") c.up = p;
-        else throw InputError("--camera", "unknown key '" + key + "' (keys: eye, target, up, fov)");
+        if (key == "eye")
+            c.eye = p, eye = true;
+        else if (key == "target")
+            c.target = p, target = true;
+        else if (key == "up")
+            c.up = p;
+        else
+            throw InputError("--camera", "unknown key '" + key + "' (keys: eye, target, up, fov)");
     }
     if (!eye || !target) throw InputError("--camera", "needs eye=x,y,z and target=x,y,z");
     const Vec3 d = c.eye - c.target;
@@ -64,8 +68,9 @@ std::array<int, 2> ViewArgs::image_size() const
 {
     const std::vector<double> v = parse_list(size, 2, "--size");
     for (double d : v)
-        if (!(d >= 1 && d <= 16384 && d == std::floor(d))) throw InputError("--size", "width and height must be whole numbers in 1 .. 16384, got '" + size + "'");
+        if (!(d >= 1 && d <= 16384 && d == std::floor(d)))
+            throw InputError("--size", "width and height must be whole numbers in 1 .. 16384, got '" + size + "'");
     return {int(v[0]), int(v[1])};
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

@@ -27,4 +27,4 @@ struct ViewArgs {
     std::array<int, 2> image_size() const;
 };
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

@@ -18,8 +18,7 @@ std::vector<double> parse_list(const std::string& s, std::size_t n, const std::s
     std::vector<double> v;
     double x;
     while (in >> x) v.push_back(x);
-    if (!in.eof() || v.size() != n)
-        throw InputError(what, "expected " + std::to_string(n) + " numbers separated by commas, got '" + s + "'");
+    if (!in.eof() || v.size() != n) throw InputError(what, "expected " + std::to_string(n) + " numbers separated by commas, got '" + s + "'");
     return v;
 }
 
@@ -87,10 +86,11 @@ std::optional<int> SupersampleOption::given() const
 
 void SurfacesOption::add_options(CLI::App* app)
 {
-    CLI::Option* surfaces = app->add_option("--surfaces", value,
-                    "outer: only the surface seen from outside (the cavities the outside air cannot reach are filled: a head's skin, not its skull "
-                    "and brain); all: every surface of the level set")
-        ->capture_default_str();
+    CLI::Option* surfaces =
+        app->add_option("--surfaces", value,
+                        "outer: only the surface seen from outside (the cavities the outside air cannot reach are filled: a head's skin, not its skull "
+                        "and brain); all: every surface of the level set")
+            ->capture_default_str();
     app->add_flag("--outer", outer_flag, "The same as --surfaces outer")->excludes(surfaces);
 }
 
@@ -135,4 +135,4 @@ Volume VolumeInput::read() const
     return read_volume(path, opt);
 }
 
-}  // namespace homotex::cli
+}   // namespace homotex::cli

@@ -36,7 +36,7 @@ void bernstein(int n, double t, double* B, double* dB, double* ddB)
     }
 }
 
-}  // namespace
+}   // namespace
 
 PatchPoint evaluate(const BezierPatch& p, double u, double v)
 {
@@ -86,7 +86,7 @@ std::optional<SurfaceFrame> regular_frame(const PatchPoint& q)
     const Vec3 Nv = proj * (q.Suv.cross(q.Sv) + q.Su.cross(q.Svv)) / len;
     return frame_from_tangents(q.S, q.Su, q.Sv, Nu, Nv);
 }
-}  // namespace
+}   // namespace
 
 std::optional<SurfaceFrame> patch_frame(const BezierPatch& p, double u, double v)
 {
@@ -152,15 +152,17 @@ std::vector<BezierPatch> parse_bpt(std::istream& in, const std::string& path)
         if (deg.size() != 2 || !whole(deg[0]) || !whole(deg[1]))
             throw InputError(path, "line " + std::to_string(line_no) + ": expected patch " + std::to_string(k + 1) + "'s degrees \"n m\"");
         if (deg[0] < 1 || deg[0] > 7 || deg[1] < 1 || deg[1] > 7)
-            throw InputError(path, "line " + std::to_string(line_no) + ": degrees must be 1 .. 7, got " + std::to_string(int(deg[0])) + " " + std::to_string(int(deg[1])));
+            throw InputError(
+                path, "line " + std::to_string(line_no) + ": degrees must be 1 .. 7, got " + std::to_string(int(deg[0])) + " " + std::to_string(int(deg[1])));
         BezierPatch p;
         p.n = int(deg[0]), p.m = int(deg[1]);
         const int pts = (p.n + 1) * (p.m + 1);
         for (int c = 0; c < pts; ++c) {
             const std::vector<double> xyz = next(("control point " + std::to_string(c + 1) + " of patch " + std::to_string(k + 1)).c_str());
             if (xyz.size() != 3)
-                throw InputError(path, "line " + std::to_string(line_no) + ": expected 3 numbers (control point " + std::to_string(c + 1) + " of " +
-                                           std::to_string(pts) + " of patch " + std::to_string(k + 1) + "), got " + std::to_string(xyz.size()));
+                throw InputError(path,
+                                 "line " + std::to_string(line_no) + ": expected 3 numbers (control point " + std::to_string(c + 1) + " of " +
+                                     std::to_string(pts) + " of patch " + std::to_string(k + 1) + "), got " + std::to_string(xyz.size()));
             p.P.emplace_back(xyz[0], xyz[1], xyz[2]);
         }
         out.push_back(std::move(p));
@@ -176,4 +178,4 @@ std::vector<BezierPatch> parse_bpt(std::istream& in, const std::string& path)
     return out;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -13,8 +13,8 @@
 namespace homotex {
 
 struct BezierPatch {
-    int n = 3, m = 3;        // degrees along u and v, 1 .. 7
-    std::vector<Vec3> P;     // (n + 1) (m + 1) control points, P[i (m + 1) + j]: i along u, j along v
+    int n = 3, m = 3;   // degrees along u and v, 1 .. 7
+    std::vector<Vec3> P;   // (n + 1) (m + 1) control points, P[i (m + 1) + j]: i along u, j along v
     const Vec3& at(int i, int j) const { return P[std::size_t(i) * std::size_t(m + 1) + std::size_t(j)]; }
 };
 
@@ -47,4 +47,4 @@ std::vector<BezierPatch> read_bpt(const std::string& path);
 // The same from a stream; `path` names it in errors.
 std::vector<BezierPatch> parse_bpt(std::istream& in, const std::string& path);
 
-}  // namespace homotex
+}   // namespace homotex

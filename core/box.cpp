@@ -10,10 +10,7 @@
 
 namespace homotex {
 
-std::string wall_name(const WallHit& h)
-{
-    return std::string(h.sign > 0 ? "+" : "-") + "xyz"[h.axis];
-}
+std::string wall_name(const WallHit& h) { return std::string(h.sign > 0 ? "+" : "-") + "xyz"[h.axis]; }
 
 WallHit wall_hit(const Box& box, const Vec3& P, const Vec3& N)
 {
@@ -83,4 +80,4 @@ WallRatios wall_ratios(const Box& box, const WallHit& h, const SurfaceFrame& fr,
     return r;
 }
 
-}  // namespace homotex
+}   // namespace homotex

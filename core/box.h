@@ -15,17 +15,14 @@ using Vec2 = Eigen::Vector2d;
 struct Box {
     Vec3 lo = Vec3::Zero(), hi = Vec3::Ones();
     Vec3 size() const { return hi - lo; }
-    bool contains(const Vec3& p, double slack = 0) const
-    {
-        return (p.array() >= lo.array() - slack).all() && (p.array() <= hi.array() + slack).all();
-    }
+    bool contains(const Vec3& p, double slack = 0) const { return (p.array() >= lo.array() - slack).all() && (p.array() <= hi.array() + slack).all(); }
 };
 
 // Where the ray P + lambda N leaves the box.
 struct WallHit {
-    int axis = 2;        // exit axis i
-    int sign = +1;       // +1: the hi wall, -1: the lo wall
-    int a = 0, b = 1;    // wall axes: X -> (y,z), Y -> (x,z), Z -> (x,y)
+    int axis = 2;   // exit axis i
+    int sign = +1;   // +1: the hi wall, -1: the lo wall
+    int a = 0, b = 1;   // wall axes: X -> (y,z), Y -> (x,z), Z -> (x,y)
     double lambda = 0;   // world units along N
     Vec3 hit = Vec3::Zero();
     Vec2 w = Vec2::Zero();   // wall coordinates in [0,1]
@@ -42,7 +39,7 @@ struct WallRatios {
     Vec2 R = Vec2::Zero();   // wall length per surface length along D_a, D_b
     Vec2 S = Vec2::Zero();   // instance counts F_a * density / R_a, F_b * density / R_b
     Eigen::Matrix2d J = Eigen::Matrix2d::Zero();   // columns: (dHit_a, dHit_b) per unit tangent step
-    bool clamped = false;    // the eps clamp of docs/mapping.md §4 was active on either axis
+    bool clamped = false;   // the eps clamp of docs/mapping.md §4 was active on either axis
 };
 
 // docs/mapping.md §4 from a frame's tangents and dN along them. Non-orthonormal tangents (patches) are
@@ -54,4 +51,4 @@ WallRatios wall_ratios(const Box& box, const WallHit& hit, const SurfaceFrame& f
 // Gram-Schmidt on T1, T2 with dN carried along linearly (D1, D2: dN along the new T1, T2).
 void orthonormal_tangents(const SurfaceFrame& fr, Vec3& T1, Vec3& T2, Vec3& D1, Vec3& D2);
 
-}  // namespace homotex
+}   // namespace homotex

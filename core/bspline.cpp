@@ -212,7 +212,8 @@ inline Reduced reduce_one(const Volume& v, const FieldRows& g, const Placed<Orde
         // nx - 4), put in place by one permutation.
         const long x0 = std::clamp<long>(p.x0, 0, v.nx - 4);
         const __m128i perm = _mm_setr_epi32(int(long(ix[0]) - x0), int(long(ix[1]) - x0), int(long(ix[2]) - x0), int(long(ix[3]) - x0));
-        reduce<Order, 1>([&](int, int c, int b) { return (V4)_mm256_cvtps_pd(_mm_permutevar_ps(_mm_loadu_ps(d + iz[c] + iy[b] + x0), perm)); }, &q, scale, &out);
+        reduce<Order, 1>([&](int, int c, int b) { return (V4)_mm256_cvtps_pd(_mm_permutevar_ps(_mm_loadu_ps(d + iz[c] + iy[b] + x0), perm)); }, &q, scale,
+                         &out);
         return out;
     }
 #endif
@@ -246,7 +247,7 @@ HOMOTEX_TARGET_512 __m512d rows(const float* a, const float* b)
 }
 HOMOTEX_TARGET_512 __m512d fma(__m512d a, __m512d b, __m512d c) { return _mm512_fmadd_pd(a, b, c); }
 HOMOTEX_TARGET_512 V4 half(__m512d x, int h) { return (V4)(h == 0 ? _mm512_castpd512_pd256(x) : _mm512_extractf64x4_pd(x, 1)); }
-}  // namespace z
+}   // namespace z
 
 template <int Order>
 __attribute__((target("avx512f"))) void reduce_pair_512(const FieldRows& g, const Placed<Order>* const* p, const V4& scale, Reduced* out)
@@ -319,14 +320,17 @@ inline void reduce_many(const Volume& v, const FieldRows& g, const Vec3& inv_spa
     std::size_t at[16], m = 0;
     for (std::size_t i = 0; i < n; ++i) {
         place<Order>(v, inv_spacing, x[i], p[i]);
-        if (unclamped(g, p[i])) inside[m] = &p[i], at[m++] = i;
-        else out[i] = reduce_one<Order>(v, g, p[i], scale);
+        if (unclamped(g, p[i]))
+            inside[m] = &p[i], at[m++] = i;
+        else
+            out[i] = reduce_one<Order>(v, g, p[i], scale);
     }
     std::size_t k = 0;
     for (; k + 2 <= m; k += 2) {
         Reduced r[2];
 #if defined(__AVX2__) && defined(__FMA__)
-        if (avx512_pairs) reduce_pair_512<Order>(g, inside + k, scale, r);
+        if (avx512_pairs)
+            reduce_pair_512<Order>(g, inside + k, scale, r);
         else
 #endif
             reduce_inside<Order, 2>(g, inside + k, scale, r);
@@ -347,7 +351,7 @@ inline Mat3 hessian(const Reduced& r, const Vec3& is)
     h(1, 2) = h(2, 1) = r.o[1] * is.y() * is.z();
     return h;
 }
-}  // namespace
+}   // namespace
 
 BSplineWeights bspline_weights(double t)
 {
@@ -405,7 +409,7 @@ inline void evaluate_many(const Volume& v, const FieldRows& g, const Vec3& is, s
         for (std::size_t i = 0; i < n; ++i) emit(at + i, r[i]);
     }
 }
-}  // namespace
+}   // namespace
 
 FieldRows Field::rows() const
 {
@@ -491,4 +495,4 @@ Volume sample_field_at_voxels(const Volume& v)
     return out;
 }
 
-}  // namespace homotex
+}   // namespace homotex

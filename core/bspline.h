@@ -71,4 +71,4 @@ Volume sample_field_at_voxels(const Volume& v);
 // slices and the two beside it.
 void for_field_slices_at_voxels(const Volume& v, int k0, int k1, const std::function<void(int k, const float* G)>& f);
 
-}  // namespace homotex
+}   // namespace homotex

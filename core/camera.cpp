@@ -27,7 +27,7 @@ Camera orbit_camera(const Box& frame, double azimuth_deg, double elevation_deg, 
     const double radius = 0.5 * frame.size().norm();
     const Vec3 u = up.normalized();
     const Vec3 a = (forward - forward.dot(u) * u).normalized();   // azimuth 0
-    const Vec3 b = u.cross(a);                                    // azimuth 90
+    const Vec3 b = u.cross(a);   // azimuth 90
     const double az = azimuth_deg * M_PI / 180, el = elevation_deg * M_PI / 180;
     const Vec3 dir = std::cos(el) * (std::cos(az) * a + std::sin(az) * b) + std::sin(el) * u;
     const double dist = radius / std::sin(0.5 * yfov_deg * M_PI / 180);
@@ -40,4 +40,4 @@ Camera orbit_camera(const Box& frame, double azimuth_deg, double elevation_deg, 
     return c;
 }
 
-}  // namespace homotex
+}   // namespace homotex

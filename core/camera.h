@@ -26,8 +26,8 @@ CameraFrame camera_frame(const Camera& c);
 // world axis that is up (azimuth 0 looks along -forward_axis, i.e. from +forward_axis, and turns
 // counter-clockwise seen from above; elevation 90 looks down). For a RAS+ head (up +z, forward +y)
 // azimuth 0 is the face.
-Camera orbit_camera(const Box& frame, double azimuth_deg, double elevation_deg, const Vec3& up = Vec3::UnitZ(),
-                    const Vec3& forward = Vec3::UnitY(), double yfov_deg = 30);
+Camera orbit_camera(const Box& frame, double azimuth_deg, double elevation_deg, const Vec3& up = Vec3::UnitZ(), const Vec3& forward = Vec3::UnitY(),
+                    double yfov_deg = 30);
 
 // The primary ray through image point (x, y) in pixels (0,0 the top-left corner of the top-left
 // pixel) of a width x height image: unit direction from the eye. Square pixels.
@@ -39,9 +39,6 @@ inline Vec3 ray_direction(const CameraFrame& f, int width, int height, double x,
 
 // World units one pixel spans at the target's distance, seen square on: what a pattern is
 // prefiltered for before it is drawn into an image of that height.
-inline double pixel_footprint(const Camera& c, int height)
-{
-    return 2 * std::tan(0.5 * c.yfov_deg * M_PI / 180) * (c.target - c.eye).norm() / height;
-}
+inline double pixel_footprint(const Camera& c, int height) { return 2 * std::tan(0.5 * c.yfov_deg * M_PI / 180) * (c.target - c.eye).norm() / height; }
 
-}  // namespace homotex
+}   // namespace homotex

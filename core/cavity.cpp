@@ -125,4 +125,4 @@ CavityParams cavity_params(const CavitySpec& spec, double iso, Inside inside, co
     return p;
 }
 
-}  // namespace homotex
+}   // namespace homotex

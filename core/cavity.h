@@ -32,9 +32,9 @@ CavityMode parse_cavity_mode(const std::string& s, const std::string& what = "--
 
 struct CavityParams {
     CavityMode mode = CavityMode::depth;
-    double depth = 0;          // depth mode: world units at p = 1; > 0
-    double lo = 0, hi = 1;     // intensity mode: the transition zone in value units (hi on the object's side)
-    MappingParams map;         // the mapping that places the cavity pattern (box, density, kind)
+    double depth = 0;   // depth mode: world units at p = 1; > 0
+    double lo = 0, hi = 1;   // intensity mode: the transition zone in value units (hi on the object's side)
+    MappingParams map;   // the mapping that places the cavity pattern (box, density, kind)
     const Field* mapping_field = nullptr;   // the frame's normal and shape operator from here (--pattern-smooth)
 };
 
@@ -43,7 +43,7 @@ struct CavityParams {
 // The carving's settings before the volume is known (--cavity-mode, --cavity-depth, --cavity-range).
 struct CavitySpec {
     CavityMode mode = CavityMode::intensity;
-    double depth = 0;                             // depth mode: world units at p = 1
+    double depth = 0;   // depth mode: world units at p = 1
     std::optional<std::array<double, 2>> range;   // intensity mode: LO, HI; none: from iso to halfway to the object's extreme
 };
 // The parameters for the level set at iso of `stats`' volume (map and mapping_field left to the
@@ -80,8 +80,8 @@ private:
     const LevelSet& ls_;
     const Image& img_;
     CavityParams p_;
-    double s_;      // +1: the object is f >= iso
-    double iso_n_;  // intensity mode: iso normalised
+    double s_;   // +1: the object is f >= iso
+    double iso_n_;   // intensity mode: iso normalised
 };
 
-}  // namespace homotex
+}   // namespace homotex

@@ -15,8 +15,7 @@ namespace homotex {
 class InputError : public std::runtime_error {
 public:
     explicit InputError(const std::string& msg) : std::runtime_error(msg) {}
-    InputError(const std::string& file, const std::string& problem)
-        : std::runtime_error(file + ": " + problem) {}
+    InputError(const std::string& file, const std::string& problem) : std::runtime_error(file + ": " + problem) {}
 };
 
 // The first line of a library's error message (OpenImageIO and tinygltf stack one line per layer;
@@ -34,11 +33,11 @@ namespace detail {
     std::fprintf(stderr, "homotex: internal error: %s:%d: check failed: %s %s\n", file, line, cond, msg.c_str());
     std::abort();
 }
-}  // namespace detail
+}   // namespace detail
 
-}  // namespace homotex
+}   // namespace homotex
 
-#define HOMOTEX_CHECK(cond, msg)                                                                   \
-    do {                                                                                           \
-        if (!(cond)) ::homotex::detail::check_failed(#cond, __FILE__, __LINE__, (msg));            \
+#define HOMOTEX_CHECK(cond, msg)                                                                                                                               \
+    do {                                                                                                                                                       \
+        if (!(cond)) ::homotex::detail::check_failed(#cond, __FILE__, __LINE__, (msg));                                                                        \
     } while (0)

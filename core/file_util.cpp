@@ -75,4 +75,4 @@ QuietStderr::~QuietStderr()
     if (saved_ >= 0) ::dup2(saved_, 2), ::close(saved_);
 }
 
-}  // namespace homotex
+}   // namespace homotex

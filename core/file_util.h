@@ -39,4 +39,4 @@ private:
     int saved_ = -1;
 };
 
-}  // namespace homotex
+}   // namespace homotex

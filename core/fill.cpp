@@ -17,7 +17,7 @@ constexpr int rim_steps = 2;
 // The air level lies this fraction of the way from the outside medium's value to iso.
 constexpr double air_fraction = 0.25;
 
-}  // namespace
+}   // namespace
 
 double outside_medium(const Volume& v, double iso, Inside inside)
 {
@@ -98,8 +98,10 @@ Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* rep
         stack.pop_back();
         neighbours(c, [&](std::size_t m, Packed cm) {
             if (ext[m]) return;
-            if (is_air(v.data[m])) ext[m] = 1, stack.push_back(cm);
-            else if (outside(v.data[m])) ext[m] = 2, front.push_back(cm);
+            if (is_air(v.data[m]))
+                ext[m] = 1, stack.push_back(cm);
+            else if (outside(v.data[m]))
+                ext[m] = 2, front.push_back(cm);
         });
     }
     // The rim's second step.
@@ -134,4 +136,4 @@ std::string outer_fill_caution(const FillReport& r)
     return s;
 }
 
-}  // namespace homotex
+}   // namespace homotex

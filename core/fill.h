@@ -10,9 +10,9 @@
 namespace homotex {
 
 struct FillReport {
-    double air_level = 0;       // samples beyond this (on the outside) count as air
+    double air_level = 0;   // samples beyond this (on the outside) count as air
     std::size_t exterior = 0;   // outside samples kept: the air reached from the grid's border, and its rim
-    std::size_t filled = 0;     // outside samples the air does not reach: raised to just inside
+    std::size_t filled = 0;   // outside samples the air does not reach: raised to just inside
 };
 
 // The exterior is the air reached from the grid's border: samples farther outside than the air
@@ -36,4 +36,4 @@ Volume fill_cavities(const Volume& v, double iso, Inside inside, FillReport* rep
 // samples outside the object (its air level suits scans; on a distance field it fills nearly all).
 std::string outer_fill_caution(const FillReport& r);
 
-}  // namespace homotex
+}   // namespace homotex

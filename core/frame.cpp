@@ -19,8 +19,7 @@ enum class Newton { converged, failed, moved };
 struct NewtonLimits {
     double h, tol_h2, h2, max_dist2;
     NewtonLimits() = default;   // (unset: the batch's array is filled before use, not zeroed first)
-    NewtonLimits(double spacing, const ProjectOptions& opt)
-        : h(spacing), tol_h2(opt.tolerance * opt.tolerance * spacing * spacing), h2(spacing * spacing)
+    NewtonLimits(double spacing, const ProjectOptions& opt) : h(spacing), tol_h2(opt.tolerance * opt.tolerance * spacing * spacing), h2(spacing * spacing)
     {
         const double m = opt.max_distance > 0 ? opt.max_distance : 4.0 * spacing;
         max_dist2 = m * m;
@@ -41,7 +40,7 @@ inline Newton newton_step(double value, const Vec3& grad, double iso, const Newt
     P += delta;
     return (P - start).squaredNorm() > lim.max_dist2 ? Newton::failed : Newton::moved;
 }
-}  // namespace
+}   // namespace
 
 std::optional<Vec3> project_to_level(const Field& f, double iso, const Vec3& P0, const ProjectOptions& opt)
 {
@@ -76,8 +75,10 @@ void project_to_level(const Field& f, double iso, std::span<const Vec3> P0, std:
         for (std::size_t k = 0; k < live; ++k) {
             const std::size_t l = active[k];
             const Newton r = newton_step(value[k], grad[k], iso, lim[l], P0[l], P[l]);
-            if (r == Newton::converged) out[l] = at[k];
-            else if (r == Newton::moved && step < opt[l]->max_steps) active[still++] = l;
+            if (r == Newton::converged)
+                out[l] = at[k];
+            else if (r == Newton::moved && step < opt[l]->max_steps)
+                active[still++] = l;
         }
         live = still;
     }
@@ -183,4 +184,4 @@ std::optional<SurfaceFrame> LevelSet::frame_near(const Vec3& X, const ProjectOpt
     return frame_from_sample(q->P, q->s, inside);
 }
 
-}  // namespace homotex
+}   // namespace homotex

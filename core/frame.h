@@ -15,7 +15,7 @@ struct SurfaceFrame {
     Mat3 W = Mat3::Zero();
     Vec3 T1 = Vec3::UnitX(), T2 = Vec3::UnitY();   // tangents (orthonormal for volumes)
     Vec3 dN1 = Vec3::Zero(), dN2 = Vec3::Zero();   // dN along T1 and T2
-    bool orthonormal = false;                      // T1, T2 known orthonormal (tangent_basis): wall_ratios skips Gram-Schmidt
+    bool orthonormal = false;   // T1, T2 known orthonormal (tangent_basis): wall_ratios skips Gram-Schmidt
 };
 
 // Which side of the level set is the object: {f >= iso} (default) or {f <= iso}.
@@ -85,4 +85,4 @@ struct LevelSet {
     std::optional<SurfaceSample> sample_near(const Vec3& X, const ProjectOptions& opt = {}) const;
 };
 
-}  // namespace homotex
+}   // namespace homotex

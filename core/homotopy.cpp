@@ -36,4 +36,4 @@ double homotopy(double w, double S)
     return kernel::homotopy(w, S);
 }
 
-}  // namespace homotex
+}   // namespace homotex

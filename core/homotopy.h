@@ -13,4 +13,4 @@ double homotopy(double w, double S);
 // The level n of S (0 for S <= 2) and its unit count K (1 for level 0, 2*3^(n-1) otherwise).
 int homotopy_level(double S, double* units = nullptr);
 
-}  // namespace homotex
+}   // namespace homotex

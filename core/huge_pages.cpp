@@ -13,4 +13,4 @@ void advise_huge_pages(const void* p, std::size_t bytes)
     if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);   // advice only: failure changes nothing
 }
 
-}  // namespace homotex
+}   // namespace homotex

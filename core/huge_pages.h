@@ -30,7 +30,9 @@ struct HugePageAllocator {
     using value_type = T;
     HugePageAllocator() = default;
     template <class U>
-    HugePageAllocator(const HugePageAllocator<U>&) noexcept {}
+    HugePageAllocator(const HugePageAllocator<U>&) noexcept
+    {
+    }
     T* allocate(std::size_t n)
     {
         const std::size_t bytes = n * sizeof(T);
@@ -43,11 +45,16 @@ struct HugePageAllocator {
     }
     void deallocate(T* p, std::size_t n) noexcept
     {
-        if (n * sizeof(T) < (std::size_t(1) << 20)) ::operator delete(p);
-        else std::free(p);
+        if (n * sizeof(T) < (std::size_t(1) << 20))
+            ::operator delete(p);
+        else
+            std::free(p);
     }
     template <class U>
-    bool operator==(const HugePageAllocator<U>&) const noexcept { return true; }
+    bool operator==(const HugePageAllocator<U>&) const noexcept
+    {
+        return true;
+    }
 };
 
-}  // namespace homotex
+}   // namespace homotex

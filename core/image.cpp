@@ -90,7 +90,7 @@ Image decode(const unsigned char* bytes, std::size_t size, Kind kind, const std:
     default: throw InputError(source, "cannot read image: neither PNG nor JPEG");
     }
 }
-}  // namespace
+}   // namespace
 
 Image oiio_read_image(const std::string& path, PixelDepth* stored_depth)
 {
@@ -133,8 +133,9 @@ Image decode_image(const unsigned char* bytes, std::size_t size, const std::stri
 void check_image_size(const std::string& source, std::size_t width, std::size_t height, int channels, int stored_bytes, std::size_t max_pixels)
 {
     if (width * height > max_pixels)
-        throw InputError(source, "image of " + std::to_string(width) + " x " + std::to_string(height) + " pixels, more than the " + std::to_string(max_pixels) +
-                                     " homotex reads");
+        throw InputError(source,
+                         "image of " + std::to_string(width) + " x " + std::to_string(height) + " pixels, more than the " + std::to_string(max_pixels) +
+                             " homotex reads");
     check_memory(source, std::uint64_t(width) * height * std::uint64_t(channels) * std::uint64_t(stored_bytes + 4), "the image's pixels");
 }
 
@@ -152,4 +153,4 @@ void write_image(const std::string& path, const Image& img, PixelDepth depth, in
     });
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -53,4 +53,4 @@ Image decode_image(const unsigned char* bytes, std::size_t size, const std::stri
 // png_level: zlib level 0-9 for PNG (-1: 6); every PNG row takes the Sub filter (core/png.h).
 void write_image(const std::string& path, const Image& img, PixelDepth depth = PixelDepth::u8, int png_level = -1);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -20,13 +20,14 @@ bool read(const char* path, homotex::Image* img, homotex::PixelDepth* stored_dep
     if (spec.depth > 1) return *error = "is a volume image; a pattern must be 2-D", false;
     if (std::size_t(spec.width) * std::size_t(spec.height) > homotex::max_image_pixels)
         return *error = "image of " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels, more than the " +
-                        std::to_string(homotex::max_image_pixels) + " homotex reads",
+                   std::to_string(homotex::max_image_pixels) + " homotex reads",
                false;
     img->width = spec.width;
     img->height = spec.height;
     img->channels = std::min(spec.nchannels, 4);   // extra channels (depth, masks) are not colour
     img->pixels.resize(std::size_t(img->width) * std::size_t(img->height) * std::size_t(img->channels));
-    if (!in->read_image(0, 0, 0, img->channels, OIIO::TypeDesc::FLOAT, img->pixels.data())) return *error = "cannot read image: " + first_line(in->geterror()), false;
+    if (!in->read_image(0, 0, 0, img->channels, OIIO::TypeDesc::FLOAT, img->pixels.data()))
+        return *error = "cannot read image: " + first_line(in->geterror()), false;
     in->close();
     const OIIO::TypeDesc f = spec.format;
     *stored_depth = f.is_floating_point() ? homotex::PixelDepth::f32 : f.size() <= 1 ? homotex::PixelDepth::u8 : homotex::PixelDepth::u16;
@@ -37,7 +38,9 @@ bool write(const char* format_name, const char* file, const homotex::Image* img,
 {
     auto out = OIIO::ImageOutput::create(format_name);
     if (!out) return *error = "cannot write this image format: " + first_line(OIIO::geterror()), false;
-    const OIIO::TypeDesc t = depth == homotex::PixelDepth::u8 ? OIIO::TypeDesc::UINT8 : depth == homotex::PixelDepth::u16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT;
+    const OIIO::TypeDesc t = depth == homotex::PixelDepth::u8 ? OIIO::TypeDesc::UINT8
+        : depth == homotex::PixelDepth::u16                   ? OIIO::TypeDesc::UINT16
+                                                              : OIIO::TypeDesc::FLOAT;
     OIIO::ImageSpec spec(img->width, img->height, img->channels, t);
     spec.attribute("oiio:UnassociatedAlpha", 1);
     if (!out->open(file, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, img->pixels.data()) || !out->close())
@@ -47,6 +50,6 @@ bool write(const char* format_name, const char* file, const homotex::Image* img,
 
 const homotex::OiioModule module{homotex::oiio_module_abi, read, write};
 
-}  // namespace
+}   // namespace
 
 extern "C" __attribute__((visibility("default"))) const homotex::OiioModule* homotex_oiio_api() { return &module; }

@@ -30,4 +30,4 @@ constexpr std::size_t oiio_module_abi = sizeof(Image) * 1000 + sizeof(std::strin
 Image oiio_read_image(const std::string& path, PixelDepth* stored_depth = nullptr);
 void oiio_write_image(const std::string& path, const Image& img, PixelDepth depth);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -17,7 +17,7 @@ struct TjFree {
     void operator()(void* h) const { tjDestroy(h); }
 };
 using Handle = std::unique_ptr<void, TjFree>;
-}  // namespace
+}   // namespace
 
 Image decode_jpeg(const unsigned char* bytes, std::size_t size, const std::string& source, std::size_t max_pixels)
 {
@@ -56,8 +56,8 @@ std::vector<unsigned char> encode_jpeg(const Image& img, int quality)
     std::vector<unsigned char> raw(std::size_t(img.width) * std::size_t(img.height) * std::size_t(out_channels));
     for (std::size_t i = 0; i < std::size_t(img.width) * std::size_t(img.height); ++i)
         for (int c = 0; c < out_channels; ++c)
-            raw[i * std::size_t(out_channels) + std::size_t(c)] =
-                static_cast<unsigned char>(std::lround(std::clamp(img.pixels[i * std::size_t(img.channels) + std::size_t(c)], 0.f, 1.f) * 255.f));
+            raw[i * std::size_t(out_channels) + std::size_t(c)] = static_cast<unsigned char>(
+                std::lround(std::clamp(img.pixels[i * std::size_t(img.channels) + std::size_t(c)], 0.f, 1.f) * 255.f));
     Handle tj(tjInitCompress());
     if (!tj) throw std::bad_alloc();
     unsigned char* out = nullptr;
@@ -69,4 +69,4 @@ std::vector<unsigned char> encode_jpeg(const Image& img, int quality)
     return {out, out + out_size};
 }
 
-}  // namespace homotex
+}   // namespace homotex

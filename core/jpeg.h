@@ -21,4 +21,4 @@ Image decode_jpeg(const unsigned char* bytes, std::size_t size, const std::strin
 // `quality` (1-100), chroma subsampled 4:2:0, each sample round(clamp(v, 0, 1) * 255).
 std::vector<unsigned char> encode_jpeg(const Image& img, int quality = 98);
 
-}  // namespace homotex
+}   // namespace homotex

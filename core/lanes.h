@@ -92,8 +92,10 @@ inline D4 floor(D4 x)
 template <class T>
 inline T splat(double x)
 {
-    if constexpr (sizeof(T) == sizeof(double)) return x;
-    else return T{} + x;
+    if constexpr (sizeof(T) == sizeof(double))
+        return x;
+    else
+        return T{} + x;
 }
 
-}  // namespace homotex::lanes
+}   // namespace homotex::lanes

@@ -43,7 +43,7 @@ int dominant_axis(const Vec3& N)
         if (std::abs(N[a]) > std::abs(N[d])) d = a;
     return d;
 }
-}  // namespace
+}   // namespace
 
 Vec2 triplanar_uv(const Vec3& P, int axis, double density)
 {
@@ -160,4 +160,4 @@ std::optional<SurfaceFrame> mapping_frame_at(const LevelSet& surface, const Fiel
     return fr;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -11,8 +11,8 @@
 namespace homotex {
 
 enum class MappingKind {
-    homotopy,    // size-preserving pattern mapping (the paper)
-    envmap,      // the normal's hit on the box, one fixed tiling per wall: S = F * density, no R
+    homotopy,   // size-preserving pattern mapping (the paper)
+    envmap,   // the normal's hit on the box, one fixed tiling per wall: S = F * density, no R
     triplanar,   // world-space projection along x, y and z, blended by |N_i|^sharpness
 };
 
@@ -21,17 +21,17 @@ MappingKind parse_mapping(const std::string& s, const std::string& what = "--map
 const char* mapping_name(MappingKind k);
 
 struct MappingParams {
-    Box box;                    // world units; every evaluated point must lie inside
-    double density = 0.1;       // pattern instances per world unit (1 / pattern size); > 0
-    double eps = 1e-3;          // Jacobian clamp of docs/mapping.md §4
+    Box box;   // world units; every evaluated point must lie inside
+    double density = 0.1;   // pattern instances per world unit (1 / pattern size); > 0
+    double eps = 1e-3;   // Jacobian clamp of docs/mapping.md §4
     MappingKind kind = MappingKind::homotopy;
     double triplanar_sharpness = 4;   // blend exponent; larger = narrower blend zones
 };
 
 struct MapResult {
-    WallHit hit;            // for triplanar: the dominant axis, lambda 0
-    Vec2 S = Vec2::Zero();  // instance counts (envmap: the fixed ones; triplanar: 0)
-    Vec2 uv = Vec2::Zero(); // pattern coordinates (px, py) in [0,1]
+    WallHit hit;   // for triplanar: the dominant axis, lambda 0
+    Vec2 S = Vec2::Zero();   // instance counts (envmap: the fixed ones; triplanar: 0)
+    Vec2 uv = Vec2::Zero();   // pattern coordinates (px, py) in [0,1]
     bool clamped = false;
 };
 
@@ -41,8 +41,7 @@ struct MapResult {
 // position clamped into `box` (the level set may reach a little beyond the box where the volume
 // touches the grid's border). Nothing where the projection fails. The baker calls it at texel
 // centres, the ray-caster at ray hits: one code path, so the two agree.
-std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X,
-                                          const ProjectOptions& opt = {});
+std::optional<SurfaceFrame> mapping_frame(const LevelSet& surface, const Field* mapping_field, const Box& box, const Vec3& X, const ProjectOptions& opt = {});
 
 // What mapping_frame's frames are made from, for up to project_batch_most points at once, each with its own
 // options: out[i]->P is the frame's position (in the box) and out[i]->s the sample its normal and
@@ -69,4 +68,4 @@ Color shade_frame(const SurfaceFrame& fr, const MappingParams& p, const Image& p
 // 0..1..0 path the homotopy uses, so the pattern's bottom/left edges meet as on the box.
 Vec2 triplanar_uv(const Vec3& P, int axis, double density);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -79,4 +79,4 @@ std::vector<Vec3> fibonacci_sphere(int n)
     return pts;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -11,7 +11,7 @@
 namespace homotex {
 
 struct ScaleSample {
-    double area = 0;         // sqrt(s1 s2) / density; ideal 1
+    double area = 0;   // sqrt(s1 s2) / density; ideal 1
     double anisotropy = 0;   // s1 / s2; ideal 1 (infinite where s2 = 0)
 };
 
@@ -44,4 +44,4 @@ double percentile(std::vector<double>& v, double p);
 // n points spread evenly over the unit sphere (the Fibonacci lattice), deterministic.
 std::vector<Vec3> fibonacci_sphere(int n);
 
-}  // namespace homotex
+}   // namespace homotex

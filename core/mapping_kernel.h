@@ -117,8 +117,8 @@ struct RatiosOut {
 };
 
 template <class T>
-inline void ratios(const double lo[3], const double hi[3], const WallOut<T>& h, const T N[3], const T T1[3], const T T2[3], const T dN1[3],
-                   const T dN2[3], double density, double eps, RatiosOut<T>& o)
+inline void ratios(const double lo[3], const double hi[3], const WallOut<T>& h, const T N[3], const T T1[3], const T T2[3], const T dN1[3], const T dN2[3],
+                   double density, double eps, RatiosOut<T>& o)
 {
     const T zero = lanes::splat<T>(0);
     const auto ax = h.axis == zero, ay = h.axis == lanes::splat<T>(1), az = h.axis == lanes::splat<T>(2);
@@ -147,7 +147,7 @@ inline void ratios(const double lo[3], const double hi[3], const WallOut<T>& h, 
         const T den = lanes::max(adet, lim[k]);
         const auto pos = den > zero;
         const T Dlen = select(pos, na[k] / den, lanes::splat<T>(1.0 / eps));   // |D_k| = |J^-1 e_k|
-        o.R[k] = select(pos, den / na[k], lanes::splat<T>(eps));               // 1 / Dlen, not waiting for it
+        o.R[k] = select(pos, den / na[k], lanes::splat<T>(eps));   // 1 / Dlen, not waiting for it
         o.S[k] = (F[k] * lanes::splat<T>(density)) * Dlen;
     }
 }
@@ -180,4 +180,4 @@ inline T homotopy(T w, T S)
     return select(level0, h0, lanes::clamp(h, zero, one));   // the clamp: rounding only
 }
 
-}  // namespace homotex::kernel
+}   // namespace homotex::kernel

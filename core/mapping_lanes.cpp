@@ -29,8 +29,10 @@ void map_lanes(std::span<const LanePoint> in, Inside inside, const MappingParams
         q[l] = &in[l < n ? l : 0];
         if (!p.box.contains(q[l]->P, slack)) wall_hit(p.box, q[l]->P, Vec3::UnitZ());   // says which point, and stops
         s[l] = q[l]->sample ? q[l]->sample : &stand_in;
-        if (q[l]->sample) HOMOTEX_CHECK(q[l]->sample->grad.squaredNorm() > 0, "zero gradient at a surface point");
-        else HOMOTEX_CHECK(q[l]->frame, "map_lanes: a point without a frame");
+        if (q[l]->sample)
+            HOMOTEX_CHECK(q[l]->sample->grad.squaredNorm() > 0, "zero gradient at a surface point");
+        else
+            HOMOTEX_CHECK(q[l]->frame, "map_lanes: a point without a frame");
     }
     static_assert(map_lanes_width == 4);
     auto lanes_of = [](auto get) { return D4{get(0), get(1), get(2), get(3)}; };
@@ -76,4 +78,4 @@ void map_lanes(std::span<const LanePoint> in, Inside inside, const MappingParams
     for (std::size_t l = 0; l < n; ++l) uv[l] = Vec2(hx[l], hy[l]);
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -25,4 +25,4 @@ constexpr std::size_t map_lanes_width = lanes::width;
 // the same checks as map_frame (a point outside the box, a zero normal) end the program the same way.
 void map_lanes(std::span<const LanePoint> in, Inside inside, const MappingParams& p, std::span<Vec2> uv);
 
-}  // namespace homotex
+}   // namespace homotex

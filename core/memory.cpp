@@ -74,7 +74,7 @@ std::uint64_t address_space_room()
     if (used == unknown) return std::uint64_t(lim.rlim_cur);
     return std::uint64_t(lim.rlim_cur) > used ? std::uint64_t(lim.rlim_cur) - used : 0;
 }
-}  // namespace
+}   // namespace
 
 std::uint64_t available_memory()
 {
@@ -90,8 +90,10 @@ std::string byte_text(std::uint64_t bytes)
     int u = 0;
     while (x >= 1000 && u < 6) x /= 1000, ++u;
     char s[32];
-    if (u == 0) std::snprintf(s, sizeof s, "%llu bytes", static_cast<unsigned long long>(bytes));
-    else std::snprintf(s, sizeof s, x < 10 ? "%.1f %s" : "%.0f %s", x, unit[u]);
+    if (u == 0)
+        std::snprintf(s, sizeof s, "%llu bytes", static_cast<unsigned long long>(bytes));
+    else
+        std::snprintf(s, sizeof s, x < 10 ? "%.1f %s" : "%.0f %s", x, unit[u]);
     return s;
 }
 
@@ -101,4 +103,4 @@ void check_memory(const std::string& source, std::uint64_t bytes, const std::str
     throw InputError(source, "needs " + byte_text(bytes) + " for " + what + ", " + byte_text(available) + " available");
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -21,4 +21,4 @@ std::string byte_text(std::uint64_t bytes);
 // `available` (by default available_memory()).
 void check_memory(const std::string& source, std::uint64_t bytes, const std::string& what, std::uint64_t available = available_memory());
 
-}  // namespace homotex
+}   // namespace homotex

@@ -28,11 +28,11 @@ inline Eigen::Vector3d mesh_vertex(const Mesh& m, std::uint32_t v) { return {m.p
 // it lies on and its corners' (u, v) there, so that a point of the triangle can be carried to its
 // true place on the patch: (u, v) = sum_k b_k params[6 t + 2 k ..] for barycentric coordinates b.
 struct PatchMesh {
-    Mesh mesh;                          // welded across joins; outward normals (averaged where patches meet)
+    Mesh mesh;   // welded across joins; outward normals (averaged where patches meet)
     std::vector<std::uint32_t> patch;   // per triangle
-    std::vector<float> params;          // 6 per triangle: (u, v) of each corner on its patch
+    std::vector<float> params;   // 6 per triangle: (u, v) of each corner on its patch
     std::vector<std::array<int, 2>> segments;   // per patch: grid segments along u and v
-    double max_error = 0;               // the largest deviation measured at the test points
+    double max_error = 0;   // the largest deviation measured at the test points
 };
 
-}  // namespace homotex
+}   // namespace homotex

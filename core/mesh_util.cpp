@@ -12,4 +12,4 @@ Box mesh_bounds(const Mesh& m)
     return b;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -30,4 +30,4 @@ struct UnionFind {
     }
 };
 
-}  // namespace homotex
+}   // namespace homotex

@@ -101,8 +101,9 @@ static void read_voxels(const std::string& path, const nifti_image& nim, std::ui
     const std::uint64_t offset = std::uint64_t(nim.iname_offset) + frame * bytes;   // (the frame's: frames follow each other)
     const bool swap = nim.nbyper > 1 && nim.byteorder != nifti_short_order();
     auto truncated = [&](std::uint64_t got) {
-        return InputError(path, "truncated: voxel data has " + std::to_string(got) + " of " + std::to_string(bytes) + " bytes (" + std::to_string(voxels) +
-                                    " voxels of " + std::to_string(nim.nbyper) + " bytes" + (frame > 0 ? ", frame " + std::to_string(frame) : "") + ")");
+        return InputError(path,
+                          "truncated: voxel data has " + std::to_string(got) + " of " + std::to_string(bytes) + " bytes (" + std::to_string(voxels) +
+                              " voxels of " + std::to_string(nim.nbyper) + " bytes" + (frame > 0 ? ", frame " + std::to_string(frame) : "") + ")");
     };
     if (!nifti_is_gzfile(nim.iname)) {
         std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(std::fopen(nim.iname, "rb"), std::fclose);
@@ -121,7 +122,8 @@ static void read_voxels(const std::string& path, const nifti_image& nim, std::ui
         if (code == Z_BUF_ERROR) return truncated(got);   // the compressed stream ends early
         std::string what = msg && *msg ? msg : "zlib error";
         if (const std::string prefix = std::string(nim.iname) + ": "; what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());   // (zlib names the file)
-        return InputError(path, "corrupt compressed data: " + what + (got > 0 ? " after " + std::to_string(got) + " of " + std::to_string(bytes) + " voxel bytes" : ""));
+        return InputError(
+            path, "corrupt compressed data: " + what + (got > 0 ? " after " + std::to_string(got) + " of " + std::to_string(bytes) + " voxel bytes" : ""));
     };
     if (gzseek(gz.get(), z_off_t(offset), SEEK_SET) != z_off_t(offset)) {
         int code = 0;
@@ -163,16 +165,20 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
         const auto size = std::filesystem::file_size(path, ec);
         const bool gz = nifti_is_gzfile(path.c_str());
         if (!ec && size < 348 && !gz) throw InputError(path, "truncated: " + std::to_string(size) + " bytes, shorter than a NIfTI header (348)");
-        throw InputError(path, gz ? "not a readable NIfTI file (bad or truncated header, or corrupt compressed data)" : "not a readable NIfTI file (bad or truncated header)");
+        throw InputError(path,
+                         gz ? "not a readable NIfTI file (bad or truncated header, or corrupt compressed data)"
+                            : "not a readable NIfTI file (bad or truncated header)");
     }
     VoxelType type;
     if (!voxel_type_of(nim->datatype, type))
-        throw InputError(path, std::string("unsupported datatype ") + nifti_datatype_string(nim->datatype) + " (code " +
-                                   std::to_string(nim->datatype) + "); homotex reads scalar integer and float volumes");
+        throw InputError(path,
+                         std::string("unsupported datatype ") + nifti_datatype_string(nim->datatype) + " (code " + std::to_string(nim->datatype) +
+                             "); homotex reads scalar integer and float volumes");
     for (int d = 5; d <= 7; ++d)
         if (nim->dim[0] >= d && nim->dim[d] > 1)
-            throw InputError(path, "has " + std::to_string(nim->dim[0]) + " dimensions (dim[" + std::to_string(d) + "] = " +
-                                       std::to_string(nim->dim[d]) + "); homotex reads 3-D volumes and one frame of a 4-D one");
+            throw InputError(path,
+                             "has " + std::to_string(nim->dim[0]) + " dimensions (dim[" + std::to_string(d) + "] = " + std::to_string(nim->dim[d]) +
+                                 "); homotex reads 3-D volumes and one frame of a 4-D one");
     const std::uint64_t frames = nim->dim[0] >= 4 && nim->dim[4] > 1 ? std::uint64_t(nim->dim[4]) : 1;
     const std::uint64_t frame = chosen_frame(path, frames, opt);
     const std::int64_t dims[3] = {nim->nx, nim->ny, nim->nz};
@@ -198,8 +204,9 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
         for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 4; ++c)
                 if (!std::isfinite(m->m[r][c]))
-                    throw InputError(path, std::string("the ") + (nim->sform_code > 0 ? "sform" : "qform") + " orientation has a NaN or Inf entry (row " + std::to_string(r) +
-                                               ", column " + std::to_string(c) + ")");
+                    throw InputError(path,
+                                     std::string("the ") + (nim->sform_code > 0 ? "sform" : "qform") + " orientation has a NaN or Inf entry (row " +
+                                         std::to_string(r) + ", column " + std::to_string(c) + ")");
         Mat3 M;
         Vec3 offset;
         for (int r = 0; r < 3; ++r) {
@@ -224,7 +231,7 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
     return v;
 }
 
-}  // namespace homotex::detail
+}   // namespace homotex::detail
 
 namespace homotex {
 
@@ -234,8 +241,7 @@ using detail::units_code;
 void write_nifti(const std::string& path, const Volume& v)
 {
     nifti_set_debug_level(0);
-    if (!(ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz")))
-        throw InputError(path, "NIfTI output must end in .nii or .nii.gz");
+    if (!(ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz"))) throw InputError(path, "NIfTI output must end in .nii or .nii.gz");
     write_atomically(path, [&](const std::string& tmp) {
         const std::int64_t dims[8] = {3, v.nx, v.ny, v.nz, 1, 1, 1, 1};
         NimPtr nim(nifti_make_new_nim(dims, DT_FLOAT32, 0));
@@ -254,8 +260,8 @@ void write_nifti(const std::string& path, const Volume& v)
         nim->sform_code = nim->qform_code = NIFTI_XFORM_SCANNER_ANAT;
         nim->sto_xyz = m;
         nim->qto_xyz = m;
-        nifti_dmat44_to_quatern(m, &nim->quatern_b, &nim->quatern_c, &nim->quatern_d, &nim->qoffset_x, &nim->qoffset_y,
-                                &nim->qoffset_z, nullptr, nullptr, nullptr, &nim->qfac);
+        nifti_dmat44_to_quatern(m, &nim->quatern_b, &nim->quatern_c, &nim->quatern_d, &nim->qoffset_x, &nim->qoffset_y, &nim->qoffset_z, nullptr, nullptr,
+                                nullptr, &nim->qfac);
         nim->data = const_cast<float*>(v.data.data());   // written, not modified
         if (nifti_set_filenames(nim.get(), tmp.c_str(), 0, 1) != 0) {
             nim->data = nullptr;
@@ -264,9 +270,8 @@ void write_nifti(const std::string& path, const Volume& v)
         nifti_image_write(nim.get());
         nim->data = nullptr;
         std::error_code ec;
-        if (!std::filesystem::exists(tmp, ec) || std::filesystem::file_size(tmp, ec) == 0)
-            throw InputError(path, "cannot write NIfTI file");
+        if (!std::filesystem::exists(tmp, ec) || std::filesystem::file_size(tmp, ec) == 0) throw InputError(path, "cannot write NIfTI file");
     });
 }
 
-}  // namespace homotex
+}   // namespace homotex

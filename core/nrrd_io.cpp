@@ -70,10 +70,7 @@ Vec3 space_to_ras(int space)
 }
 
 // Colour kinds: an axis of them is a colour's channels, not frames.
-bool is_colour(int kind)
-{
-    return kind == nrrdKindRGBColor || kind == nrrdKindRGBAColor || kind == nrrdKindHSVColor || kind == nrrdKindXYZColor;
-}
+bool is_colour(int kind) { return kind == nrrdKindRGBColor || kind == nrrdKindRGBAColor || kind == nrrdKindHSVColor || kind == nrrdKindXYZColor; }
 
 // The axis of a 4-D NRRD that is not spatial: a length-1 axis 0, else the one axis whose kind is
 // not a domain kind (time, list, vector ...), else the one axis without a space direction where
@@ -85,19 +82,23 @@ int frame_axis_of(const std::string& path, const Nrrd* n)
     for (int a = 0; a < 4; ++a) {
         const int kind = n->axis[a].kind;
         if (is_colour(kind))
-            throw InputError(path, "axis " + std::to_string(a) + " is of kind " + airEnumStr(nrrdKind, kind) + ", not a spatial axis; homotex reads single 3-D scalar volumes");
+            throw InputError(path,
+                             "axis " + std::to_string(a) + " is of kind " + airEnumStr(nrrdKind, kind) +
+                                 ", not a spatial axis; homotex reads single 3-D scalar volumes");
         if (kind == nrrdKindTime || (kind != nrrdKindUnknown && !nrrdKindIsDomain(kind))) by_kind.push_back(a);   // (teem counts time as a domain kind)
         if (n->spaceDim > 0 && !std::isfinite(n->axis[a].spaceDirection[0])) by_direction.push_back(a);
     }
     if (by_kind.size() == 1) return by_kind[0];
     if (by_kind.empty() && by_direction.size() == 1) return by_direction[0];
-    throw InputError(path, "has 4 axes and no one of them is told apart as the frames' (a kind such as time or list, or no space direction); homotex reads 3-D scalar volumes and one frame of a 4-D one");
+    throw InputError(
+        path,
+        "has 4 axes and no one of them is told apart as the frames' (a kind such as time or list, or no space direction); homotex reads 3-D scalar volumes and one frame of a 4-D one");
 }
 
 // The three spatial axes, the spacing and directions of each, the origin.
 struct NrrdGeometry {
     unsigned spatial[3] = {0, 1, 2};   // the file's axes that are the grid's x, y, z
-    int frame_axis = -1;               // a 4-D file's other axis (a length-1 axis 0, time, a list ...)
+    int frame_axis = -1;   // a 4-D file's other axis (a length-1 axis 0, time, a list ...)
     std::uint64_t frames = 1;
     std::int64_t dims[3] = {0, 0, 0};
     Vec3 spacing = Vec3::Ones();
@@ -124,8 +125,9 @@ NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_give
         const NrrdAxisInfo& ax = n->axis[g.spatial[a]];
         g.dims[a] = std::int64_t(ax.size);
         if (ax.kind != nrrdKindUnknown && !nrrdKindIsDomain(ax.kind))
-            throw InputError(path, "axis " + std::to_string(g.spatial[a]) + " is of kind " + airEnumStr(nrrdKind, ax.kind) +
-                                       ", not a spatial axis; homotex reads single 3-D scalar volumes");
+            throw InputError(path,
+                             "axis " + std::to_string(g.spatial[a]) + " is of kind " + airEnumStr(nrrdKind, ax.kind) +
+                                 ", not a spatial axis; homotex reads single 3-D scalar volumes");
         if (spacings_given && std::isnan(ax.spacing) && n->spaceDim == 0)
             throw InputError(path, "spacings: axis " + std::to_string(g.spatial[a]) + " has none (nan); give every spatial axis its spacing");
         double sp = 1.0;
@@ -166,7 +168,7 @@ NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_give
     if (g.units == "micron" || g.units == "microns" || g.units == "micrometer") g.units = "um";
     return g;
 }
-}  // namespace
+}   // namespace
 
 Volume read_nrrd(const std::string& path, const ReadOptions& opt)
 {
@@ -230,7 +232,7 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt)
     return v;
 }
 
-}  // namespace homotex::detail
+}   // namespace homotex::detail
 
 namespace homotex {
 
@@ -258,4 +260,4 @@ void write_nrrd(const std::string& path, const Volume& v, bool gzip)
     });
 }
 
-}  // namespace homotex
+}   // namespace homotex

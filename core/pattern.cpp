@@ -21,7 +21,7 @@ namespace {
 // The image at pattern coordinates (h, 0) (bottom row) and (0, h) (left column).
 void bottom_at(const Image& img, double h, float* out) { detail::bilinear(img, h * (img.width - 1), img.height - 1, out); }
 void left_at(const Image& img, double h, float* out) { detail::bilinear(img, 0, (1 - h) * (img.height - 1), out); }
-}  // namespace
+}   // namespace
 
 EdgeMismatch edge_mismatch(const Image& img)
 {
@@ -115,4 +115,4 @@ Image prefilter_pattern(const Image& img, double pixels_per_texel, double footpr
     return out;
 }
 
-}  // namespace homotex
+}   // namespace homotex

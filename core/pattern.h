@@ -27,7 +27,7 @@ inline void bilinear(const Image& img, double x, double y, float* out)
     const float *a = img.at(x0, y0), *b = img.at(x1, y0), *c = img.at(x0, y1), *d = img.at(x1, y1);
     for (int k = 0; k < img.channels; ++k) out[k] = (a[k] * (1 - fx) + b[k] * fx) * (1 - fy) + (c[k] * (1 - fx) + d[k] * fx) * fy;
 }
-}  // namespace detail
+}   // namespace detail
 
 // Bilinear sample at pattern coordinates (px, py) in [0,1]^2 (clamped). px = 0 is the centre of the
 // left pixel column and 1 the right one; py = 0 the centre of the bottom row and 1 the top row, so
@@ -50,7 +50,7 @@ inline Color sample_pattern(const Image& img, double px, double py)
 
 // How far an image is from I(h,0) = I(0,h), compared at max(W, H) points h along both edges.
 struct EdgeMismatch {
-    double max = 0;    // largest channel difference, in image units (1 = full range)
+    double max = 0;   // largest channel difference, in image units (1 = full range)
     double mean = 0;   // mean over points and channels
     double p99 = 0;
     int samples = 0;
@@ -71,4 +71,4 @@ Image reconcile_edges(const Image& img, int band = 0);
 // output keeps the aspect ratio and is at least 2x2.
 Image prefilter_pattern(const Image& img, double pixels_per_texel, double footprint = 1);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -37,13 +37,13 @@ struct Band {
     uLong adler = 1;   // of the band's filtered rows alone
     std::size_t raw = 0;
 };
-}  // namespace
+}   // namespace
 
 namespace {
 struct SpngFree {
     void operator()(spng_ctx* c) const { spng_ctx_free(c); }
 };
-}  // namespace
+}   // namespace
 
 Image decode_png(const unsigned char* bytes, std::size_t size, const std::string& source, PixelDepth* stored_depth, std::size_t max_pixels)
 {
@@ -93,8 +93,10 @@ Image decode_png(const unsigned char* bytes, std::size_t size, const std::string
                 for (int c = 0; c < channels; ++c) img.pixels[i * std::size_t(channels) + std::size_t(c)] = float(src[4 * i + std::size_t(from[c])]) * unit;
         });
     };
-    if (wide) keep(reinterpret_cast<const std::uint16_t*>(rgba.data()), 1.f / 65535.f);
-    else keep(rgba.data(), 1.f / 255.f);
+    if (wide)
+        keep(reinterpret_cast<const std::uint16_t*>(rgba.data()), 1.f / 65535.f);
+    else
+        keep(rgba.data(), 1.f / 255.f);
     if (stored_depth) *stored_depth = wide ? PixelDepth::u16 : PixelDepth::u8;
     return img;
 }
@@ -105,7 +107,7 @@ std::vector<unsigned char> encode_png(const Image& img, int level, int band_rows
     HOMOTEX_CHECK(band_rows > 0 && level >= 0 && level <= 9 && (bits == 8 || bits == 16), "encode_png: band_rows / level / bits");
     const int w = img.width, h = img.height, c = img.channels;
     const std::size_t bpp = std::size_t(c) * std::size_t(bits / 8);   // bytes a pixel
-    const std::size_t stride = std::size_t(w) * bpp + 1;              // the filter byte, then the samples
+    const std::size_t stride = std::size_t(w) * bpp + 1;   // the filter byte, then the samples
     const int bands = (h + band_rows - 1) / band_rows;
     std::vector<Band> out(static_cast<std::size_t>(bands));
     tbb::parallel_for(0, bands, [&](int b) {
@@ -149,7 +151,9 @@ std::vector<unsigned char> encode_png(const Image& img, int level, int band_rows
 
     std::vector<unsigned char> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     std::array<unsigned char, 13> ihdr{};
-    for (int k = 0; k < 4; ++k) ihdr[std::size_t(k)] = static_cast<unsigned char>(std::uint32_t(w) >> (24 - 8 * k)), ihdr[std::size_t(4 + k)] = static_cast<unsigned char>(std::uint32_t(h) >> (24 - 8 * k));
+    for (int k = 0; k < 4; ++k)
+        ihdr[std::size_t(k)] = static_cast<unsigned char>(std::uint32_t(w) >> (24 - 8 * k)),
+        ihdr[std::size_t(4 + k)] = static_cast<unsigned char>(std::uint32_t(h) >> (24 - 8 * k));
     static constexpr unsigned char colour_type[5] = {0, 0, 4, 2, 6};   // by channel count
     ihdr[8] = static_cast<unsigned char>(bits);   // bits per sample
     ihdr[9] = colour_type[c];
@@ -170,4 +174,4 @@ std::vector<unsigned char> encode_png(const Image& img, int level, int band_rows
     return png;
 }
 
-}  // namespace homotex
+}   // namespace homotex

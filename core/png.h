@@ -31,4 +31,4 @@ Image decode_png(const unsigned char* bytes, std::size_t size, const std::string
 // band, IEND.
 std::vector<unsigned char> encode_png(const Image& img, int level = 1, int band_rows = 64, int bits = 8);
 
-}  // namespace homotex
+}   // namespace homotex

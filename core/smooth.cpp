@@ -22,7 +22,7 @@ double fitted_slope(const float* line, long s, int w)
     for (int j = 0; j < w; ++j) sxy += (j - xm) * (line[long(j) * s] - ym), sxx += (j - xm) * (j - xm);
     return sxy / sxx;
 }
-}  // namespace
+}   // namespace
 
 void continue_line(const float* line, std::size_t stride, int len, int n, int w, double* ext)
 {
@@ -31,8 +31,7 @@ void continue_line(const float* line, std::size_t stride, int len, int n, int w,
     const int wl = std::clamp(w, 2, std::max(2, len));
     // The trends at both ends, each fitted over wl samples inwards (the far one walking back).
     const double g0 = len >= 2 ? fitted_slope(line, sl, wl) : 0, g1 = len >= 2 ? -fitted_slope(last, -sl, wl) : 0;
-    for (int i = -n; i < len + n; ++i)
-        ext[i + n] = i < 0 ? line[0] + g0 * i : i >= len ? last[0] + g1 * (i - (len - 1)) : line[std::size_t(i) * stride];
+    for (int i = -n; i < len + n; ++i) ext[i + n] = i < 0 ? line[0] + g0 * i : i >= len ? last[0] + g1 * (i - (len - 1)) : line[std::size_t(i) * stride];
 }
 
 namespace {
@@ -88,7 +87,7 @@ Volume blur_axis(const Volume& src, int axis, double sigma_samples, int step, Sm
     });
     return out;
 }
-}  // namespace
+}   // namespace
 
 Volume gaussian_smooth(const Volume& v, double sigma, SmoothEdges edges)
 {
@@ -136,4 +135,4 @@ Volume continue_beyond_faces(const Volume& v, int n, int w)
     return cur;
 }
 
-}  // namespace homotex
+}   // namespace homotex

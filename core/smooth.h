@@ -9,7 +9,7 @@ namespace homotex {
 
 // How a blur reads beyond the grid's faces.
 enum class SmoothEdges {
-    clamped,     // the edge samples repeated (docs/mapping.md §1's clamp): a surface continues at right angles to the face
+    clamped,   // the edge samples repeated (docs/mapping.md §1's clamp): a surface continues at right angles to the face
     continued,   // continue_line: each line along its own trend, so a surface keeps the slope it meets the face with
 };
 
@@ -44,4 +44,4 @@ void continue_line(const float* line, std::size_t stride, int len, int n, int w,
 // field only; the surface itself is docs/mapping.md §1's clamped one. oneTBB-parallel.
 Volume continue_beyond_faces(const Volume& v, int n, int w);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -79,7 +79,7 @@ ScaleStats scale_at_points(const LevelSet& ls, const Field* mapping_field, const
 
 namespace {
 double spread(const ScaleStats& s) { return s.count > 0 && s.area_p5 > 0 ? s.area_p95 / s.area_p5 : HUGE_VAL; }
-}  // namespace
+}   // namespace
 
 bool reaches_a_face(const Volume& v, const LevelSet& ls)
 {
@@ -157,9 +157,9 @@ SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const Sm
     r << (c.holds ? "the smallest of " : "none of ") << c.tried.size() << " widths tried (";
     for (std::size_t i = 0; i < c.tried.size(); ++i)
         r << (i == 0 ? "" : c.tried[i].edges != c.tried[i - 1].edges ? "; with the grid's edges continued: " : ", ") << c.tried[i].sigma;
-    r << ") " << (c.holds ? "whose" : "holds the") << " area scale at " << b.scale.count << " surface points "
-      << (c.holds ? "holds " : "") << o.bounds.p5_min << " <= p5, p95 <= " << o.bounds.p95_max << ", median within " << o.bounds.median_tolerance
-      << " of 1" << (c.holds ? "" : "; kept the one with the least spread") << ": p5 " << b.scale.area_p5 << ", median " << b.scale.area_median << ", p95 "
+    r << ") " << (c.holds ? "whose" : "holds the") << " area scale at " << b.scale.count << " surface points " << (c.holds ? "holds " : "") << o.bounds.p5_min
+      << " <= p5, p95 <= " << o.bounds.p95_max << ", median within " << o.bounds.median_tolerance << " of 1"
+      << (c.holds ? "" : "; kept the one with the least spread") << ": p5 " << b.scale.area_p5 << ", median " << b.scale.area_median << ", p95 "
       << b.scale.area_p95 << (b.edges == SmoothEdges::continued ? ", edges continued" : "");
     c.reason = r.str();
     return c;
@@ -190,4 +190,4 @@ std::string PatternSmoothing::describe(const std::string& units) const
     return s.str();
 }
 
-}  // namespace homotex
+}   // namespace homotex

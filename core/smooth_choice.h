@@ -34,11 +34,11 @@ struct SmoothCandidate {
 
 struct SmoothChoice {
     double sigma = 0;
-    std::string reason;                       // one line, for the summary and the report
-    std::vector<SmoothCandidate> tried;       // in the order tried
+    std::string reason;   // one line, for the summary and the report
+    std::vector<SmoothCandidate> tried;   // in the order tried
     SmoothEdges edges = SmoothEdges::clamped;
-    std::optional<Volume> smoothed;           // mapping_volume(v, sigma, edges)
-    bool holds = false;                       // the chosen sigma's sample is within the bounds
+    std::optional<Volume> smoothed;   // mapping_volume(v, sigma, edges)
+    bool holds = false;   // the chosen sigma's sample is within the bounds
 };
 
 // The volume the mapping's frames are taken from at smoothing width sigma with `edges`:
@@ -50,8 +50,8 @@ std::optional<Volume> mapping_volume(const Volume& v, double sigma, SmoothEdges 
 bool reaches_a_face(const Volume& v, const LevelSet& ls);
 
 struct SmoothChoiceOptions {
-    MappingParams map;          // box, density (1 / pattern size), kind
-    int samples = 2048;         // surface points the scale is measured at
+    MappingParams map;   // box, density (1 / pattern size), kind
+    int samples = 2048;   // surface points the scale is measured at
     SizeBounds bounds;
     // Candidate sigmas in pattern sizes, tried smallest first; 0 is the volume itself.
     std::vector<double> candidates = {0, 0.25, 0.5, 1, 1.5, 2, 3};
@@ -88,4 +88,4 @@ private:
     std::optional<Field> field_;
 };
 
-}  // namespace homotex
+}   // namespace homotex

@@ -38,12 +38,14 @@ Vec3 push_to_extreme(const LevelSet& ls, Vec3 P, const Vec3& e)
         ProjectOptions po;
         po.max_distance = 2 * h;
         const std::optional<Vec3> Q = project_to_level(ls.field, ls.iso, P + step * t.normalized(), po);
-        if (Q && e.dot(*Q) > e.dot(P)) P = *Q;
-        else step *= 0.5;
+        if (Q && e.dot(*Q) > e.dot(P))
+            P = *Q;
+        else
+            step *= 0.5;
     }
     return P;
 }
-}  // namespace
+}   // namespace
 
 SurfaceBoxInfo surface_box(const LevelSet& ls, const std::string& source)
 {
@@ -158,12 +160,14 @@ SurfaceBoxInfo surface_box(const LevelSet& ls, const std::string& source)
                 if (const std::optional<Vec3> P = project_to_level(ls.field, iso, cd.p)) reach = std::max(reach, e.dot(push_to_extreme(ls, *P, e)));
                 best = std::max(best, reach);
             }
-            if (side == 0) info.surface.lo[b] = std::max(glo[b], -best);
-            else info.surface.hi[b] = std::min(ghi[b], best);
+            if (side == 0)
+                info.surface.lo[b] = std::max(glo[b], -best);
+            else
+                info.surface.hi[b] = std::min(ghi[b], best);
         }
     info.box.lo = info.surface.lo - vol.spacing;
     info.box.hi = info.surface.hi + vol.spacing;
     return info;
 }
 
-}  // namespace homotex
+}   // namespace homotex

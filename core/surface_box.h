@@ -6,8 +6,8 @@
 namespace homotex {
 
 struct SurfaceBoxInfo {
-    Box box;            // grown by one voxel on every side
-    Box surface;        // the level set's own bounds (before growing), clipped to the grid
+    Box box;   // grown by one voxel on every side
+    Box surface;   // the level set's own bounds (before growing), clipped to the grid
     long crossing_edges = 0;   // grid edges where the sampled field crosses iso
 };
 
@@ -17,4 +17,4 @@ struct SurfaceBoxInfo {
 // naming `source` when no edge crosses iso (the surface is empty).
 SurfaceBoxInfo surface_box(const LevelSet& ls, const std::string& source);
 
-}  // namespace homotex
+}   // namespace homotex

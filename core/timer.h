@@ -22,4 +22,4 @@ private:
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-}  // namespace homotex
+}   // namespace homotex

@@ -14,4 +14,4 @@ double metres_per_unit(const std::string& units, const std::string& what)
     throw InputError(what, "unknown unit '" + units + "' (use mm, cm, m, um or in)");
 }
 
-}  // namespace homotex
+}   // namespace homotex

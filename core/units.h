@@ -9,4 +9,4 @@ namespace homotex {
 // "cm" 1e-2, "m" 1, "um" 1e-6, "in" 0.0254 (patch files have no units). Throws InputError naming `what` for any other name.
 double metres_per_unit(const std::string& units, const std::string& what = "--units");
 
-}  // namespace homotex
+}   // namespace homotex

@@ -74,4 +74,4 @@ double ValueBlocks::exit(const int b[3], const Vec3& g, const Vec3& gd) const
     return te;
 }
 
-}  // namespace homotex
+}   // namespace homotex

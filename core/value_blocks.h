@@ -40,4 +40,4 @@ private:
     std::vector<Range> ranges_;
 };
 
-}  // namespace homotex
+}   // namespace homotex

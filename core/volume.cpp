@@ -123,8 +123,8 @@ float otsu_threshold(const std::vector<float>& data, float lo, float hi, float e
     constexpr int bins = 1024;
     if (!(hi > lo)) return lo;
     const double scale = bins / (double(hi) - double(lo));
-    const std::vector<std::uint64_t> counts =
-        histogram(data, bins, [&](float x) { return x > exclude_at_or_below ? std::min(bins - 1, int((double(x) - lo) * scale)) : -1; });
+    const std::vector<std::uint64_t> counts = histogram(
+        data, bins, [&](float x) { return x > exclude_at_or_below ? std::min(bins - 1, int((double(x) - lo) * scale)) : -1; });
     const std::vector<double> hist(counts.begin(), counts.end());
     double total = 0, sum_all = 0;
     for (int b = 0; b < bins; ++b) total += hist[b], sum_all += b * hist[b];
@@ -254,7 +254,7 @@ std::optional<float> outer_surface_iso(const Volume& v, float tissue)
     std::nth_element(edges.begin(), mid, edges.end());
     return float(*mid);
 }
-}  // namespace
+}   // namespace
 
 const char* describe(IsoRule r)
 {
@@ -343,4 +343,4 @@ void check_iso_in_range(const std::string& path, double iso, const VolumeStats& 
     throw InputError(path, s.str());
 }
 
-}  // namespace homotex
+}   // namespace homotex

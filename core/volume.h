@@ -18,7 +18,7 @@ struct Volume {
     int nx = 0, ny = 0, nz = 0;
     Vec3 origin = Vec3::Zero();
     Vec3 spacing = Vec3::Ones();   // world units per sample step, every component > 0
-    std::string units = "mm";     // "mm", "m", "um" or "unknown"
+    std::string units = "mm";   // "mm", "m", "um" or "unknown"
     // Directions of the grid's i, j, k axes in the scanner's frame (columns, unit length). The
     // project computes in the grid-aligned world frame above; this is kept so that export can put
     // the scanner's superior axis up. Identity when the file has no orientation.
@@ -26,15 +26,9 @@ struct Volume {
     std::vector<float> data;
 
     std::size_t size() const { return std::size_t(nx) * std::size_t(ny) * std::size_t(nz); }
-    std::size_t index(int i, int j, int k) const
-    {
-        return std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * std::size_t(k));
-    }
+    std::size_t index(int i, int j, int k) const { return std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * std::size_t(k)); }
     float at(int i, int j, int k) const { return data[index(i, j, k)]; }
-    Vec3 position(int i, int j, int k) const
-    {
-        return origin + Vec3(i, j, k).cwiseProduct(spacing);
-    }
+    Vec3 position(int i, int j, int k) const { return origin + Vec3(i, j, k).cwiseProduct(spacing); }
     // World-space corners of the sample grid.
     Vec3 lo() const { return origin; }
     Vec3 hi() const { return position(nx - 1, ny - 1, nz - 1); }
@@ -98,8 +92,8 @@ const char* describe(IsoRule r);
 struct VolumeStats {
     float min = 0, max = 0;
     double mean = 0;
-    std::vector<std::pair<double, float>> percentiles;  // (percent, value), percent in [0,100]
-    float otsu = 0;           // Otsu's threshold over a 1024-bin histogram
+    std::vector<std::pair<double, float>> percentiles;   // (percent, value), percent in [0,100]
+    float otsu = 0;   // Otsu's threshold over a 1024-bin histogram
     // Suggested iso for the outer surface (suggested_by says which rule gave it):
     // - label_boundary: a label map (whole numbers, the smallest value a background of at least a
     //   fifth of the samples, at least two other values, and at least 80% of the neighbouring pairs
@@ -128,4 +122,4 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents = 
 // Throws InputError naming `path` when iso lies outside the volume's value range [st.min, st.max].
 void check_iso_in_range(const std::string& path, double iso, const VolumeStats& st);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -20,14 +20,20 @@ namespace detail {
 std::size_t type_size(VoxelType t)
 {
     switch (t) {
-    case VoxelType::u8: case VoxelType::i8: return 1;
-    case VoxelType::u16: case VoxelType::i16: return 2;
-    case VoxelType::u32: case VoxelType::i32: case VoxelType::f32: return 4;
-    case VoxelType::u64: case VoxelType::i64: case VoxelType::f64: return 8;
+    case VoxelType::u8:
+    case VoxelType::i8: return 1;
+    case VoxelType::u16:
+    case VoxelType::i16: return 2;
+    case VoxelType::u32:
+    case VoxelType::i32:
+    case VoxelType::f32: return 4;
+    case VoxelType::u64:
+    case VoxelType::i64:
+    case VoxelType::f64: return 8;
     }
     return 1;
 }
-}  // namespace detail
+}   // namespace detail
 
 namespace {
 using detail::type_size;
@@ -43,21 +49,17 @@ void convert_typed(const void* src, std::size_t n, double slope, double inter, f
     }
 }
 
-std::string dims_text(const std::int64_t d[3])
-{
-    return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
-}
-}  // namespace
+std::string dims_text(const std::int64_t d[3]) { return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]); }
+}   // namespace
 
 VoxelType parse_voxel_type(const std::string& s, const std::string& what)
 {
     static const std::pair<const char*, VoxelType> names[] = {
-        {"u8", VoxelType::u8},    {"uint8", VoxelType::u8},     {"i8", VoxelType::i8},    {"int8", VoxelType::i8},
-        {"u16", VoxelType::u16},  {"uint16", VoxelType::u16},   {"i16", VoxelType::i16},  {"int16", VoxelType::i16},
-        {"u32", VoxelType::u32},  {"uint32", VoxelType::u32},   {"i32", VoxelType::i32},  {"int32", VoxelType::i32},
-        {"u64", VoxelType::u64},  {"uint64", VoxelType::u64},   {"i64", VoxelType::i64},  {"int64", VoxelType::i64},
-        {"f32", VoxelType::f32},  {"float32", VoxelType::f32},  {"float", VoxelType::f32},
-        {"f64", VoxelType::f64},  {"float64", VoxelType::f64},  {"double", VoxelType::f64}};
+        {"u8", VoxelType::u8},       {"uint8", VoxelType::u8},  {"i8", VoxelType::i8},       {"int8", VoxelType::i8},    {"u16", VoxelType::u16},
+        {"uint16", VoxelType::u16},  {"i16", VoxelType::i16},   {"int16", VoxelType::i16},   {"u32", VoxelType::u32},    {"uint32", VoxelType::u32},
+        {"i32", VoxelType::i32},     {"int32", VoxelType::i32}, {"u64", VoxelType::u64},     {"uint64", VoxelType::u64}, {"i64", VoxelType::i64},
+        {"int64", VoxelType::i64},   {"f32", VoxelType::f32},   {"float32", VoxelType::f32}, {"float", VoxelType::f32},  {"f64", VoxelType::f64},
+        {"float64", VoxelType::f64}, {"double", VoxelType::f64}};
     for (auto& [n, t] : names)
         if (s == n) return t;
     throw InputError(what, "unknown voxel type '" + s + "' (use uint8, int8, uint16, int16, uint32, int32, uint64, int64, float32 or float64)");
@@ -122,13 +124,11 @@ std::uint64_t read_samples(Volume& v, VoxelType t, bool swap, double slope, doub
 void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt)
 {
     for (int a = 0; a < 3; ++a)
-        if (dims[a] < 2)
-            throw InputError(path, "dims " + dims_text(dims) + ": a volume needs at least 2 samples on every axis");
+        if (dims[a] < 2) throw InputError(path, "dims " + dims_text(dims) + ": a volume needs at least 2 samples on every axis");
     const double voxels = double(dims[0]) * double(dims[1]) * double(dims[2]);
     if (voxels > double(opt.max_voxels)) {
         std::ostringstream s;
-        s << "dims " << dims_text(dims) << " (" << voxels << " voxels) exceed the limit of " << opt.max_voxels
-          << " voxels (--max-voxels)";
+        s << "dims " << dims_text(dims) << " (" << voxels << " voxels) exceed the limit of " << opt.max_voxels << " voxels (--max-voxels)";
         throw InputError(path, s.str());
     }
     check_memory(path, std::uint64_t(voxels) * sizeof(float), "the volume (" + std::to_string(std::uint64_t(voxels)) + " voxels as float)");
@@ -136,7 +136,8 @@ void check_header(const std::string& path, const std::int64_t dims[3], const Vec
         if (std::isfinite(spacing[a]) && spacing[a] > 0) continue;
         const char* kind = spacing[a] == 0 ? "zero" : spacing[a] < 0 ? "negative" : "invalid";
         std::ostringstream s;
-        s << kind << " spacing along " << "xyz"[a] << " (" << spacing[a] << "); spacing must be positive";
+        s << kind << " spacing along "
+          << "xyz"[a] << " (" << spacing[a] << "); spacing must be positive";
         throw InputError(path, s.str());
     }
 }
@@ -145,11 +146,13 @@ std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const 
 {
     const std::string range = frames > 1 ? " (--frame 0 .. " + std::to_string(frames - 1) + ")" : " (--frame 0)";
     if (!opt.frame) {
-        if (frames > 1) throw InputError(path, "a 4-D volume of " + std::to_string(frames) + " frames: choose one with --frame 0 .. " + std::to_string(frames - 1));
+        if (frames > 1)
+            throw InputError(path, "a 4-D volume of " + std::to_string(frames) + " frames: choose one with --frame 0 .. " + std::to_string(frames - 1));
         return 0;
     }
     if (*opt.frame >= frames)
-        throw InputError(path, "--frame " + std::to_string(*opt.frame) + ": the file has " + std::to_string(frames) + (frames == 1 ? " frame" : " frames") + range);
+        throw InputError(path,
+                         "--frame " + std::to_string(*opt.frame) + ": the file has " + std::to_string(frames) + (frames == 1 ? " frame" : " frames") + range);
     return *opt.frame;
 }
 
@@ -164,8 +167,8 @@ void check_finite(const std::string& path, const Volume& v)
     if (bad) {
         const std::size_t i = first % v.nx, j = (first / v.nx) % v.ny, k = first / (std::size_t(v.nx) * v.ny);
         std::ostringstream s;
-        s << bad << " voxel" << (bad > 1 ? "s are" : " is") << " NaN or Inf (first at voxel " << i << "," << j << ","
-          << k << "); fix the data or mask them before use";
+        s << bad << " voxel" << (bad > 1 ? "s are" : " is") << " NaN or Inf (first at voxel " << i << "," << j << "," << k
+          << "); fix the data or mask them before use";
         throw InputError(path, s.str());
     }
 }
@@ -182,11 +185,11 @@ Volume read_raw(const std::string& path, const RawLayout& L, const ReadOptions& 
     const std::uint64_t need = L.header_bytes + n * type_size(L.type);
     std::ostringstream layout;
     layout << dims_text(dims) << " " << voxel_type_name(L.type) << " after " << L.header_bytes << " header bytes";
-    if (fsize < need)
-        throw InputError(path, "truncated: " + std::to_string(fsize) + " bytes, " + layout.str() + " needs " + std::to_string(need));
+    if (fsize < need) throw InputError(path, "truncated: " + std::to_string(fsize) + " bytes, " + layout.str() + " needs " + std::to_string(need));
     if (fsize > need)
-        throw InputError(path, "size mismatch: " + std::to_string(fsize) + " bytes, " + layout.str() + " needs exactly " +
-                                   std::to_string(need) + " (check --raw-dims, --raw-type and --raw-header)");
+        throw InputError(path,
+                         "size mismatch: " + std::to_string(fsize) + " bytes, " + layout.str() + " needs exactly " + std::to_string(need) +
+                             " (check --raw-dims, --raw-type and --raw-header)");
 
     Volume v;
     v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
@@ -203,7 +206,7 @@ Volume read_raw(const std::string& path, const RawLayout& L, const ReadOptions& 
     return v;
 }
 
-}  // namespace detail
+}   // namespace detail
 
 Volume read_volume(const std::string& path, const ReadOptions& opt)
 {
@@ -217,8 +220,7 @@ Volume read_volume(const std::string& path, const ReadOptions& opt)
     Volume v;
     if (opt.raw) {
         v = detail::read_raw(path, *opt.raw, opt);
-    } else if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") ||
-               ends_with_ci(path, ".hdr.gz")) {
+    } else if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") || ends_with_ci(path, ".hdr.gz")) {
         v = detail::read_nifti(path, opt);
     } else if (ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr")) {
         v = detail::read_nrrd(path, opt);
@@ -229,4 +231,4 @@ Volume read_volume(const std::string& path, const ReadOptions& opt)
     return v;
 }
 
-}  // namespace homotex
+}   // namespace homotex

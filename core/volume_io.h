@@ -21,15 +21,15 @@ enum class VoxelType { u8, i8, u16, i16, u32, i32, u64, i64, f32, f64 };
 // Layout of a headerless raw file: samples x-fastest, header_bytes skipped at the start.
 struct RawLayout {
     int dims[3] = {0, 0, 0};
-    Vec3 spacing = Vec3::Ones();       // world units per sample
+    Vec3 spacing = Vec3::Ones();   // world units per sample
     VoxelType type = VoxelType::u8;
     bool big_endian = false;
     std::uint64_t header_bytes = 0;
 };
 
 struct ReadOptions {
-    std::uint64_t max_voxels = std::uint64_t(1) << 30;  // refuse larger grids (4 GiB as float)
-    const RawLayout* raw = nullptr;                     // set: read the file as raw, whatever its name
+    std::uint64_t max_voxels = std::uint64_t(1) << 30;   // refuse larger grids (4 GiB as float)
+    const RawLayout* raw = nullptr;   // set: read the file as raw, whatever its name
     // A 4-D file's frame (0-based), read as the volume: NIfTI's dim[4], an NRRD's one non-spatial
     // axis. A 4-D file of more than one frame without it is refused, naming how many it has; a
     // 3-D file has the one frame 0.
@@ -71,6 +71,6 @@ std::size_t type_size(VoxelType t);
 // y = slope * x + inter: the file's bytes are never held whole. Returns the bytes read, fewer
 // than v.size() * type_size(t) when the data ends early.
 std::uint64_t read_samples(Volume& v, VoxelType t, bool swap, double slope, double inter, const std::function<std::size_t(unsigned char*, std::size_t)>& read);
-}  // namespace detail
+}   // namespace detail
 
-}  // namespace homotex
+}   // namespace homotex

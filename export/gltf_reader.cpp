@@ -96,7 +96,9 @@ void check_json(const std::string& path, bool binary)
         const std::uintmax_t size = std::filesystem::file_size(path, ec);
         // (Checked here: tinygltf indexes an empty file's bytes and throws std::out_of_range.)
         if (!f.read(head, sizeof head))
-            throw InputError(path, "is too short for binary glTF (" + std::to_string(ec ? 0 : size) + " bytes; a .glb starts with a 12-byte header and an 8-byte chunk header)");
+            throw InputError(path,
+                             "is too short for binary glTF (" + std::to_string(ec ? 0 : size) +
+                                 " bytes; a .glb starts with a 12-byte header and an 8-byte chunk header)");
         if (std::memcmp(head, "glTF", 4) != 0) throw InputError(path, "is not binary glTF (its first 4 bytes are not 'glTF')");
         std::uint32_t length = 0;
         std::memcpy(&length, head + 12, 4);
@@ -114,7 +116,9 @@ void check_json(const std::string& path, bool binary)
         for (const nlohmann::json& e : j["extensionsRequired"]) {
             static const std::set<std::string> known{"KHR_materials_unlit"};   // shading only: drawn as the page's colours
             const std::string name = e.is_string() ? e.get<std::string>() : e.dump();
-            if (!known.count(name)) throw InputError(path, "requires the glTF extension " + name + ", which this reader does not support (it reads " + *known.begin() + " and plain glTF 2.0)");
+            if (!known.count(name))
+                throw InputError(
+                    path, "requires the glTF extension " + name + ", which this reader does not support (it reads " + *known.begin() + " and plain glTF 2.0)");
         }
     // Every bufferView within its buffer's byteLength, before tinygltf hands an image's view to the
     // image decoder as a pointer and a length it does not check (found by tests/fuzz/fuzz_gltf: a
@@ -131,14 +135,16 @@ void check_json(const std::string& path, bool binary)
             return v[key].get<std::uint64_t>();
         };
         const std::optional<std::uint64_t> offset = count("byteOffset"), length = count("byteLength"), b = count("buffer");
-        if (!offset || !length || !b) throw InputError(path, "bufferView " + std::to_string(i) + ": its buffer, byteOffset and byteLength must be whole numbers");
+        if (!offset || !length || !b)
+            throw InputError(path, "bufferView " + std::to_string(i) + ": its buffer, byteOffset and byteLength must be whole numbers");
         if (!buffers || *b >= buffers->size() || !(*buffers)[*b].is_object() || !(*buffers)[*b].contains("byteLength") ||
             !(*buffers)[*b]["byteLength"].is_number_unsigned())
             throw InputError(path, "bufferView " + std::to_string(i) + ": buffer " + std::to_string(*b) + " is missing or has no byteLength");
         const std::uint64_t have = (*buffers)[*b]["byteLength"].get<std::uint64_t>();
         if (*offset > have || *length > have - *offset)
-            throw InputError(path, "bufferView " + std::to_string(i) + " reaches past the end of buffer " + std::to_string(*b) + " (offset " + std::to_string(*offset) +
-                                       " + length " + std::to_string(*length) + " > " + std::to_string(have) + " bytes)");
+            throw InputError(path,
+                             "bufferView " + std::to_string(i) + " reaches past the end of buffer " + std::to_string(*b) + " (offset " +
+                                 std::to_string(*offset) + " + length " + std::to_string(*length) + " > " + std::to_string(have) + " bytes)");
     }
     for (const char* kind : {"buffers", "images"}) {
         if (!j.contains(kind) || !j[kind].is_array()) continue;
@@ -149,7 +155,8 @@ void check_json(const std::string& path, bool binary)
             if (uri.rfind("data:", 0) == 0) continue;
             const std::size_t colon = uri.find(':'), slash = uri.find('/');
             if (!uri.empty() && (uri[0] == '/' || uri[0] == '\\' || (colon != std::string::npos && (slash == std::string::npos || colon < slash))))
-                throw InputError(path, std::string(kind) + " " + std::to_string(i) + ": the URI " + uri + " is absolute; homotex reads files beside the asset only");
+                throw InputError(path,
+                                 std::string(kind) + " " + std::to_string(i) + ": the URI " + uri + " is absolute; homotex reads files beside the asset only");
         }
     }
 }
@@ -171,12 +178,14 @@ Span accessor_span(const tinygltf::Model& m, const tinygltf::Accessor& a, std::s
     if (v.byteStride != 0 && (v.byteStride < 4 || v.byteStride > 252 || v.byteStride % 4 != 0))
         throw InputError(path, what + ": byteStride " + std::to_string(static_cast<long long>(v.byteStride)) + " (glTF: a multiple of 4 from 4 to 252)");
     const std::size_t stride = v.byteStride ? v.byteStride : element;
-    if (v.byteStride != 0 && v.byteStride < element) throw InputError(path, what + ": byteStride " + std::to_string(v.byteStride) + " is shorter than an element");
+    if (v.byteStride != 0 && v.byteStride < element)
+        throw InputError(path, what + ": byteStride " + std::to_string(v.byteStride) + " is shorter than an element");
     if (a.byteOffset > v.byteLength || element > v.byteLength - a.byteOffset) {
         if (a.count == 0) return {v.byteOffset, stride};
         throw InputError(path, what + " reaches past the end of its bufferView");
     }
-    if (a.count > 0 && (a.count - 1) > (v.byteLength - a.byteOffset - element) / stride) throw InputError(path, what + " reaches past the end of its bufferView");
+    if (a.count > 0 && (a.count - 1) > (v.byteLength - a.byteOffset - element) / stride)
+        throw InputError(path, what + " reaches past the end of its bufferView");
     return {v.byteOffset + a.byteOffset, stride};
 }
 
@@ -187,7 +196,9 @@ std::vector<float> read_floats(const tinygltf::Model& m, int accessor, int comps
     const tinygltf::Accessor& a = m.accessors.at(std::size_t(accessor));
     const int n_comps = tinygltf::GetNumComponentsInType(std::uint32_t(a.type));
     if (n_comps != comps) throw InputError(path, std::string(what) + " has " + std::to_string(n_comps) + " components, expected " + std::to_string(comps));
-    if (a.count > max_gltf_elements) throw InputError(path, std::string(what) + ": count " + std::to_string(a.count) + " is past what homotex reads (" + std::to_string(max_gltf_elements) + ")");
+    if (a.count > max_gltf_elements)
+        throw InputError(path,
+                         std::string(what) + ": count " + std::to_string(a.count) + " is past what homotex reads (" + std::to_string(max_gltf_elements) + ")");
     if (a.bufferView < 0) return std::vector<float>(a.count * std::size_t(comps), 0.0f);   // all zeros (sparse accessors are not read)
     const int csize = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
     if (csize <= 0) throw InputError(path, std::string(what) + " has an unknown component type");
@@ -225,7 +236,8 @@ std::vector<std::uint32_t> read_indices(const tinygltf::Model& m, int accessor, 
 {
     const tinygltf::Accessor& a = m.accessors.at(std::size_t(accessor));
     if (a.type != TINYGLTF_TYPE_SCALAR || a.bufferView < 0) throw InputError(path, "indices are not a scalar accessor with data");
-    if (a.count > max_gltf_elements) throw InputError(path, "indices: count " + std::to_string(a.count) + " is past what homotex reads (" + std::to_string(max_gltf_elements) + ")");
+    if (a.count > max_gltf_elements)
+        throw InputError(path, "indices: count " + std::to_string(a.count) + " is past what homotex reads (" + std::to_string(max_gltf_elements) + ")");
     const int csize = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
     if (csize <= 0) throw InputError(path, "indices must be unsigned byte, short or int");
     const auto [start, stride] = accessor_span(m, a, std::size_t(csize), path, "indices");
@@ -274,7 +286,7 @@ std::optional<Vec3> vec3(const tinygltf::Value& v)
     return p;
 }
 
-}  // namespace
+}   // namespace
 
 GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
 {
@@ -339,7 +351,8 @@ GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
     std::vector<char> reached(model.nodes.size(), 0);
     std::function<void(int, const Eigen::Affine3d&, int)> visit = [&](int ni, const Eigen::Affine3d& parent, int depth) {
         if (ni < 0 || std::size_t(ni) >= model.nodes.size()) throw InputError(path, "node " + std::to_string(ni) + " does not exist");
-        if (reached[std::size_t(ni)] || depth > 64) throw InputError(path, "has a node tree that is not a tree (node " + std::to_string(ni) + " is reached twice)");
+        if (reached[std::size_t(ni)] || depth > 64)
+            throw InputError(path, "has a node tree that is not a tree (node " + std::to_string(ni) + " is reached twice)");
         reached[std::size_t(ni)] = 1;
         const tinygltf::Node& n = model.nodes[std::size_t(ni)];
         const Eigen::Affine3d t = parent * node_transform(n);
@@ -433,4 +446,4 @@ GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
     return s;
 }
 
-}  // namespace homotex
+}   // namespace homotex

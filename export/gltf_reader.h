@@ -19,11 +19,11 @@ struct GltfScene {
     std::vector<int> texture_of;
     std::vector<Color> base_colour;
     std::optional<Camera> camera;   // the first camera node of the scene, if any
-    bool world_frame = false;       // true: positions, normals and camera are in world units (extras.world_to_gltf)
+    bool world_frame = false;   // true: positions, normals and camera are in world units (extras.world_to_gltf)
     Mat3 world_to_gltf = Mat3::Identity();   // rotation, when world_frame
     double metres_per_unit = 1;
-    Vec3 origin = Vec3::Zero();              // the world point at glTF's origin, when world_frame
-    std::optional<Box> surface_box;          // extras.homotex.parameters' surface_box (what --view frames), world units
+    Vec3 origin = Vec3::Zero();   // the world point at glTF's origin, when world_frame
+    std::optional<Box> surface_box;   // extras.homotex.parameters' surface_box (what --view frames), world units
 };
 
 // Reads .glb or .gltf: every TRIANGLES primitive of the default scene's mesh nodes, node
@@ -33,4 +33,4 @@ struct GltfScene {
 // and an image of more than max_pixels pixels (core/image.h) before its pixels are allocated.
 GltfScene read_gltf(const std::string& path, std::size_t max_pixels = max_image_pixels);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -102,8 +102,10 @@ std::string uri_of(const std::string& name)
     static const char* hex = "0123456789ABCDEF";
     std::string u;
     for (const unsigned char c : name) {
-        if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') u += char(c);
-        else u += '%', u += hex[c >> 4], u += hex[c & 15];
+        if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~')
+            u += char(c);
+        else
+            u += '%', u += hex[c >> 4], u += hex[c & 15];
     }
     return u;
 }
@@ -287,7 +289,7 @@ void write_text_gltf(const std::string& path, tinygltf::TinyGLTF& gltf, tinygltf
     }
 }
 
-}  // namespace
+}   // namespace
 
 void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptions& opt)
 {
@@ -373,4 +375,4 @@ void write_glb(const std::string& path, const Mesh& m, const GltfOptions& opt)
     write_gltf(path, a, opt);
 }
 
-}  // namespace homotex
+}   // namespace homotex

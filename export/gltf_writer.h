@@ -22,15 +22,15 @@ struct GltfOptions {
     Mat3 axes = Mat3::Identity();   // Volume::axes: grid frame to scanner frame
     Mat3 to_gltf = (Mat3() << -1, 0, 0, 0, 0, 1, 0, 1, 0).finished();
     double metres_per_unit = 1e-3;   // mm by default
-    Vec3 origin = Vec3::Zero();      // the world point that becomes glTF's origin (--center: the surface's centre)
+    Vec3 origin = Vec3::Zero();   // the world point that becomes glTF's origin (--center: the surface's centre)
     std::string generator = "homotex";
-    bool unlit = false;              // adds KHR_materials_unlit
-    bool jpeg = false;               // textures as JPEG instead of PNG
-    bool double_sided = false;       // the surface is open (has a boundary): materials doubleSided, so viewers draw its inside
-    std::optional<Camera> camera;    // world units and frame, like the mesh
-    std::string extras_json;         // a JSON object for asset.extras (the parameters used), or empty; also the surface node's extras (Blender's custom properties)
-    std::string name = "surface";    // the scene, node and mesh (materials: name + " atlas N")
-    std::string copyright;           // asset.copyright, when given
+    bool unlit = false;   // adds KHR_materials_unlit
+    bool jpeg = false;   // textures as JPEG instead of PNG
+    bool double_sided = false;   // the surface is open (has a boundary): materials doubleSided, so viewers draw its inside
+    std::optional<Camera> camera;   // world units and frame, like the mesh
+    std::string extras_json;   // a JSON object for asset.extras (the parameters used), or empty; also the surface node's extras (Blender's custom properties)
+    std::string name = "surface";   // the scene, node and mesh (materials: name + " atlas N")
+    std::string copyright;   // asset.copyright, when given
     // asset.extras also gets "world_to_gltf": {"rotation": to_gltf * axes, 9 numbers row by row,
     // "metres_per_unit": ..., "origin": [x, y, z] (world units)}: glTF = metres_per_unit *
     // rotation * (world - origin), so readers (homotex render) can go back to world units.
@@ -60,4 +60,4 @@ void write_gltf(const std::string& path, const GltfAsset& asset, const GltfOptio
 // An untextured mesh as .glb (write_gltf with one part).
 void write_glb(const std::string& path, const Mesh& m, const GltfOptions& opt);
 
-}  // namespace homotex
+}   // namespace homotex

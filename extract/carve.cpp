@@ -87,4 +87,4 @@ double CarvedDistance::estimate(const Vec3& x) const
     return gn > 0 ? val * std::abs(g_.params().hi - g_.params().lo) / gn : std::numeric_limits<double>::infinity();
 }
 
-}  // namespace homotex
+}   // namespace homotex

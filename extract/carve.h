@@ -21,9 +21,9 @@ struct CarveOptions {
 
 struct CarveStats {
     std::array<int, 3> dims{0, 0, 0};   // the fine grid
-    Vec3 spacing = Vec3::Zero();        // its spacing, world units
-    long samples = 0;                   // fine samples whose field value was taken
-    long undecided_samples = 0;         // of those, where the field alone did not decide g (walked onto the level set; the pattern within the zone)
+    Vec3 spacing = Vec3::Zero();   // its spacing, world units
+    long samples = 0;   // fine samples whose field value was taken
+    long undecided_samples = 0;   // of those, where the field alone did not decide g (walked onto the level set; the pattern within the zone)
 };
 
 // Extracts {g = 0}: closed by caps half a fine voxel outside the grid where the solid reaches the
@@ -48,4 +48,4 @@ private:
     int k_;
 };
 
-}  // namespace homotex
+}   // namespace homotex

@@ -90,4 +90,4 @@ Mesh filter_components(const Mesh& m, const ComponentFilter& f, ComponentReport*
     return out;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -25,4 +25,4 @@ struct ComponentReport {
 // used vertices are renumbered in their order, so the result is as deterministic as the input.
 Mesh filter_components(const Mesh& m, const ComponentFilter& f, ComponentReport* report = nullptr);
 
-}  // namespace homotex
+}   // namespace homotex

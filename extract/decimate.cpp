@@ -101,7 +101,7 @@ private:
     double max_error_ = 0;
     OpenMesh::VPropHandleT<double> gnorm_;
 };
-}  // namespace
+}   // namespace
 
 double LevelSetDistance::estimate(const Vec3& x) const
 {
@@ -377,7 +377,7 @@ private:
 // What every part is decimated against.
 struct Bounds {
     const SurfaceDistance& dist;
-    double max_error;              // world units
+    double max_error;   // world units
     double max_normal_deviation;   // degrees
 };
 
@@ -397,8 +397,8 @@ struct Part {
 // into m's vertices (vertices do not move). A triangle OpenMesh cannot add to a part with locked
 // vertices (it would make the part non-manifold at a vertex) stays as it is, its corners locked;
 // in a whole mesh (none locked) it is an error.
-std::vector<std::uint32_t> decimate_part(const Mesh& in, const Part& part, std::size_t first_target, std::size_t nf_target, const Bounds& b,
-                                         std::uint64_t seed, bool finish, Tally& tally)
+std::vector<std::uint32_t> decimate_part(const Mesh& in, const Part& part, std::size_t first_target, std::size_t nf_target, const Bounds& b, std::uint64_t seed,
+                                         bool finish, Tally& tally)
 {
     OMesh om;
     om.request_vertex_status();
@@ -545,8 +545,10 @@ Slabs cut_into_slabs(const Mesh& m, const std::vector<double>& cuts)
         out.parts[s].area += 0.5 * (mesh_vertex(m, c[1]) - mesh_vertex(m, c[0])).cross(mesh_vertex(m, c[2]) - mesh_vertex(m, c[0])).norm();
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t v = m.indices[3 * t + std::size_t(k)];
-            if (owner[v] == none) owner[v] = s;
-            else if (owner[v] != s) out.shared[v] = 1;
+            if (owner[v] == none)
+                owner[v] = s;
+            else if (owner[v] != s)
+                out.shared[v] = 1;
         }
     }
     for (Part& p : out.parts) {
@@ -599,7 +601,7 @@ Round slab_round(const Mesh& m, double offset, std::size_t total, const Round* p
     r.seam_faces = std::size_t(2 * (1 - keep) * double(r.seam_count));
     return r;
 }
-}  // namespace
+}   // namespace
 
 Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions& opt, DecimateReport* report)
 {
@@ -669,4 +671,4 @@ Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions
     return out;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -13,9 +13,9 @@ namespace homotex {
 
 struct DecimateOptions {
     std::size_t max_triangles = 0;   // target triangle count; 0: use ratio
-    double ratio = 0;                // target = ratio * triangles, in (0, 1]; 0 with max_triangles 0: no decimation
-    double max_error = 0;            // world units: no collapse may put the surface farther from the
-                                     // level set than this (0: half the smallest voxel spacing)
+    double ratio = 0;   // target = ratio * triangles, in (0, 1]; 0 with max_triangles 0: no decimation
+    double max_error = 0;   // world units: no collapse may put the surface farther from the
+        // level set than this (0: half the smallest voxel spacing)
     double max_normal_deviation = 60;   // degrees: a collapse may not turn a face's normal more
     // The fraction of the collapses done, now and then, and 1 at the end; called from worker
     // threads, one at a time. The result does not depend on it.
@@ -89,4 +89,4 @@ Mesh decimate(const Mesh& m, const LevelSet& ls, const DecimateOptions& opt, Dec
 // The same against any surface (a carved one: extract/carve.h).
 Mesh decimate(const Mesh& m, const SurfaceDistance& d, const DecimateOptions& opt, DecimateReport* report = nullptr);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -26,7 +26,7 @@ Volume fine_grid(const Volume& v, int K)
 }
 
 bool inside_grid(const Volume& v, const Vec3& x) { return !((x.array() < v.lo().array()).any() || (x.array() > v.hi().array()).any()); }
-}  // namespace
+}   // namespace
 
 void refine_on_fine_edges(Mesh& m, const Volume& fine, const std::function<double(const Vec3&)>& g)
 {
@@ -145,8 +145,8 @@ std::string shortest(double x)
     return s.str();
 }
 constexpr double supersample_tolerance_voxels = 0.1;   // the mesh's largest distance to the level set (surface_error), in voxels
-constexpr double supersample_most_cells = 16777216;    // the fine grid's cells at most (2^24)
-}  // namespace
+constexpr double supersample_most_cells = 16777216;   // the fine grid's cells at most (2^24)
+}   // namespace
 
 Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesOptions& mo, std::optional<int> K, SupersampleChoice& choice,
                        MarchingCubesStats* stats)
@@ -182,4 +182,4 @@ std::string describe(const SupersampleChoice& c, bool automatic, double voxel)
     return s.str();
 }
 
-}  // namespace homotex
+}   // namespace homotex

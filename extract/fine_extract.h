@@ -38,8 +38,8 @@ void area_weighted_normals(Mesh& m);
 // voxels are fine for their surfaces, and the measure would cost a tenth of a second.
 struct SupersampleChoice {
     int K = 1;
-    SurfaceError distance;      // of the mesh chosen
-    SurfaceError coarse;        // of K = 1's
+    SurfaceError distance;   // of the mesh chosen
+    SurfaceError coarse;   // of K = 1's
 };
 SupersampleChoice choose_supersample(const Mesh& coarse, const LevelSet& ls, double tolerance, double most_cells, bool pad, Mesh& out,
                                      const std::function<void(double)>& progress = {});
@@ -52,4 +52,4 @@ Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesO
 // The supersampling and its reason in one line, for the summaries (`automatic`: no K was given).
 std::string describe(const SupersampleChoice& c, bool automatic, double voxel);
 
-}  // namespace homotex
+}   // namespace homotex

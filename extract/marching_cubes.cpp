@@ -31,13 +31,10 @@ constexpr std::uint32_t kNextFlag = 0x40000000u;
 // The padded grid's geometry: dims, and which samples are padding (outside, value -1).
 struct Grid {
     int N[3];   // padded dims
-    int pad;    // 1 or 0
+    int pad;   // 1 or 0
     std::size_t sy, sz;
     std::size_t id(int p, int q, int r) const { return std::size_t(p) + std::size_t(q) * sy + std::size_t(r) * sz; }
-    bool is_pad(int p, int q, int r) const
-    {
-        return pad && (p == 0 || q == 0 || r == 0 || p == N[0] - 1 || q == N[1] - 1 || r == N[2] - 1);
-    }
+    bool is_pad(int p, int q, int r) const { return pad && (p == 0 || q == 0 || r == 0 || p == N[0] - 1 || q == N[1] - 1 || r == N[2] - 1); }
 };
 
 // Planes of the grid Marching Cubes runs on, computed when needed: the B-spline field at the voxels
@@ -203,7 +200,7 @@ struct Chunk {
     Buffer<float> positions;
     Buffer<std::uint64_t> info;   // edge: lower sample's grid id | axis << 48 | inside << 50 | pad code << 51
     Buffer<std::uint32_t> tris;   // local ids, kNextFlag / kCenterFlag marked
-    std::uint32_t centers = 0;         // loop-centre vertices, placed after projection
+    std::uint32_t centers = 0;   // loop-centre vertices, placed after projection
     std::size_t crossed = 0;
 };
 
@@ -226,7 +223,8 @@ struct Scratch {
 
 // The triangles of cell (p, q) of the slab between planes P0 and P1 (their edges' vertex ids in
 // lo and hi), appended to C; none when the cell is not crossed.
-inline void march_cell(int p, int q, int N0, const float* P0, const float* P1, const PlaneEdges& lo, const PlaneEdges& hi, const std::array<mc::CaseTable, 256>& T, Chunk& C)
+inline void march_cell(int p, int q, int N0, const float* P0, const float* P1, const PlaneEdges& lo, const PlaneEdges& hi,
+                       const std::array<mc::CaseTable, 256>& T, Chunk& C)
 {
     float cx[8];
     int mask = 0;
@@ -316,8 +314,7 @@ void march_chunk(int c, int chunks, const Volume& v, const Grid& G, const Marchi
     for (int r = s0; r != s1; ++r) {
         const bool top = r + 2 >= N2;   // plane r + 1 is the last: no z edges above it
         const bool foreign = r + 1 == s1 && !last_chunk;   // plane r + 1 is the next chunk's
-        const std::uint32_t n_hi =
-            number_plane(G, P1.data(), top ? nullptr : P2.data(), foreign ? 0 : next_local, hi);
+        const std::uint32_t n_hi = number_plane(G, P1.data(), top ? nullptr : P2.data(), foreign ? 0 : next_local, hi);
         if (foreign)
             for (const std::uint32_t e : hi.list) hi.ids[e] |= kNextFlag;
         emit_plane(r);
@@ -332,8 +329,7 @@ void march_chunk(int c, int chunks, const Volume& v, const Grid& G, const Marchi
             // of its edges is flagged at one of them): cand[p] = the flags of cell p's
             // corners, or-ed, scanned 8 cells at a time.
             const std::uint8_t *l0 = &lo.flags[q0 * N0], *l1 = &lo.flags[q1 * N0], *h0 = &hi.flags[q0 * N0], *h1 = &hi.flags[q1 * N0];
-            for (int p = pmin; p <= pmax; ++p)
-                S.cand[std::size_t(p)] = l0[p] | l0[p + 1] | l1[p] | l1[p + 1] | h0[p] | h0[p + 1] | h1[p] | h1[p + 1];
+            for (int p = pmin; p <= pmax; ++p) S.cand[std::size_t(p)] = l0[p] | l0[p + 1] | l1[p] | l1[p + 1] | h0[p] | h0[p + 1] | h1[p] | h1[p + 1];
             for (int p = pmin; p <= pmax; ++p) {
                 if ((p - pmin) % 8 == 0 && !any8(&S.cand[std::size_t(p)])) {
                     p += 7;
@@ -364,7 +360,8 @@ void march_chunk(int c, int chunks, const Volume& v, const Grid& G, const Marchi
 struct Projection {
     std::size_t failures = 0, caps = 0;
 };
-Projection project_vertices(Mesh& mesh, const std::vector<std::uint64_t>& info, const Volume& v, const Grid& G, const MarchingCubesOptions& opt, const Vec3& origin, const Field& f)
+Projection project_vertices(Mesh& mesh, const std::vector<std::uint64_t>& info, const Volume& v, const Grid& G, const MarchingCubesOptions& opt,
+                            const Vec3& origin, const Field& f)
 {
     const int N1 = G.N[1];
     const std::size_t nv = opt.project ? mesh.vertex_count() : 0;
@@ -418,8 +415,10 @@ Projection project_vertices(Mesh& mesh, const std::vector<std::uint64_t>& info, 
                         ok = true;
                         break;
                     }
-                    if ((g >= 0) == a_inside) lo = t;
-                    else hi = t;
+                    if ((g >= 0) == a_inside)
+                        lo = t;
+                    else
+                        hi = t;
                     double next = slope != 0 ? t - g / slope : 0.5 * (lo + hi);
                     if (!(next > std::min(lo, hi) && next < std::max(lo, hi))) next = 0.5 * (lo + hi);
                     if (std::abs(hi - lo) < 1e-12) {
@@ -470,7 +469,7 @@ void place_centres(Mesh& mesh, std::uint32_t edge_vertices, std::size_t centers_
     }
 }
 
-}  // namespace
+}   // namespace
 
 Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCubesStats* stats)
 {
@@ -557,4 +556,4 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     return mesh;
 }
 
-}  // namespace homotex
+}   // namespace homotex

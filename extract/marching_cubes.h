@@ -33,9 +33,9 @@ struct MarchingCubesOptions {
 
 struct MarchingCubesStats {
     std::size_t cells_crossed = 0;
-    std::size_t center_vertices = 0;    // loops that needed a vertex of their own (see mc_tables.h)
-    std::size_t projection_failures = 0;  // edge vertices whose root search did not converge
-    std::size_t cap_vertices = 0;        // vertices on the padding's cap (not projected)
+    std::size_t center_vertices = 0;   // loops that needed a vertex of their own (see mc_tables.h)
+    std::size_t projection_failures = 0;   // edge vertices whose root search did not converge
+    std::size_t cap_vertices = 0;   // vertices on the padding's cap (not projected)
 };
 
 // Triangulates {f = iso} of the volume's B-spline field f.
@@ -54,4 +54,4 @@ struct MarchingCubesStats {
 // Runs in parallel over z slabs with oneTBB (limit threads with tbb::global_control).
 Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCubesStats* stats = nullptr);
 
-}  // namespace homotex
+}   // namespace homotex

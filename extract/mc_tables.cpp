@@ -16,9 +16,18 @@
 
 namespace homotex::mc {
 
-const std::array<std::array<int, 2>, 12> kEdgeCorners = {{{0, 1}, {2, 3}, {4, 5}, {6, 7},     // along x
-                                                          {0, 2}, {1, 3}, {4, 6}, {5, 7},     // along y
-                                                          {0, 4}, {1, 5}, {2, 6}, {3, 7}}};   // along z
+const std::array<std::array<int, 2>, 12> kEdgeCorners = {{{0, 1},
+                                                          {2, 3},
+                                                          {4, 5},
+                                                          {6, 7},   // along x
+                                                          {0, 2},
+                                                          {1, 3},
+                                                          {4, 6},
+                                                          {5, 7},   // along y
+                                                          {0, 4},
+                                                          {1, 5},
+                                                          {2, 6},
+                                                          {3, 7}}};   // along z
 const std::array<int, 12> kEdgeAxis = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2};
 
 namespace {
@@ -175,7 +184,7 @@ void build()
         }
     }
 }
-}  // namespace
+}   // namespace
 
 const std::array<std::array<int, 4>, 6> kFaceCorners = make_faces();
 
@@ -191,4 +200,4 @@ int center_vertex_entries()
     return g_center_entries;
 }
 
-}  // namespace homotex::mc
+}   // namespace homotex::mc

@@ -23,15 +23,15 @@ extern const std::array<std::array<int, 4>, 6> kFaceCorners;
 
 struct CaseEntry {
     std::uint8_t tri_count = 0;
-    bool center_vertex = false;        // index 12 in tris means the loop's own centre vertex
-    std::array<std::uint8_t, 48> tris; // up to 16 triangles of edge indices (12 = centre)
+    bool center_vertex = false;   // index 12 in tris means the loop's own centre vertex
+    std::array<std::uint8_t, 48> tris;   // up to 16 triangles of edge indices (12 = centre)
 };
 
 // The table for one inside-corner mask: which faces are ambiguous, and one entry per setting of
 // their decision bits (bit i of the sub-index: ambiguous face i in ambiguous_faces order has its
 // inside corners joined).
 struct CaseTable {
-    std::uint16_t edges = 0;         // bit e: edge e crosses the surface
+    std::uint16_t edges = 0;   // bit e: edge e crosses the surface
     std::vector<int> ambiguous_faces;
     std::vector<CaseEntry> entries;
 };
@@ -42,4 +42,4 @@ const std::array<CaseTable, 256>& tables();
 // How many entries needed a centre vertex (0 in practice; reported by tests).
 int center_vertex_entries();
 
-}  // namespace homotex::mc
+}   // namespace homotex::mc

@@ -19,7 +19,7 @@ namespace {
 struct HalfEdge {
     std::uint32_t a, b;   // a < b
     std::uint32_t tri;
-    bool forward;         // the triangle traverses a -> b
+    bool forward;   // the triangle traverses a -> b
     bool operator<(const HalfEdge& o) const { return a != o.a ? a < o.a : b != o.b ? b < o.b : tri < o.tri; }
 };
 
@@ -41,7 +41,7 @@ int count_self_intersections(const Mesh& m)
     CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(pairs));
     return int(pairs.size());
 }
-}  // namespace
+}   // namespace
 
 MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
 {
@@ -82,9 +82,12 @@ MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
         }
         const std::size_t n = k - start;   // triangles on this edge
         ++r.edges;
-        if (n == 1) ++r.boundary_edges;
-        else if (n > 2) ++r.nonmanifold_edges;
-        else if (he[start].forward == he[start + 1].forward) ++r.misoriented_edges;
+        if (n == 1)
+            ++r.boundary_edges;
+        else if (n > 2)
+            ++r.nonmanifold_edges;
+        else if (he[start].forward == he[start + 1].forward)
+            ++r.misoriented_edges;
         start = k;
     }
     std::vector<std::uint8_t> root(F, 0);
@@ -101,9 +104,7 @@ MeshAnalysis analyze_mesh(const Mesh& m, bool check_self_intersections)
         std::sort(vt.begin(), vt.end());
         vt.erase(std::unique(vt.begin(), vt.end()), vt.end());
         UnionFind fans(vt.size());
-        auto slot = [&](std::uint32_t v, std::uint32_t t) {
-            return std::uint32_t(std::lower_bound(vt.begin(), vt.end(), std::make_pair(v, t)) - vt.begin());
-        };
+        auto slot = [&](std::uint32_t v, std::uint32_t t) { return std::uint32_t(std::lower_bound(vt.begin(), vt.end(), std::make_pair(v, t)) - vt.begin()); };
         for (std::size_t start = 0, k = 1; start < he.size(); ++k) {
             if (k < he.size() && same_edge(k, start)) {
                 fans.unite(slot(he[start].a, he[start].tri), slot(he[k].a, he[k].tri));
@@ -130,17 +131,20 @@ std::string describe(const MeshAnalysis& a)
 {
     std::ostringstream s;
     s << "vertices " << a.vertices << ", triangles " << a.triangles << ", components " << a.components << "\n";
-    s << "boundary edges " << a.boundary_edges << ", non-manifold edges " << a.nonmanifold_edges << ", non-manifold vertices "
-      << a.nonmanifold_vertices << ", misoriented edges " << a.misoriented_edges << ", degenerate triangles " << a.degenerate_triangles
-      << "\n";
+    s << "boundary edges " << a.boundary_edges << ", non-manifold edges " << a.nonmanifold_edges << ", non-manifold vertices " << a.nonmanifold_vertices
+      << ", misoriented edges " << a.misoriented_edges << ", degenerate triangles " << a.degenerate_triangles << "\n";
     s << "Euler characteristic " << a.euler << ", genus ";
-    if (a.genus >= 0) s << a.genus;
-    else s << "n/a (not closed and manifold)";
+    if (a.genus >= 0)
+        s << a.genus;
+    else
+        s << "n/a (not closed and manifold)";
     s << ", self-intersections ";
-    if (a.self_intersections >= 0) s << a.self_intersections;
-    else s << "not checked";
+    if (a.self_intersections >= 0)
+        s << a.self_intersections;
+    else
+        s << "not checked";
     s << "\narea " << a.area << ", enclosed volume " << a.volume;
     return s.str();
 }
 
-}  // namespace homotex
+}   // namespace homotex

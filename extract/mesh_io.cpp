@@ -66,4 +66,4 @@ Mesh read_mesh_file(const std::string& path)
     return m;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -14,4 +14,4 @@ void write_mesh_file(const std::string& path, const Mesh& m);
 // Reads .ply, .obj, .off or .stl (triangulated on reading). Throws InputError naming the file.
 Mesh read_mesh_file(const std::string& path);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -59,8 +59,10 @@ Sides match_sides(const std::vector<BezierPatch>& patches, double tol)
                 spread = std::max(spread, (q - s.poly[0]).norm());
             }
             s.centroid /= double(s.poly.size());
-            if (spread <= tol) out.poles.push_back(s.id);
-            else sides.push_back(std::move(s));
+            if (spread <= tol)
+                out.poles.push_back(s.id);
+            else
+                sides.push_back(std::move(s));
         }
     std::vector<std::size_t> order(sides.size());
     std::iota(order.begin(), order.end(), 0);
@@ -78,7 +80,8 @@ Sides match_sides(const std::vector<BezierPatch>& patches, double tol)
         if (used[i]) continue;
         for (std::size_t oj = oi + 1; oj < order.size() && sides[order[oj]].centroid.x() - sides[i].centroid.x() <= tol; ++oj) {
             const std::size_t j = order[oj];
-            if (used[j] || sides[j].poly.size() != sides[i].poly.size() || (sides[j].id.patch == sides[i].id.patch && sides[j].id.side == sides[i].id.side)) continue;
+            if (used[j] || sides[j].poly.size() != sides[i].poly.size() || (sides[j].id.patch == sides[i].id.patch && sides[j].id.side == sides[i].id.side))
+                continue;
             const bool opposite = equal(sides[i].poly, sides[j].poly, true), same = !opposite && equal(sides[i].poly, sides[j].poly, false);
             if (!opposite && !same) continue;
             PatchSide a = sides[i].id, b = sides[j].id;
@@ -125,7 +128,7 @@ int components(std::size_t n, const std::vector<Match>& matches, std::vector<int
     return count;
 }
 
-}  // namespace
+}   // namespace
 
 Vec2 side_param(int side, double t)
 {
@@ -203,8 +206,7 @@ PatchTopology orient_patches(std::vector<BezierPatch>& patches, double tolerance
                 for (int j = 0; j <= k; ++j) g[i][j] = evaluate(patches[p], double(i) / k, double(j) / k).S - c;
             double v = 0;
             for (int i = 0; i < k; ++i)
-                for (int j = 0; j < k; ++j)
-                    v += g[i][j].dot(g[i + 1][j].cross(g[i + 1][j + 1])) + g[i][j].dot(g[i + 1][j + 1].cross(g[i][j + 1]));
+                for (int j = 0; j < k; ++j) v += g[i][j].dot(g[i + 1][j].cross(g[i + 1][j + 1])) + g[i][j].dot(g[i + 1][j + 1].cross(g[i][j + 1]));
             volume[std::size_t(comp[p])] += v / 6;
         }
         bool any = false;
@@ -286,4 +288,4 @@ std::optional<SurfaceFrame> joined_frame(const std::vector<BezierPatch>& patches
     return f;
 }
 
-}  // namespace homotex
+}   // namespace homotex

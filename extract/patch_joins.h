@@ -32,10 +32,10 @@ struct PatchTopology {
     std::vector<PatchJoin> joins;
     std::vector<std::array<int, 4>> side_join;   // per patch and side: its join (index into joins), or -1
     std::vector<PatchSide> poles;   // sides collapsed to one point
-    std::vector<PatchSide> open;    // sides on no join that are no pole: holes, or joins that are not whole sides
-    std::vector<int> flipped;       // patches whose v was reversed so that every join runs both ways
-    int unorientable = 0;           // joins that still run the same way (a one-sided set of patches)
-    int components = 0;             // connected sets of patches
+    std::vector<PatchSide> open;   // sides on no join that are no pole: holes, or joins that are not whole sides
+    std::vector<int> flipped;   // patches whose v was reversed so that every join runs both ways
+    int unorientable = 0;   // joins that still run the same way (a one-sided set of patches)
+    int components = 0;   // connected sets of patches
     // Joins whose normals differ by more than this many degrees: the patches meet with only C0
     // continuity (a crease), and the pattern, which follows the normal, has a seam there.
     double crease_angle = 0.5;
@@ -59,4 +59,4 @@ PatchTopology orient_patches(std::vector<BezierPatch>& patches, double tolerance
 // Where more than two patches meet, the corrections of the two sides add. blend 0: patch_frame.
 std::optional<SurfaceFrame> joined_frame(const std::vector<BezierPatch>& patches, const PatchTopology& topo, int p, double u, double v, double blend);
 
-}  // namespace homotex
+}   // namespace homotex

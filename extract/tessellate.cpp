@@ -53,7 +53,7 @@ std::array<double, 3> grid_error(const BezierPatch& p, int nu, int nv)
     return e;
 }
 
-}  // namespace
+}   // namespace
 
 PatchMesh tessellate(const std::vector<BezierPatch>& patches, const PatchTopology& topo, const TessellateOptions& opt, const std::string& source)
 {
@@ -169,4 +169,4 @@ PatchMesh tessellate(const std::vector<BezierPatch>& patches, const PatchTopolog
     return pm;
 }
 
-}  // namespace homotex
+}   // namespace homotex

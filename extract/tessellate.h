@@ -13,7 +13,7 @@ namespace homotex {
 
 struct TessellateOptions {
     double max_error = 0;   // world units a triangle may stray from its patch; > 0
-    int max_segments = 512; // most grid segments along either direction of a patch
+    int max_segments = 512;   // most grid segments along either direction of a patch
 };
 
 // Tessellates the (oriented) patches. Every patch gets a uniform grid; the counts along sides that
@@ -23,4 +23,4 @@ struct TessellateOptions {
 // Throws InputError naming `source` where max_segments is not enough.
 PatchMesh tessellate(const std::vector<BezierPatch>& patches, const PatchTopology& topo, const TessellateOptions& opt, const std::string& source);
 
-}  // namespace homotex
+}   // namespace homotex

@@ -72,7 +72,7 @@ struct ValueNoise {
         return (g(i, j) * (1 - sx) + g(i + 1, j) * sx) * (1 - sy) + (g(i, j + 1) * (1 - sx) + g(i + 1, j + 1) * sx) * sy;
     }
 };
-}  // namespace
+}   // namespace
 
 Image skin(int n, std::uint64_t seed)
 {
@@ -103,8 +103,10 @@ Image skin(int n, std::uint64_t seed)
                     const int wi = ((ii % g) + g) % g, wj = ((jj % g) + g) % g;
                     const double ox = sx[wj * g + wi] + std::floor(double(ii) / g), oy = sy[wj * g + wi] + std::floor(double(jj) / g);
                     const double d = std::hypot(u - ox, v - oy);
-                    if (d < d1) d2 = d1, d1 = d;
-                    else if (d < d2) d2 = d;
+                    if (d < d1)
+                        d2 = d1, d1 = d;
+                    else if (d < d2)
+                        d2 = d;
                 }
             const double crease = std::exp(-std::pow((d2 - d1) * g / 0.12, 2));
             double pore = 0;
@@ -124,4 +126,4 @@ Image skin(int n, std::uint64_t seed)
     return reconcile_edges(img);
 }
 
-}  // namespace homotex::models
+}   // namespace homotex::models

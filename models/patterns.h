@@ -26,4 +26,4 @@ Image ramp(int n = 512);
 // edge-reconciled so it meets itself along the box edges.
 Image skin(int n = 512, std::uint64_t seed = 7);
 
-}  // namespace homotex::models
+}   // namespace homotex::models

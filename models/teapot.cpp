@@ -53,7 +53,7 @@ double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c)
     return 2 * std::atan2(num, den);
 }
 
-}  // namespace
+}   // namespace
 
 Volume patch_distance_volume(std::vector<BezierPatch> patches, int n, DistanceVolumeStats* stats)
 {
@@ -185,4 +185,4 @@ Volume patch_distance_volume(std::vector<BezierPatch> patches, int n, DistanceVo
     return vol;
 }
 
-}  // namespace homotex::models
+}   // namespace homotex::models

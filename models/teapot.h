@@ -13,11 +13,11 @@ namespace homotex::models {
 std::vector<BezierPatch> utah_teapot();
 
 struct DistanceVolumeStats {
-    std::size_t triangles = 0;     // of the tessellation distances and winding numbers are taken on
+    std::size_t triangles = 0;   // of the tessellation distances and winding numbers are taken on
     double chordal_error = 0;
     double spacing = 0;
-    long inside = 0;               // samples with winding number >= 1/2
-    long ambiguous = 0;            // samples with winding number in [0.25, 0.75] (near holes)
+    long inside = 0;   // samples with winding number >= 1/2
+    long ambiguous = 0;   // samples with winding number in [0.25, 0.75] (near holes)
 };
 
 // Signed distance to the surface of `patches` (world units, positive inside; iso 0), sampled on
@@ -31,4 +31,4 @@ struct DistanceVolumeStats {
 // centroid). Units "unknown" (those of the patches). oneTBB-parallel, the same at any thread count.
 Volume patch_distance_volume(std::vector<BezierPatch> patches, int n, DistanceVolumeStats* stats = nullptr);
 
-}  // namespace homotex::models
+}   // namespace homotex::models

@@ -37,7 +37,7 @@ std::string fmt(const char* what, double a, double b = NAN)
     if (!std::isnan(b)) s << ", " << b;
     return s.str();
 }
-}  // namespace
+}   // namespace
 
 VolumeModel ball(int n)
 {
@@ -117,13 +117,13 @@ float ct_tissue(const Vec3& u)
     const double rho_canal = std::hypot(u.x(), u.y() - 0.09);
     const bool in_canal = rho_canal < 0.022 && u.z() < 0.0;
     // The nasal cavity and the nostril that opens it to the outside air.
-    const bool nasal = ellipsoid(u, Vec3(0, -0.27, -0.06), Vec3(0.04, 0.07, 0.05)) < 1 ||
-                       (std::hypot(u.x(), u.z() + 0.09) < 0.016 && u.y() < -0.27);
+    const bool nasal = ellipsoid(u, Vec3(0, -0.27, -0.06), Vec3(0.04, 0.07, 0.05)) < 1 || (std::hypot(u.x(), u.z() + 0.09) < 0.016 && u.y() < -0.27);
     if (nasal) return hu_air;
     if (in_canal) return hu_csf;
     if (inset(0.075) < 1) {   // inside the skull: CSF, then the brain with two ventricles
         if (inset(0.083) >= 1) return hu_csf;
-        if (ellipsoid(u, Vec3(0.045, 0.0, 0.1), Vec3(0.02, 0.09, 0.035)) < 1 || ellipsoid(u, Vec3(-0.045, 0.0, 0.1), Vec3(0.02, 0.09, 0.035)) < 1) return hu_csf;
+        if (ellipsoid(u, Vec3(0.045, 0.0, 0.1), Vec3(0.02, 0.09, 0.035)) < 1 || ellipsoid(u, Vec3(-0.045, 0.0, 0.1), Vec3(0.02, 0.09, 0.035)) < 1)
+            return hu_csf;
         return hu_brain;
     }
     if (inset(0.035) < 1) {   // the skull: outer and inner tables around the diploe, a frontal sinus
@@ -134,7 +134,7 @@ float ct_tissue(const Vec3& u)
     if (inset(0) < 1 || (rho_neck < 0.16 && u.z() < 0.0)) return hu_soft;
     return hu_air;
 }
-}  // namespace
+}   // namespace
 
 VolumeModel ct_head(int n, std::uint64_t seed)
 {
@@ -184,7 +184,7 @@ VolumeModel dose(int n)
                 const Vec3 p = v.position(i, j, k);
                 const Vec3 q = p - Vec3(30, -10, 5);
                 const double d = 60 * std::exp(-(p.x() * p.x() / (2 * 40.0 * 40) + p.y() * p.y() / (2 * 28.0 * 28) + p.z() * p.z() / (2 * 25.0 * 25))) +
-                                 15 * std::exp(-q.squaredNorm() / (2 * 12.0 * 12));
+                    15 * std::exp(-q.squaredNorm() / (2 * 12.0 * 12));
                 v.data[v.index(i, j, k)] = float(d);
             }
     });
@@ -204,15 +204,23 @@ const std::vector<std::string>& volume_model_names()
 
 bool make_volume_model(const std::string& name, int n, std::uint64_t seed, VolumeModel& out)
 {
-    if (name == "ball") out = ball(n);
-    else if (name == "torus") out = torus(n);
-    else if (name == "genus2") out = genus2(n);
-    else if (name == "dipole") out = dipole(n);
-    else if (name == "noise") out = noise(n, seed);
-    else if (name == "ct-head") out = ct_head(n, seed);
-    else if (name == "dose") out = dose(n);
-    else return false;
+    if (name == "ball")
+        out = ball(n);
+    else if (name == "torus")
+        out = torus(n);
+    else if (name == "genus2")
+        out = genus2(n);
+    else if (name == "dipole")
+        out = dipole(n);
+    else if (name == "noise")
+        out = noise(n, seed);
+    else if (name == "ct-head")
+        out = ct_head(n, seed);
+    else if (name == "dose")
+        out = dose(n);
+    else
+        return false;
     return true;
 }
 
-}  // namespace homotex::models
+}   // namespace homotex::models

@@ -12,7 +12,7 @@ namespace homotex::models {
 
 struct VolumeModel {
     Volume volume;
-    double iso = 0;            // the iso value of the intended surface
+    double iso = 0;   // the iso value of the intended surface
     std::string description;   // one line: what the surface is, with its dimensions
 };
 
@@ -63,4 +63,4 @@ struct SplitMix64 {
     double uniform() { return double(next() >> 11) * 0x1.0p-53; }   // [0, 1)
 };
 
-}  // namespace homotex::models
+}   // namespace homotex::models

@@ -13,8 +13,9 @@ namespace homotex {
 ImageDiff compare_images(const Image& a, const Image& b, Image* diff, int radius, const std::string& what)
 {
     if (a.width != b.width || a.height != b.height)
-        throw InputError(what, "the images differ in size (" + std::to_string(a.width) + "x" + std::to_string(a.height) + " and " + std::to_string(b.width) +
-                                   "x" + std::to_string(b.height) + ")");
+        throw InputError(what,
+                         "the images differ in size (" + std::to_string(a.width) + "x" + std::to_string(a.height) + " and " + std::to_string(b.width) + "x" +
+                             std::to_string(b.height) + ")");
     const int W = a.width, H = a.height;
     auto covered = [](const Image& im, int x, int y) { return im.channels < 4 || im.at(x, y)[3] >= 1.0f; };
     std::vector<unsigned char> cov(std::size_t(W) * std::size_t(H));
@@ -75,4 +76,4 @@ ImageDiff compare_images(const Image& a, const Image& b, Image* diff, int radius
     return r;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -7,12 +7,12 @@
 namespace homotex {
 
 struct ImageDiff {
-    long compared = 0;     // pixels compared
-    long excluded = 0;     // covered in both but on or next to a silhouette
-    long uncovered = 0;    // not fully covered in at least one image
+    long compared = 0;   // pixels compared
+    long excluded = 0;   // covered in both but on or next to a silhouette
+    long uncovered = 0;   // not fully covered in at least one image
     // Per pixel: the largest of the R, G, B absolute differences, 8-bit units (0..255).
     double mean = 0, median = 0, p95 = 0, p99 = 0, max = 0;
-    double psnr = 0;       // dB over R, G, B of the compared pixels (infinity when identical)
+    double psnr = 0;   // dB over R, G, B of the compared pixels (infinity when identical)
 };
 
 // Compares a and b (same size). A pixel is covered when its alpha is 1 (images without alpha are
@@ -23,4 +23,4 @@ struct ImageDiff {
 // Throws InputError when the sizes differ or nothing is left to compare.
 ImageDiff compare_images(const Image& a, const Image& b, Image* diff = nullptr, int silhouette_radius = 1, const std::string& what = "compare");
 
-}  // namespace homotex
+}   // namespace homotex

@@ -34,7 +34,7 @@ using Traits = CGAL::AABB_traits<K, Primitive>;
 using Tree = CGAL::AABB_tree<Traits>;
 
 Point point(const Mesh& m, std::uint32_t v) { return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; }
-}  // namespace
+}   // namespace
 
 struct MeshProbe::Tree {
     std::vector<Item> items;
@@ -89,4 +89,4 @@ Vec2 MeshProbe::uv(const MeshPoint& m) const
     return r;
 }
 
-}  // namespace homotex
+}   // namespace homotex

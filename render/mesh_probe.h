@@ -38,4 +38,4 @@ private:
     std::unique_ptr<Tree> tree_;
 };
 
-}  // namespace homotex
+}   // namespace homotex

@@ -97,7 +97,7 @@ struct CameraSpace {
     double near;
 };
 
-}  // namespace
+}   // namespace
 
 MeshRenderer::MeshRenderer(const GltfScene& scene) : scene_(scene), mips_(scene.asset.textures.size())
 {
@@ -232,7 +232,7 @@ Image downsample(const Image& sub, int K, int w, int h)
     return img;
 }
 
-}  // namespace
+}   // namespace
 
 Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
 {
@@ -383,4 +383,4 @@ Image MeshRenderer::draw(const RasterOptions& opt, RasterStats* stats) const
     return downsample(sub, K, opt.width, opt.height);
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -44,8 +44,8 @@ struct RasterOptions {
 };
 
 struct RasterStats {
-    long triangles = 0;        // drawn (after clipping, before the pixel test)
-    long clipped = 0;          // triangles cut by the near plane
+    long triangles = 0;   // drawn (after clipping, before the pixel test)
+    long clipped = 0;   // triangles cut by the near plane
     long covered_pixels = 0;   // sub-pixels a triangle covers
 };
 
@@ -67,4 +67,4 @@ private:
 // MeshRenderer(scene).draw(opt): one image.
 Image rasterize(const GltfScene& scene, const RasterOptions& opt, RasterStats* stats = nullptr);
 
-}  // namespace homotex
+}   // namespace homotex

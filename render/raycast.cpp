@@ -63,7 +63,7 @@ int entry_axis(const Volume& v, const Vec3& o, const Vec3& d, int& sign)
     return best;
 }
 
-}  // namespace
+}   // namespace
 
 namespace {
 
@@ -130,7 +130,7 @@ std::optional<RayHit> march(const Volume& v, const ValueBlocks& blocks, const Kn
     return hit;
 }
 
-}  // namespace
+}   // namespace
 
 std::optional<RayHit> first_crossing(const LevelSet& ls, const ValueBlocks& blocks, const Vec3& o, const Vec3& d, double t0, double t1, double step,
                                      long* evaluations)
@@ -173,7 +173,7 @@ std::optional<SurfaceFrame> hit_frame(const LevelSet& ls, const Field* mapping_f
     return mapping_frame(ls, mapping_field, box, hit.P);
 }
 
-}  // namespace
+}   // namespace
 
 Color hit_colour(const LevelSet& ls, const Field* mapping_field, const MappingParams& map, const Image& pattern, const RayHit& hit)
 {
@@ -238,8 +238,8 @@ struct PixelOut {
 };
 
 // Front-to-back compositing along one ray (the paper's volume painting).
-PixelOut paint_ray(const LevelSet& ls, const ValueBlocks& blocks, const Image& pattern, const RaycastOptions& opt, const Vec3& o, const Vec3& d,
-                   double t0, double t1, double step, double width, double depth, RaycastStats& st)
+PixelOut paint_ray(const LevelSet& ls, const ValueBlocks& blocks, const Image& pattern, const RaycastOptions& opt, const Vec3& o, const Vec3& d, double t0,
+                   double t1, double step, double width, double depth, RaycastStats& st)
 {
     const Volume& v = ls.field.volume();
     const Vec3 inv_sp = v.spacing.cwiseInverse();
@@ -285,7 +285,7 @@ PixelOut paint_ray(const LevelSet& ls, const ValueBlocks& blocks, const Image& p
     return out;
 }
 
-}  // namespace
+}   // namespace
 
 Image raycast(const LevelSet& ls, const Image& pattern, const RaycastOptions& opt, RaycastStats* stats)
 {
@@ -327,12 +327,14 @@ Image raycast(const LevelSet& ls, const Image& pattern, const RaycastOptions& op
                             if (p.alpha > 0) ++st.hits;
                             continue;
                         }
-                        const auto hit = opt.carved ? first_crossing(*opt.carved, blocks, decided, cf.eye, d, (*span)[0], (*span)[1], step, &st.field_evaluations)
-                                                    : first_crossing(ls, blocks, cf.eye, d, (*span)[0], (*span)[1], step, &st.field_evaluations);
+                        const auto hit = opt.carved
+                            ? first_crossing(*opt.carved, blocks, decided, cf.eye, d, (*span)[0], (*span)[1], step, &st.field_evaluations)
+                            : first_crossing(ls, blocks, cf.eye, d, (*span)[0], (*span)[1], step, &st.field_evaluations);
                         if (!hit) continue;
                         ++st.hits;
                         ++st.pattern_evaluations;
-                        Color c = opt.carved ? carved_colour(ls, opt.mapping_field, opt.map, pattern, *hit) : hit_colour(ls, opt.mapping_field, opt.map, pattern, *hit);
+                        Color c = opt.carved ? carved_colour(ls, opt.mapping_field, opt.map, pattern, *hit)
+                                             : hit_colour(ls, opt.mapping_field, opt.map, pattern, *hit);
                         if (opt.shading == Shading::lambert) {
                             const double l = lambert_factor(opt.carved ? carved_normal(*opt.carved, *hit, step) : hit_normal(ls, *hit), -d);
                             for (int i = 0; i < 3; ++i) c[std::size_t(i)] = float(c[std::size_t(i)] * l);
@@ -361,4 +363,4 @@ Image raycast(const LevelSet& ls, const Image& pattern, const RaycastOptions& op
     return img;
 }
 
-}  // namespace homotex
+}   // namespace homotex

@@ -40,12 +40,12 @@ struct PaintOptions {
 struct RaycastOptions {
     Camera camera;
     int width = 512, height = 512;
-    int samples = 1;                 // rays per pixel along each axis (samples^2 per pixel), averaged
+    int samples = 1;   // rays per pixel along each axis (samples^2 per pixel), averaged
     RayMode mode = RayMode::surface;
     Shading shading = Shading::unlit;
-    MappingParams map;               // box, density, kind: as the bake's
+    MappingParams map;   // box, density, kind: as the bake's
     const Field* mapping_field = nullptr;   // --pattern-smooth's field, or nothing
-    double step = 0;                 // world units between samples; 0: half the smallest spacing
+    double step = 0;   // world units between samples; 0: half the smallest spacing
     PaintOptions paint;
     // Set: render the carved surface {g = 0} (docs/mapping.md §8) instead of the level set, its points
     // mapped where they are (mapping_frame_at), as a carved bake maps its texels. Surface mode only.
@@ -56,14 +56,14 @@ struct RaycastOptions {
 struct RaycastStats {
     long rays = 0, hits = 0;
     long pattern_evaluations = 0;   // mapped points (one per hit in surface mode, per sample in paint)
-    long field_evaluations = 0;     // B-spline values taken while marching and bisecting
+    long field_evaluations = 0;   // B-spline values taken while marching and bisecting
 };
 
 struct RayHit {
     double t = 0;
     Vec3 P = Vec3::Zero();
     int cap_axis = -1;   // >= 0: the ray entered the object through the cap on this axis (grid border)
-    int cap_sign = 0;    // the cap's outward side along cap_axis
+    int cap_sign = 0;   // the cap's outward side along cap_axis
 };
 
 // The ray's entry and exit of the grid box grown by half a voxel (where Marching Cubes puts its
@@ -96,4 +96,4 @@ Vec3 hit_normal(const LevelSet& ls, const RayHit& hit);
 // oneTBB; the bytes do not depend on the thread count.
 Image raycast(const LevelSet& ls, const Image& pattern, const RaycastOptions& opt, RaycastStats* stats = nullptr);
 
-}  // namespace homotex
+}   // namespace homotex

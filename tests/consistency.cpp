@@ -27,7 +27,7 @@ double diff8(const Color& a, const float* b)
     return 255 * m;
 }
 double diff8(const Color& a, const Color& b) { return diff8(a, b.data()); }
-}  // namespace
+}   // namespace
 
 Consistency check_consistency(const GltfScene& asset, const LevelSet& ls, const Field* mf, const MappingParams& map, const Image& pattern, const Camera& cam,
                               int n, std::uint64_t seed)
@@ -106,4 +106,4 @@ Consistency check_consistency(const GltfScene& asset, const LevelSet& ls, const 
     return r;
 }
 
-}  // namespace homotex::test
+}   // namespace homotex::test

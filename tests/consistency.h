@@ -12,7 +12,7 @@ namespace homotex::test {
 
 struct Consistency {
     // 8-bit differences, the largest of R, G, B, one per check that could be made.
-    std::vector<double> texel_vs_ray;     // a texel against the ray-caster at its surface point
+    std::vector<double> texel_vs_ray;   // a texel against the ray-caster at its surface point
     std::vector<double> ray_vs_texture;   // a ray's hit against the texture at the mesh's nearest point
     int texels_tried = 0, rays_tried = 0;
 };
@@ -29,4 +29,4 @@ Consistency check_consistency(const GltfScene& asset, const LevelSet& ls, const 
 
 double percentile_of(std::vector<double> v, double p);
 
-}  // namespace homotex::test
+}   // namespace homotex::test

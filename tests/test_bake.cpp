@@ -83,8 +83,7 @@ void texels_near(const Atlas& a, std::size_t t, double g, F&& f)
 // the Jacobian d(px,py)/ds. Texels near
 // the pattern's fold lines (px or py near 0 or 1, where the path turns back) or where it jumps
 // (a wall change) are skipped.
-std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, double density, int every,
-                                           const std::function<bool(std::size_t)>& keep = {})
+std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, double density, int every, const std::function<bool(std::size_t)>& keep = {})
 {
     std::vector<ScaleSample> out;
     long n = 0;
@@ -117,7 +116,7 @@ std::vector<ScaleSample> scale_from_texture(const Mesh& m, const BakeResult& r, 
     return out;
 }
 
-}  // namespace
+}   // namespace
 
 TEST_CASE("atlas: no two charts overlap, gutters included, and every triangle is at the target density", "[bake]")
 {
@@ -202,10 +201,12 @@ TEST_CASE("an atlas that cannot fit is one clear error", "[bake]")
     AtlasOptions ao;
     ao.texel_size = 0.001;
     ao.max_texture = 64;
-    CHECK_THROWS_WITH(build_atlas(m, ao, "ball.nii"), Catch::StartsWith("ball.nii: triangle ") && Catch::Contains("more than a 64-texel page; raise --texel-size"));
+    CHECK_THROWS_WITH(build_atlas(m, ao, "ball.nii"),
+                      Catch::StartsWith("ball.nii: triangle ") && Catch::Contains("more than a 64-texel page; raise --texel-size"));
     ao.texel_size = 0.05;
     ao.max_pages = 2;
-    CHECK_THROWS_WITH(build_atlas(m, ao, "ball.nii"), "ball.nii: the atlas needs more than 2 pages of 64 texels at texel size 0.05; raise --texel-size or --max-texture");
+    CHECK_THROWS_WITH(build_atlas(m, ao, "ball.nii"),
+                      "ball.nii: the atlas needs more than 2 pages of 64 texels at texel size 0.05; raise --texel-size or --max-texture");
 }
 
 TEST_CASE("the ball with the ramp: the size read from the texture alone is the specification's, the baselines are worse", "[bake][slow]")
@@ -215,9 +216,8 @@ TEST_CASE("the ball with the ramp: the size read from the texture alone is the s
     const BakeResult h = s.bake(ramp, 5);
     REQUIRE(h.texels.planar_texels == 0);
     const ScaleStats t = summarize(scale_from_texture(s.mesh, h, 0.2, 7));
-    INFO("texture: " << t.count << " samples, area " << t.area_p5 << " / " << t.area_median << " / " << t.area_p95 << ", anisotropy " << t.aniso_median
-                     << " / " << t.aniso_p95 << "; frames: area " << h.stats.scale.area_p5 << " / " << h.stats.scale.area_median << " / "
-                     << h.stats.scale.area_p95);
+    INFO("texture: " << t.count << " samples, area " << t.area_p5 << " / " << t.area_median << " / " << t.area_p95 << ", anisotropy " << t.aniso_median << " / "
+                     << t.aniso_p95 << "; frames: area " << h.stats.scale.area_p5 << " / " << h.stats.scale.area_median << " / " << h.stats.scale.area_p95);
     REQUIRE(t.count > 20000);
     // The acceptance: median area scale within 3% of 1; and docs/mapping.md §7's row for 5 units per
     // instance (0.89 / 1.02 / 1.13, anisotropy 1.21).
@@ -342,7 +342,7 @@ TEST_CASE("textured glTF: ball, torus and dipole pass the validator and read bac
                     for (int x = 0; x < page.width; ++x)
                         for (int k = 0; k < 3; ++k)
                             differ += img.image[(std::size_t(y) * std::size_t(page.width) + std::size_t(x)) * std::size_t(img.component) + std::size_t(k)] !=
-                                      std::lround(std::clamp(page.at(x, y)[k], 0.f, 1.f) * 255);
+                                std::lround(std::clamp(page.at(x, y)[k], 0.f, 1.f) * 255);
                 CHECK(differ == 0);
                 CHECK(mat.pbrMetallicRoughness.metallicFactor == 0);
                 CHECK(mat.pbrMetallicRoughness.roughnessFactor == 1);
@@ -478,7 +478,8 @@ TEST_CASE("bake_volume: an iso outside the data, a level set with no surface and
     CHECK_THROWS_WITH(bake_volume(ball.volume, ramp, o, "ball.nii"), Catch::Contains("HI must lie on the object's side of LO"));
 }
 
-TEST_CASE("seam solve: a checker's seams close at level 0, every texel stays in [0, 1], only the seams' texels move, the same bytes at 1 and 2 threads", "[bake]")
+TEST_CASE("seam solve: a checker's seams close at level 0, every texel stays in [0, 1], only the seams' texels move, the same bytes at 1 and 2 threads",
+          "[bake]")
 {
     const Scene s(models::ball(61));
     const Image checker = models::checker(256);
@@ -533,7 +534,8 @@ TEST_CASE("seam solve: a checker's seams close at level 0, every texel stays in 
             for (int j = 0; j < 2 * k; ++j) {
                 const double f = (j + 0.25 + 0.5 * (j % 2)) / (2 * k);
                 const Eigen::Vector2d x = e.a0 + f * (e.a1 - e.a0), y = e.b0 + f * (e.b1 - e.b0);
-                const Color ca = sample_page(r.texels.pages[std::size_t(e.pa)], x.x(), x.y()), cb = sample_page(r.texels.pages[std::size_t(e.pb)], y.x(), y.y());
+                const Color ca = sample_page(r.texels.pages[std::size_t(e.pa)], x.x(), x.y()),
+                            cb = sample_page(r.texels.pages[std::size_t(e.pb)], y.x(), y.y());
                 sum += std::max({std::abs(ca[0] - cb[0]), std::abs(ca[1] - cb[1]), std::abs(ca[2] - cb[2])});
                 ++count;
             }

@@ -20,7 +20,7 @@ BezierPatch random_patch(std::mt19937_64& rng, int n, int m)
         for (int j = 0; j <= m; ++j) p.P.emplace_back(double(i) / n * 4 + 0.3 * U(rng), double(j) / m * 4 + 0.3 * U(rng), U(rng));
     return p;
 }
-}  // namespace
+}   // namespace
 
 TEST_CASE("bezier: evaluation equals de Casteljau, derivatives equal finite differences, degrees 1 to 7", "[bezier]")
 {

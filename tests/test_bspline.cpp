@@ -28,7 +28,7 @@ Volume make_volume(int nx, int ny, int nz, Vec3 spacing, Vec3 origin, double (*f
 }
 double linear(const Vec3& x) { return 2.0 + 0.5 * x.x() - 0.25 * x.y() + 0.125 * x.z(); }
 double smooth(const Vec3& x) { return std::sin(0.3 * x.x()) * std::cos(0.2 * x.y()) + 0.1 * x.z() * x.x() - 0.05 * x.y() * x.y(); }
-}  // namespace
+}   // namespace
 
 TEST_CASE("B-spline weights sum to 1 and their derivatives to 0", "[bspline]")
 {
@@ -192,7 +192,7 @@ TEST_CASE("a field over padded rows gets the bits of the plain field, inside the
         for (std::size_t i = 0; i < x.size(); ++i) {
             const FieldSample one = plain.sample(x[i]), vg = plain.value_gradient(x[i]);
             const bool same = s[i].value == one.value && s[i].grad == one.grad && s[i].hess == one.hess && value[i] == vg.value && grad[i] == vg.grad &&
-                              padded.sample(x[i]).hess == one.hess && padded.value(x[i]) == plain.value(x[i]);
+                padded.sample(x[i]).hess == one.hess && padded.value(x[i]) == plain.value(x[i]);
             differ += same ? 0 : 1;
         }
         CHECK(differ == 0);

@@ -74,7 +74,7 @@ double torus_depth(const Vec3& x)
     return 10 - std::hypot(ring, q.z());
 }
 
-}  // namespace
+}   // namespace
 
 TEST_CASE("carving: p = 0 leaves the surface, p = 1 moves it by the full depth (ball, torus, depth and intensity modes)", "[cavity]")
 {
@@ -232,7 +232,8 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
     REQUIRE(r.exit_code == 0);
     // One warning at most, the size verdict's: a pattern of 4 mm on a ball of radius 12 mm is coarse
     // for the mapping (area scale p95 about 1.3).
-    CHECK((r.err.empty() || (r.err.rfind("homotex: warning: the pattern's size is not preserved: ", 0) == 0 && std::count(r.err.begin(), r.err.end(), '\n') == 1)));
+    CHECK((r.err.empty() ||
+           (r.err.rfind("homotex: warning: the pattern's size is not preserved: ", 0) == 0 && std::count(r.err.begin(), r.err.end(), '\n') == 1)));
     std::ifstream in(rep);
     const nlohmann::json j = nlohmann::json::parse(in);
     CHECK(j["parameters"]["cavity_mode"] == "depth");
@@ -253,7 +254,8 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
         {base + " --cavity-mode carve" + o, "--cavity-mode: use intensity or depth, got 'carve'"},
         {base + " --cavity-range 3,0" + o, "--cavity-range: HI must lie on the object's side of LO (above it for --inside greater)"},
         {base + " --cavity-mode depth --cavity-depth 1 --cavity-range 0,3" + o, "--cavity-range: is for --cavity-mode intensity"},
-        {"bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + dir.file("none.png") + "'" + o, dir.file("none.png") + ": no such file"},
+        {"bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + dir.file("none.png") + "'" + o,
+         dir.file("none.png") + ": no such file"},
         {"raycast '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 4 --cavity '" + skin + "' --mode paint -o '" + dir.file("x.png") + "'",
          "--cavity: ray-casts in --mode surface only"},
     };
@@ -263,12 +265,13 @@ TEST_CASE("carving from the CLI: bake and raycast take the cavity options, bad o
 TEST_CASE("carving the MRI head: a validator-clean, closed, manifold asset whose depths follow the pattern", "[cavity][mri][slow]")
 {
     test::TempDir dir("cavity_head");
-    const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz", skin = dir.file("skin.png"), out = dir.file("carved.glb"), rep = dir.file("carved.json");
+    const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz", skin = dir.file("skin.png"), out = dir.file("carved.glb"),
+                      rep = dir.file("carved.json");
     REQUIRE(test::run_homotex("models skin -o '" + skin + "'").exit_code == 0);
     // The skin carved 1.5 mm deep where the pattern is white, at the volume's own resolution
     // (--supersample 1: 40 s; 2 takes minutes), decimated to the default 200,000 triangles.
-    const auto r = test::run_homotex("bake '" + head + "' --outer --keep largest --pattern '" + skin + "' --pattern-size 12 --pattern-smooth 16 --cavity '" + skin +
-                                     "' --cavity-mode depth --cavity-depth 1.5 --supersample 1 -o '" + out + "' --report '" + rep + "'");
+    const auto r = test::run_homotex("bake '" + head + "' --outer --keep largest --pattern '" + skin + "' --pattern-size 12 --pattern-smooth 16 --cavity '" +
+                                     skin + "' --cavity-mode depth --cavity-depth 1.5 --supersample 1 -o '" + out + "' --report '" + rep + "'");
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
     test::check_validator_clean(out);

@@ -39,8 +39,6 @@ std::vector<nlohmann::ordered_json> json_lines(const std::string& out)
     return v;
 }
 
-
-
 // The analytic mapping of a ball centred at c: N radial, W = (I - NN^T)/r at the point P.
 Vec2 analytic_uv(const Vec3& P, const Vec3& c, const Box& box, double density, WallHit& hit, Vec2& S)
 {
@@ -61,7 +59,7 @@ double distance_to_turn(double w, double S)
     if (std::fmod(k, 2.0) == 1.0) u = 1 - u;
     return std::min({u, 1 - u, std::abs(u - a), std::abs(u - b)}) / K;
 }
-}  // namespace
+}   // namespace
 
 TEST_CASE("probe on a written ball agrees with the analytic ball mapping to 2e-3 in uv", "[cli]")
 {
@@ -145,7 +143,8 @@ TEST_CASE("info on the MRI head", "[cli][mri]")
     CHECK(r.out.find("dims         181 x 217 x 181 (7109137 voxels)") != std::string::npos);
     CHECK(r.out.find("spacing      1 x 1 x 1") != std::string::npos);
     CHECK(r.out.find("range        0 .. 254") != std::string::npos);
-    CHECK(r.out.find("suggested iso 35 (the sharpest edge between background and object: the outer surface)\n") != std::string::npos);   // the skin (models/README.md)
+    CHECK(r.out.find("suggested iso 35 (the sharpest edge between background and object: the outer surface)\n") !=
+          std::string::npos);   // the skin (models/README.md)
 }
 
 TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file", "[cli]")
@@ -194,7 +193,7 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
         const auto r = run_homotex("info '" + dir.file("long.nhdr") + "'");
         CHECK(r.exit_code == 0);
         CHECK(r.err.find("WARNING") == std::string::npos);   // teem's ("finished reading raw data, but file not at EOF")
-        CHECK(r.err.find("homotex: warning: ") == 0);         // (homotex's own: a constant volume has no background)
+        CHECK(r.err.find("homotex: warning: ") == 0);   // (homotex's own: a constant volume has no background)
     }
     // The edge-condition check fails (exit 3) on the ramp, which is not edge-compatible.
     REQUIRE(run_homotex("models ramp --size 64 -o '" + dir.file("ramp.png") + "'").exit_code == 0);
@@ -334,13 +333,15 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
         std::size_t differ = 0;
         for (std::size_t px = 0; px < std::size_t(page.width) * std::size_t(page.height); ++px)
             for (int c = 0; c < page.channels; ++c)
-                differ += int(gi.image[px * std::size_t(gi.component) + std::size_t(c)]) != int(std::lround(page.pixels[px * std::size_t(page.channels) + std::size_t(c)] * 255));
+                differ += int(gi.image[px * std::size_t(gi.component) + std::size_t(c)]) !=
+                    int(std::lround(page.pixels[px * std::size_t(page.channels) + std::size_t(c)] * 255));
         CHECK(differ == 0);
     }
     // A .gltf whose name holds characters a URI reserves ("%", "#", "+", a space): its .bin and
     // pages are written under the plain name, referred to percent-encoded, and read back.
     const std::string odd = dir.file("odd %41#+ name.gltf");
-    REQUIRE(run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 -o '" + odd + "'").exit_code == 0);
+    REQUIRE(run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 -o '" + odd + "'").exit_code ==
+            0);
     CHECK(std::filesystem::exists(dir.file("odd %41#+ name.bin")));
     CHECK(std::filesystem::exists(dir.file("odd %41#+ name_0.png")));
     const GltfScene back = read_gltf(odd);
@@ -350,7 +351,9 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
     // world positions.
     {
         const std::string centred = dir.file("centred.gltf");
-        REQUIRE(run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") + "' --pattern-size 2 --max-texture 256 --center --copyright 'CC BY 4.0 Someone' -o '" + centred + "'").exit_code == 0);
+        REQUIRE(run_homotex("bake '" + ball + "' --iso 0 --pattern '" + dir.file("skin.png") +
+                            "' --pattern-size 2 --max-texture 256 --center --copyright 'CC BY 4.0 Someone' -o '" + centred + "'")
+                    .exit_code == 0);
         const nlohmann::json cj = test::gltf_json(centred);
         // Named from the input, the provenance on the node too (Blender's custom properties).
         CHECK(cj["asset"]["copyright"] == "CC BY 4.0 Someone");
@@ -377,7 +380,8 @@ TEST_CASE("bake writes a validated glTF and its report, and the ramp's edges get
         double worst = 0;
         for (std::size_t i = 0; i < c.asset.parts.size(); ++i) {
             REQUIRE(c.asset.parts[i].positions.size() == plain.asset.parts[i].positions.size());
-            for (std::size_t j = 0; j < c.asset.parts[i].positions.size(); ++j) worst = std::max(worst, double(std::abs(c.asset.parts[i].positions[j] - plain.asset.parts[i].positions[j])));
+            for (std::size_t j = 0; j < c.asset.parts[i].positions.size(); ++j)
+                worst = std::max(worst, double(std::abs(c.asset.parts[i].positions[j] - plain.asset.parts[i].positions[j])));
         }
         CHECK(worst < 1e-4);   // world units (mm): float32 metres, rounded around another origin
         CHECK(c.asset.textures.size() == plain.asset.textures.size());
@@ -411,7 +415,8 @@ TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and
         {"bake '" + flat + "' --raw-dims 8,8,8 --iso 7 --inside less" + base, flat + ": no surface at iso 7"},
         {"bake '" + ball + "' --iso 0 --texel-size 0.0005 --max-texture 64" + base, ball + ": triangle "},
         {"bake '" + ball + "' --iso 0 --texel-size 0.05 --max-texture 64" + base, ball + ": the atlas needs more than 16 pages of 64 texels"},
-        {"bake '" + ball + "' --iso 0 -o '" + dir.file("out.obj") + "' --pattern '" + skin + "' --pattern-size 4", dir.file("out.obj") + ": bake writes .glb or .gltf"},
+        {"bake '" + ball + "' --iso 0 -o '" + dir.file("out.obj") + "' --pattern '" + skin + "' --pattern-size 4",
+         dir.file("out.obj") + ": bake writes .glb or .gltf"},
         {"bake '" + ball + "' --iso 0 --camera eye=1,2,3" + base, "--camera: needs eye=x,y,z and target=x,y,z"},
         {"bake '" + ball + "' --iso 0 --camera eye=1,2:target=0,0,0" + base, "--camera eye: expected 3 numbers"},
         {"bake '" + ball + "' --iso 0 --up north" + base, "--up: 'north' is not an axis"},
@@ -422,7 +427,8 @@ TEST_CASE("bake: bad input gets one line naming the problem, a non-zero exit and
         {"bake '" + ball + "' --iso 0 --surfaces inner" + base, "--surfaces: must be outer or all, got 'inner'"},
         {"bake '" + ball + "' --iso 0 --extract-supersample 9" + base, "--extract-supersample: must be auto or 1 .. 8, got '9'"},
         {"bake '" + ball + "' --iso 0 --max-texture 32" + base, "--max-texture: must be in 64 .. 16384"},
-        {"bake '" + ball + "' --iso 0 -o '" + dir.file("sub/out.glb") + "' --pattern '" + skin + "' --pattern-size 4", dir.file("sub/out.glb") + ": cannot write: no folder " + dir.file("sub")},
+        {"bake '" + ball + "' --iso 0 -o '" + dir.file("sub/out.glb") + "' --pattern '" + skin + "' --pattern-size 4",
+         dir.file("sub/out.glb") + ": cannot write: no folder " + dir.file("sub")},
     };
     check_bad_input(cases, dir);
 }
@@ -632,7 +638,8 @@ TEST_CASE("usage errors: one line naming what was wrong with the nearest valid w
     const std::string pat = " --pattern '" + dir.file("skin.png") + "'";
     const std::vector<BadInput> cases{
         // A typo in an option: named, with the option meant (not "--pattern-size is required").
-        {"bake '" + ball + "'" + pat + " --patern-size 5" + out, "bake: unknown option --patern-size (did you mean --pattern-size?); see 'homotex bake --help'"},
+        {"bake '" + ball + "'" + pat + " --patern-size 5" + out,
+         "bake: unknown option --patern-size (did you mean --pattern-size?); see 'homotex bake --help'"},
         {"bake '" + ball + "'" + pat + " --pattern-size=5 --iso=0 --gutterr=2" + out, "bake: unknown option --gutterr (did you mean --gutter?)"},
         {"pattern check '" + dir.file("skin.png") + "' --tol 3", "pattern check: unknown option --tol (did you mean --tolerance?)"},
         {"render '" + ball + "' --verbose", "render: unknown option --verbose; see 'homotex render --help'"},
@@ -663,13 +670,15 @@ TEST_CASE("out of memory: one line naming the input, exit 1, no output", "[cli][
     REQUIRE(run_homotex("models skin -o '" + skin + "'").exit_code == 0);
     // 300 MB of address space, where the bake needs 600 MB resident: its pages are refused by the
     // memory estimate before they are allocated.
-    const std::string cmd = "ulimit -v 300000; '" + std::string(HOMOTEX_EXE) + "' bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 2 -o '" + out + "' 2>'" + err + "' >/dev/null";
+    const std::string cmd = "ulimit -v 300000; '" + std::string(HOMOTEX_EXE) + "' bake '" + ball + "' --iso 0 --pattern '" + skin + "' --pattern-size 2 -o '" +
+        out + "' 2>'" + err + "' >/dev/null";
     const int status = std::system(("/bin/sh -c \"" + cmd + "\"").c_str());
     REQUIRE(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 1);
     std::ifstream in(err);
     const std::string text((std::istreambuf_iterator<char>(in)), {});
-    CHECK_THAT(text, Catch::StartsWith("homotex: " + ball + ": needs ") && Catch::Contains(" MB for the atlas's owner maps (") && Catch::EndsWith(" available\n"));
+    CHECK_THAT(text,
+               Catch::StartsWith("homotex: " + ball + ": needs ") && Catch::Contains(" MB for the atlas's owner maps (") && Catch::EndsWith(" available\n"));
     CHECK(homotex::test::count_lines(text) == 1);
     CHECK(!std::filesystem::exists(out));
 }

@@ -52,7 +52,7 @@ Mesh read_back(const std::string& file, tinygltf::Model& model)
                                                                                   : reinterpret_cast<const std::uint32_t*>(bytes(prim.indices))[i];
     return m;
 }
-}  // namespace
+}   // namespace
 
 TEST_CASE("a ball as .glb: valid, metres, +Y up, outward, and read back as written", "[export]")
 {
@@ -118,7 +118,6 @@ TEST_CASE("the MRI head as .glb: valid, upright and life-sized", "[export][mri]"
     CHECK(analyze_mesh(back).volume > 0);
 }
 
-
 TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the file are checked before use", "[export]")
 {
     test::TempDir dir("gltf_bad");
@@ -133,7 +132,7 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
     std::string enc;
     for (std::size_t i = 0; i < bin.size(); i += 3) {
         const std::uint32_t v = std::uint32_t(std::uint8_t(bin[i])) << 16 | (i + 1 < bin.size() ? std::uint32_t(std::uint8_t(bin[i + 1])) << 8 : 0) |
-                                (i + 2 < bin.size() ? std::uint32_t(std::uint8_t(bin[i + 2])) : 0);
+            (i + 2 < bin.size() ? std::uint32_t(std::uint8_t(bin[i + 2])) : 0);
         enc += b64[v >> 18 & 63];
         enc += b64[v >> 12 & 63];
         enc += i + 1 < bin.size() ? b64[v >> 6 & 63] : '=';
@@ -141,9 +140,9 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
     }
     auto gltf = [&](const std::string& pos_accessor, const std::string& pos_view, const std::string& nodes, const std::string& scene_nodes) {
         return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":)" + scene_nodes + R"(}],"nodes":)" + nodes +
-               R"(,"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"accessors":[)" + pos_accessor +
-               R"(,{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],"bufferViews":[)" + pos_view +
-               R"(,{"buffer":0,"byteOffset":36,"byteLength":6}],"buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,)" + enc + R"("}]})";
+            R"(,"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"accessors":[)" + pos_accessor +
+            R"(,{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],"bufferViews":[)" + pos_view +
+            R"(,{"buffer":0,"byteOffset":36,"byteLength":6}],"buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,)" + enc + R"("}]})";
     };
     const std::string acc = R"({"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]})";
     const std::string view = R"({"buffer":0,"byteLength":36})";
@@ -176,21 +175,27 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
         // A count whose size wraps 2^64 (x 12 bytes), past the reader's limit.
         {"count.gltf", gltf(R"({"bufferView":0,"componentType":5126,"count":1537228672809129302,"type":"VEC3"})", view, one_node, "[0]"),
          "POSITION: count 1537228672809129302 is past what homotex reads"},
-        {"long.gltf", gltf(R"({"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"})", view, one_node, "[0]"), "POSITION reaches past the end of its bufferView"},
+        {"long.gltf", gltf(R"({"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"})", view, one_node, "[0]"),
+         "POSITION reaches past the end of its bufferView"},
         // An accessor offset near 2^64: start + length would wrap.
         {"offset.gltf", gltf(R"({"bufferView":0,"byteOffset":18446744073709551600,"componentType":5126,"count":3,"type":"VEC3"})", view, one_node, "[0]"),
          "POSITION reaches past the end of its bufferView"},
         // A view past its buffer's byteLength: refused before tinygltf reads it (an image's view
         // would reach the image decoder unchecked: found by tests/fuzz/fuzz_gltf).
-        {"view.gltf", gltf(acc, R"({"buffer":0,"byteOffset":40,"byteLength":36})", one_node, "[0]"), "bufferView 0 reaches past the end of buffer 0 (offset 40 + length 36 > 44 bytes)"},
-        {"image_view.gltf", gltf(acc, R"({"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":30,"byteLength":1827})", one_node, "[0]").insert(1, R"("images":[{"bufferView":1,"mimeType":"image/png"}],)"),
+        {"view.gltf", gltf(acc, R"({"buffer":0,"byteOffset":40,"byteLength":36})", one_node, "[0]"),
+         "bufferView 0 reaches past the end of buffer 0 (offset 40 + length 36 > 44 bytes)"},
+        {"image_view.gltf",
+         gltf(acc, R"({"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":30,"byteLength":1827})", one_node, "[0]")
+             .insert(1, R"("images":[{"bufferView":1,"mimeType":"image/png"}],)"),
          "bufferView 1 reaches past the end of buffer 0 (offset 30 + length 1827 > 44 bytes)"},
         // (tinygltf reads a negative stride as none, and refuses one under 4 itself.)
-        {"stride.gltf", gltf(acc, R"({"buffer":0,"byteLength":36,"byteStride":-4})", one_node, "[0]"), "bufferView 0: byteStride -4 (glTF: a multiple of 4 from 4 to 252)"},
+        {"stride.gltf", gltf(acc, R"({"buffer":0,"byteLength":36,"byteStride":-4})", one_node, "[0]"),
+         "bufferView 0: byteStride -4 (glTF: a multiple of 4 from 4 to 252)"},
         {"stride6.gltf", gltf(acc, R"({"buffer":0,"byteLength":36,"byteStride":6})", one_node, "[0]"), "cannot read glTF: Invalid `byteStride' value"},
         // A node graph that reuses nodes (children [1, 1]): glTF's nodes are strict trees.
         {"dag.gltf", gltf(acc, view, R"([{"children":[1,1]},{"mesh":0}])", "[0]"), "has a node tree that is not a tree (node 1 is reached twice)"},
-        {"cycle.gltf", gltf(acc, view, R"([{"children":[1]},{"children":[0],"mesh":0}])", "[0]"), "has a node tree that is not a tree (node 0 is reached twice)"},
+        {"cycle.gltf", gltf(acc, view, R"([{"children":[1]},{"children":[0],"mesh":0}])", "[0]"),
+         "has a node tree that is not a tree (node 0 is reached twice)"},
         // Binary files too short for the header, or not glTF at all (found by tests/fuzz/fuzz_gltf:
         // tinygltf indexed the empty file and threw std::out_of_range).
         {"empty.glb", "", "is too short for binary glTF (0 bytes;"},
@@ -209,10 +214,11 @@ TEST_CASE("glTF reader: sizes, offsets, strides, node graphs and URIs from the f
         return t;
     };
     CHECK(read_gltf(write("sub/inside.gltf", external("inside.bin"))).asset.parts[0].triangle_count() == 1);
-    for (const auto& [name, uri, says] : std::vector<std::array<std::string, 3>>{{"sub/up.gltf", "../outside.bin", "leads outside the asset's folder"},
-                                                                                {"sub/up_encoded.gltf", "..%2Foutside.bin", "leads outside the asset's folder"},
-                                                                                {"sub/absolute.gltf", dir.file("outside.bin"), "buffers 0: the URI " + dir.file("outside.bin") + " is absolute"},
-                                                                                {"sub/scheme.gltf", "file:///etc/hostname", "is absolute"}}) {
+    for (const auto& [name, uri, says] : std::vector<std::array<std::string, 3>>{
+             {"sub/up.gltf", "../outside.bin", "leads outside the asset's folder"},
+             {"sub/up_encoded.gltf", "..%2Foutside.bin", "leads outside the asset's folder"},
+             {"sub/absolute.gltf", dir.file("outside.bin"), "buffers 0: the URI " + dir.file("outside.bin") + " is absolute"},
+             {"sub/scheme.gltf", "file:///etc/hostname", "is absolute"}}) {
         INFO(name);
         refuses(write(name, external(uri)), says);
     }

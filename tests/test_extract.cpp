@@ -56,7 +56,7 @@ double worst_level_distance(const Volume& v, double iso, const Mesh& m)
     }
     return worst;
 }
-}  // namespace
+}   // namespace
 
 TEST_CASE("Marching Cubes tables: every case closes into oriented loops", "[extract]")
 {
@@ -287,7 +287,8 @@ TEST_CASE("a large mesh decimates in slabs: closed, manifold, exact count, no se
         std::vector<double> area(bands, 0);
         std::vector<int> count(bands, 0);
         double lo = 1e30, hi = -1e30;
-        for (std::size_t v = 0; v < s.vertex_count(); ++v) lo = std::min(lo, double(s.positions[3 * v + std::size_t(axis)])), hi = std::max(hi, double(s.positions[3 * v + std::size_t(axis)]));
+        for (std::size_t v = 0; v < s.vertex_count(); ++v)
+            lo = std::min(lo, double(s.positions[3 * v + std::size_t(axis)])), hi = std::max(hi, double(s.positions[3 * v + std::size_t(axis)]));
         for (std::size_t t = 0; t < nt; ++t) {
             const int b = std::clamp(int((centroid[t][axis] - lo) / (hi - lo) * bands), 0, bands - 1);
             area[std::size_t(b)] += tri_area[t];
@@ -327,8 +328,8 @@ TEST_CASE("the MRI head: the largest component is closed and manifold, and so is
     CHECK(b.euler == a.euler);   // collapses keep the topology
     CHECK(std::isfinite(r.error.max));
     CHECK(r.error.mean < 0.2);   // mm
-    std::printf("MRI head at iso 35: %zu -> %zu triangles, distance to the level set max %.3f mean %.4f mm\n", skin.triangle_count(),
-                small.triangle_count(), r.error.max, r.error.mean);
+    std::printf("MRI head at iso 35: %zu -> %zu triangles, distance to the level set max %.3f mean %.4f mm\n", skin.triangle_count(), small.triangle_count(),
+                r.error.max, r.error.mean);
 }
 
 TEST_CASE("PLY and OBJ round trip through OpenMesh", "[extract][io]")

@@ -83,8 +83,7 @@ TEST_CASE("h is continuous in w and jointly continuous in S, across level bounda
     // Continuity in S at and around each level boundary 2*3^n, and at generic S.
     for (double S0 : {2.0, 6.0, 18.0, 54.0, 162.0, 3.3, 9.7, 27.1}) {
         double worst = 0;
-        for (double w = 0; w <= 1; w += 1.0 / 1009)
-            worst = std::max(worst, std::abs(homotopy(w, S0 * (1 + 1e-9)) - homotopy(w, S0 * (1 - 1e-9))));
+        for (double w = 0; w <= 1; w += 1.0 / 1009) worst = std::max(worst, std::abs(homotopy(w, S0 * (1 + 1e-9)) - homotopy(w, S0 * (1 - 1e-9))));
         CHECK(worst < 1e-6);
     }
     // At S = 2*3^n both levels give the same mirrored tiling of 2*3^n instances: h = frac-mirror(w S).

@@ -52,7 +52,8 @@ std::vector<unsigned char> spng_file(int colour_type, int bits, bool trns, bool 
     if (colour_type == 3) {
         spng_plte plte{};
         plte.n_entries = std::uint32_t(levels);
-        for (int i = 0; i < levels; ++i) plte.entries[i] = {std::uint8_t(rng.uniform() * 256), std::uint8_t(rng.uniform() * 256), std::uint8_t(rng.uniform() * 256), 0};
+        for (int i = 0; i < levels; ++i)
+            plte.entries[i] = {std::uint8_t(rng.uniform() * 256), std::uint8_t(rng.uniform() * 256), std::uint8_t(rng.uniform() * 256), 0};
         REQUIRE(spng_set_plte(ctx.get(), &plte) == 0);
     }
     if (trns) {
@@ -104,16 +105,19 @@ bool oiio_loaded()
         &found);
     return found != 0;
 }
-}  // namespace
+}   // namespace
 
 TEST_CASE("PNG: libspng reads every colour type and bit depth as OpenImageIO (libpng) does", "[io]")
 {
     test::TempDir dir("png_kinds");
-    const struct { int type, bits; bool trns, interlace; int channels; } kinds[] = {
-        {0, 1, false, false, 1}, {0, 2, false, false, 1}, {0, 4, false, false, 1}, {0, 8, false, false, 1}, {0, 16, false, false, 1},
-        {0, 8, true, false, 2},  {4, 8, false, false, 2}, {4, 16, false, false, 2}, {2, 8, false, false, 3}, {2, 16, false, false, 3},
-        {2, 8, true, false, 4},  {3, 1, false, false, 3}, {3, 2, false, false, 3}, {3, 4, false, false, 3}, {3, 8, false, false, 3},
-        {3, 8, true, false, 4},  {6, 8, false, false, 4}, {6, 16, false, false, 4}, {2, 8, false, true, 3}, {6, 16, false, true, 4}};
+    const struct {
+        int type, bits;
+        bool trns, interlace;
+        int channels;
+    } kinds[] = {{0, 1, false, false, 1}, {0, 2, false, false, 1}, {0, 4, false, false, 1},  {0, 8, false, false, 1}, {0, 16, false, false, 1},
+                 {0, 8, true, false, 2},  {4, 8, false, false, 2}, {4, 16, false, false, 2}, {2, 8, false, false, 3}, {2, 16, false, false, 3},
+                 {2, 8, true, false, 4},  {3, 1, false, false, 3}, {3, 2, false, false, 3},  {3, 4, false, false, 3}, {3, 8, false, false, 3},
+                 {3, 8, true, false, 4},  {6, 8, false, false, 4}, {6, 16, false, false, 4}, {2, 8, false, true, 3},  {6, 16, false, true, 4}};
     for (const auto& k : kinds) {
         std::ostringstream name_s;   // (not "t" + std::to_string(...): GCC 12 warns falsely, -Wrestrict)
         name_s << "t" << k.type << "_" << k.bits << (k.trns ? "_trns" : "") << (k.interlace ? "_adam7" : "") << ".png";
@@ -169,7 +173,8 @@ TEST_CASE("encode_png: 8 and 16 bits, 1 to 4 channels, read back by OpenImageIO 
             REQUIRE((back.width == 301 && back.height == 203 && back.channels == channels));
             long off = 0;
             for (std::size_t i = 0; i < img.pixels.size(); ++i)
-                off += std::lround(back.pixels[i] * float(top)) != std::lround(std::clamp(img.pixels[i], 0.f, 1.f) * float(top));   // in float, as encode_png rounds
+                off += std::lround(back.pixels[i] * float(top)) !=
+                    std::lround(std::clamp(img.pixels[i], 0.f, 1.f) * float(top));   // in float, as encode_png rounds
             CHECK(off == 0);
         }
 }

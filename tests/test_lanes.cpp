@@ -27,7 +27,7 @@ Mat3 random_symmetric(std::mt19937_64& rng, double s)
         for (int j = i; j < 3; ++j) H(i, j) = H(j, i) = u(rng);
     return H;
 }
-}  // namespace
+}   // namespace
 
 TEST_CASE("map_lanes gives map_frame's bits for every lane, whatever the lanes hold", "[lanes]")
 {
@@ -38,7 +38,7 @@ TEST_CASE("map_lanes gives map_frame's bits for every lane, whatever the lanes h
     long compared = 0, levels[6] = {0, 0, 0, 0, 0, 0}, clamped = 0, given = 0;
     for (int round = 0; round < 4000; ++round) {
         p.density = std::pow(10.0, -2 + 2.5 * u01(rng));   // from 0.01 to 3 instances per unit: S from 1 to several hundred
-        p.eps = round % 3 == 0 ? 0.2 : 1e-3;               // a wide clamp now and then, so it is taken often
+        p.eps = round % 3 == 0 ? 0.2 : 1e-3;   // a wide clamp now and then, so it is taken often
         const Inside inside = round % 2 ? Inside::less : Inside::greater;
         const std::size_t n = 1 + std::size_t(round % 4);
         FieldSample samples[4];

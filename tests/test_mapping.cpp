@@ -41,10 +41,10 @@ ScaleStats stats_over_ball(const FrameAt& at, MappingKind kind, double size, int
 
 void print(const char* what, const ScaleStats& s)
 {
-    std::printf("%-28s area p5 %.3f median %.3f p95 %.3f | anisotropy median %.3f p95 %.3f (n=%d)\n", what, s.area_p5, s.area_median,
-                s.area_p95, s.aniso_median, s.aniso_p95, s.count);
+    std::printf("%-28s area p5 %.3f median %.3f p95 %.3f | anisotropy median %.3f p95 %.3f (n=%d)\n", what, s.area_p5, s.area_median, s.area_p95,
+                s.aniso_median, s.aniso_p95, s.count);
 }
-}  // namespace
+}   // namespace
 
 // docs/mapping.md §7's reference figures (an independent implementation; 2 decimals): size, area p5/median/p95,
 // anisotropy median/p95. Tolerances: 0.01 on area (rounding and sampling), 0.01 on the anisotropy

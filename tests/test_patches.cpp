@@ -43,7 +43,7 @@ Box bounds_of(const Mesh& m, double grow)
     return b;
 }
 
-}  // namespace
+}   // namespace
 
 TEST_CASE("patches: the teapot has 52 joins, 8 poles, 16 open sides in 4 connected sets, and is oriented outwards", "[patches]")
 {
@@ -51,9 +51,9 @@ TEST_CASE("patches: the teapot has 52 joins, 8 poles, 16 open sides in 4 connect
     REQUIRE(P.size() == 32);
     const PatchTopology topo = orient_patches(P, 1e-9);
     CHECK(topo.joins.size() == 52);
-    CHECK(topo.poles.size() == 8);      // 4 at the lid's knob, 4 at the bottom's centre
-    CHECK(topo.open.size() == 16);      // rim's inner edge, lid's outer edge, handle's and spout's ends
-    CHECK(topo.components == 4);        // body (rim, body, bottom), lid, handle, spout
+    CHECK(topo.poles.size() == 8);   // 4 at the lid's knob, 4 at the bottom's centre
+    CHECK(topo.open.size() == 16);   // rim's inner edge, lid's outer edge, handle's and spout's ends
+    CHECK(topo.components == 4);   // body (rim, body, bottom), lid, handle, spout
     CHECK(topo.unorientable == 0);
     CHECK(topo.flipped.size() == 32);   // the file's normals point inwards
     CHECK(topo.creases().empty());
@@ -66,7 +66,8 @@ TEST_CASE("patches: the teapot has 52 joins, 8 poles, 16 open sides in 4 connect
     }
     // A patch given the other way round is turned back, and nothing else changes.
     std::vector<BezierPatch> Q = models::utah_teapot();
-    for (int i = 0; i <= 3; ++i) std::swap(Q[6].P[std::size_t(4 * i)], Q[6].P[std::size_t(4 * i + 3)]), std::swap(Q[6].P[std::size_t(4 * i + 1)], Q[6].P[std::size_t(4 * i + 2)]);
+    for (int i = 0; i <= 3; ++i)
+        std::swap(Q[6].P[std::size_t(4 * i)], Q[6].P[std::size_t(4 * i + 3)]), std::swap(Q[6].P[std::size_t(4 * i + 1)], Q[6].P[std::size_t(4 * i + 2)]);
     const PatchTopology tq = orient_patches(Q, 1e-9);
     CHECK(tq.flipped.size() == 31);
     CHECK(std::find(tq.flipped.begin(), tq.flipped.end(), 6) == tq.flipped.end());
@@ -240,8 +241,7 @@ TEST_CASE("patches: the teapot's signed distance volume is positive inside, its 
     auto cell_max = [&](const Vec3& x) {
         const Vec3 g = (x - v.origin).cwiseQuotient(v.spacing);
         float best = -1e30f;
-        for (int c = 0; c < 8; ++c)
-            best = std::max(best, v.at(int(g.x()) + (c & 1), int(g.y()) + (c >> 1 & 1), int(g.z()) + (c >> 2)));
+        for (int c = 0; c < 8; ++c) best = std::max(best, v.at(int(g.x()) + (c & 1), int(g.y()) + (c >> 1 & 1), int(g.z()) + (c >> 2)));
         return best;
     };
     auto nearest = [&](const Vec3& x) {
@@ -296,12 +296,13 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
     }
     CHECK(tris == j["mesh"]["triangles"].get<std::size_t>());
     CHECK(hi - lo == Approx(6.433).epsilon(1e-3));   // read back in world units,
-    CHECK(s.metres_per_unit == 0.0254);                // which are inches: the teapot is 16 cm wide
+    CHECK(s.metres_per_unit == 0.0254);   // which are inches: the teapot is 16 cm wide
     CHECK(s.asset.textures.size() == j["atlas"]["pages"].size());
 
     // The same bytes on one thread (the image is named after the file: same name, other folder).
     std::filesystem::create_directory(dir.file("one"));
-    REQUIRE(test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.5 --texel-size 0.0078125 --units in --threads 1 -o '" + dir.file("one/teapot.glb") + "'")
+    REQUIRE(test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.5 --texel-size 0.0078125 --units in --threads 1 -o '" +
+                              dir.file("one/teapot.glb") + "'")
                 .exit_code == 0);
     {
         std::ifstream a(out, std::ios::binary), b(dir.file("one/teapot.glb"), std::ios::binary);
@@ -343,7 +344,8 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
         {"bake '" + teapot + "' --iso 3" + tail, teapot + ": --iso applies to volumes, not to Bezier patches"},
         {"bake '" + teapot + "' --cavity '" + skin + "'" + tail, teapot + ": --cavity applies to volumes, not to Bezier patches"},
         {"bake '" + teapot + "' --join-blend -1" + tail, "--join-blend: must be positive or 0"},
-        {"bake '" + teapot + "' --max-error 1e-7" + tail, teapot + ": patch 1 needs more than 512 segments along u to stay within a chordal error of 1e-07; raise --max-error"},
+        {"bake '" + teapot + "' --max-error 1e-7" + tail,
+         teapot + ": patch 1 needs more than 512 segments along u to stay within a chordal error of 1e-07; raise --max-error"},
         {"bake '" + skin + "' --join-blend 1" + tail, skin + ": --join-blend applies to Bezier patches (.bpt), not to volumes"},
         {"models teapot-volume --size 8" + o, "--size: teapot-volume takes 16 to 1024 samples along its longest side, got 8"},
         {"models teapot-volume -o '" + dir.file("x.png") + "'", dir.file("x.png") + ": volume models are written as .nii, .nii.gz or .nrrd"},
@@ -364,11 +366,12 @@ TEST_CASE("the volumetric teapot bakes through the head's pipeline and agrees wi
     // export), the mapping's variables from a copy smoothed by two voxels as for the head, every
     // surface, at 64 texels per instance (as the patches below).
     const auto rb = test::run_homotex("bake '" + vol + "' --iso 0 --surfaces all --keep largest --pattern '" + skin +
-                                      "' --pattern-size 0.25 --texel-size 0.00390625 --pattern-smooth 0.1 -o '" + dir.file("volume.glb") + "' --report '" + dir.file("volume.json") + "'");
+                                      "' --pattern-size 0.25 --texel-size 0.00390625 --pattern-smooth 0.1 -o '" + dir.file("volume.glb") + "' --report '" +
+                                      dir.file("volume.json") + "'");
     INFO(rb.out << rb.err);
     REQUIRE(rb.exit_code == 0);
-    const auto rp = test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.25 --texel-size 0.00390625 -o '" + dir.file("patches.glb") + "' --report '" +
-                                      dir.file("patches.json") + "'");
+    const auto rp = test::run_homotex("bake '" + teapot + "' --pattern '" + skin + "' --pattern-size 0.25 --texel-size 0.00390625 -o '" +
+                                      dir.file("patches.glb") + "' --report '" + dir.file("patches.json") + "'");
     INFO(rp.out << rp.err);
     REQUIRE(rp.exit_code == 0);
     for (const char* f : {"volume.glb", "patches.glb"}) test::check_validator_clean(dir.file(f));
@@ -410,7 +413,7 @@ TEST_CASE("patches: the baked teapot's texture agrees across the joins of its pa
     bp.pattern_size = 0.5;
     bp.texel_size = 0.5 / 64;   // the figures below were measured at 64 texels per instance (the automatic size is finer)
     bp.box = bounds_of(pm.mesh, 0.065);
-    bp.solve_seams = false;     // the joins' blend as evaluated: the seam solve would close both
+    bp.solve_seams = false;   // the joins' blend as evaluated: the seam solve would close both
     std::vector<double> d[2];
     for (int blended = 0; blended < 2; ++blended) {
         bp.join_blend = blended ? 0.25 : 0;
@@ -433,7 +436,8 @@ TEST_CASE("patches: the baked teapot's texture agrees across the joins of its pa
                 const Image& pu = br.texels.pages[std::size_t(br.atlas.charts[br.atlas.triangle_chart[u]].page)];
                 for (int j = 0; j < 4; ++j) {
                     const double f = (j + 0.5) / 4;
-                    const Eigen::Vector2d x = corner(t, k) + f * (corner(t, (k + 1) % 3) - corner(t, k)), y = corner(u, ua) + f * (corner(u, ub) - corner(u, ua));
+                    const Eigen::Vector2d x = corner(t, k) + f * (corner(t, (k + 1) % 3) - corner(t, k)),
+                                          y = corner(u, ua) + f * (corner(u, ub) - corner(u, ua));
                     const Color c1 = sample_page(pt, x.x(), x.y()), c2 = sample_page(pu, y.x(), y.y());
                     double worst = 0;
                     for (int c = 0; c < 3; ++c) worst = std::max(worst, 255.0 * std::abs(double(c1[std::size_t(c)] - c2[std::size_t(c)])));

@@ -16,11 +16,14 @@ namespace {
 // A 3x2 image whose pixels are all different, row 0 at the top.
 Image tiny()
 {
-    Image img{3, 2, 1, {0.0f, 0.1f, 0.2f,    // top row
-                        0.5f, 0.6f, 0.7f}};  // bottom row
+    Image img{3,
+              2,
+              1,
+              {0.0f, 0.1f, 0.2f,   // top row
+               0.5f, 0.6f, 0.7f}};   // bottom row
     return img;
 }
-}  // namespace
+}   // namespace
 
 TEST_CASE("sampling: px runs left to right, py bottom to top, corners hit pixel centres", "[pattern]")
 {
@@ -29,11 +32,11 @@ TEST_CASE("sampling: px runs left to right, py bottom to top, corners hit pixel 
     CHECK(sample_pattern(img, 1, 0)[0] == Approx(0.7f));   // bottom-right
     CHECK(sample_pattern(img, 0, 1)[0] == Approx(0.0f));   // top-left
     CHECK(sample_pattern(img, 1, 1)[0] == Approx(0.2f));   // top-right
-    CHECK(sample_pattern(img, 0.5, 0)[0] == Approx(0.6f)); // bottom edge, middle pixel
+    CHECK(sample_pattern(img, 0.5, 0)[0] == Approx(0.6f));   // bottom edge, middle pixel
     CHECK(sample_pattern(img, 0.25, 0)[0] == Approx(0.55f));   // halfway between two bottom pixels
-    CHECK(sample_pattern(img, 0, 0.5)[0] == Approx(0.25f));    // left edge, between rows
-    CHECK(sample_pattern(img, 0.75, 0.5)[0] == Approx(0.4f));  // bilinear inside
-    CHECK(sample_pattern(img, -1, 2)[0] == Approx(0.0f));      // clamped
+    CHECK(sample_pattern(img, 0, 0.5)[0] == Approx(0.25f));   // left edge, between rows
+    CHECK(sample_pattern(img, 0.75, 0.5)[0] == Approx(0.4f));   // bilinear inside
+    CHECK(sample_pattern(img, -1, 2)[0] == Approx(0.0f));   // clamped
     const Color c = sample_pattern(img, 0, 0);
     CHECK(c[1] == c[0]);
     CHECK(c[3] == 1.0f);   // grey images: r = g = b, alpha 1
@@ -84,10 +87,15 @@ TEST_CASE("image round trips: 8-bit PNG, 16-bit PNG and TIFF, float EXR, and JPE
     write_image(dir.file("r16.tif"), r, PixelDepth::u16);
     write_image(dir.file("rf.exr"), r, PixelDepth::f32);
     write_image(dir.file("r.jpg"), r, PixelDepth::u8);
-    const struct { const char* name; double tol; PixelDepth depth; } cases[] = {
-        {"r8.png", 0.5 / 255 + 1e-6, PixelDepth::u8}, {"r16.png", 0.5 / 65535 + 1e-7, PixelDepth::u16},
-        {"r16.tif", 0.5 / 65535 + 1e-7, PixelDepth::u16}, {"rf.exr", 1e-3, PixelDepth::f32},   // EXR defaults to half
-        {"r.jpg", 0.05, PixelDepth::u8}};
+    const struct {
+        const char* name;
+        double tol;
+        PixelDepth depth;
+    } cases[] = {{"r8.png", 0.5 / 255 + 1e-6, PixelDepth::u8},
+                 {"r16.png", 0.5 / 65535 + 1e-7, PixelDepth::u16},
+                 {"r16.tif", 0.5 / 65535 + 1e-7, PixelDepth::u16},
+                 {"rf.exr", 1e-3, PixelDepth::f32},   // EXR defaults to half
+                 {"r.jpg", 0.05, PixelDepth::u8}};
     for (const auto& c : cases) {
         PixelDepth d;
         const Image back = read_image(dir.file(c.name), &d);
@@ -141,9 +149,10 @@ TEST_CASE("prefilter: a box of two texels keeps linear gradients and removes det
     REQUIRE(two.width == 65);
     for (int i = 8; i < 56; ++i) {
         CHECK(std::abs(one.at(i + 1, 4)[0] - one.at(i, 4)[0]) > 0.7f);   // a one-texel box passes the stripes
-        CHECK(two.at(i, 4)[0] == Approx(0.5f).margin(0.07));                // a two-texel box averages them out
+        CHECK(two.at(i, 4)[0] == Approx(0.5f).margin(0.07));   // a two-texel box averages them out
     }
     // A linear ramp comes through unchanged away from the mirrored edges.
     const Image ramp = prefilter_pattern(models::ramp(257), 4, 2);
-    for (int i = 2; i < ramp.width - 2; ++i) CHECK(sample_pattern(ramp, double(i) / (ramp.width - 1), 0.5)[0] == Approx(double(i) / (ramp.width - 1)).margin(1e-4));
+    for (int i = 2; i < ramp.width - 2; ++i)
+        CHECK(sample_pattern(ramp, double(i) / (ramp.width - 1), 0.5)[0] == Approx(double(i) / (ramp.width - 1)).margin(1e-4));
 }

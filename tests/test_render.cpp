@@ -53,8 +53,8 @@ struct Baked {
     std::unique_ptr<Field> field;
     std::unique_ptr<LevelSet> ls;
     MappingParams map;
-    Image pattern;    // as the bake sampled it
-    GltfScene scene;  // read back from the .glb
+    Image pattern;   // as the bake sampled it
+    GltfScene scene;   // read back from the .glb
 
     // solve_seams: as the bake's default (false: the texels as evaluated, no seam solve).
     Baked(models::VolumeModel m, const Image& skin, double size, const std::string& file, bool solve_seams = true) : model(std::move(m))
@@ -78,7 +78,7 @@ struct Baked {
     }
 };
 
-}  // namespace
+}   // namespace
 
 TEST_CASE("raycast: the first crossing is the brute-force march's, and on the ball it is the sphere", "[render]")
 {

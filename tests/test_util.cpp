@@ -43,7 +43,7 @@ std::string slurp(const std::filesystem::path& p)
     s << in.rdbuf();
     return s.str();
 }
-}  // namespace
+}   // namespace
 
 RunResult run_homotex(const std::string& args, const std::string& stdin_text)
 {
@@ -121,7 +121,8 @@ void check_bad_input(const std::vector<BadInput>& cases, const TempDir& dir)
 void check_validator_clean(const std::string& file)
 {
     if (std::string(HOMOTEX_NODE).empty()) {
-        if (std::getenv("HOMOTEX_REQUIRE_VALIDATOR")) FAIL("the glTF validator needs Node.js, which was not found when the tests were configured (scripts/setup installs it)");
+        if (std::getenv("HOMOTEX_REQUIRE_VALIDATOR"))
+            FAIL("the glTF validator needs Node.js, which was not found when the tests were configured (scripts/setup installs it)");
         WARN("glTF validator skipped for " << file << ": Node.js was not found when the tests were configured");
         return;
     }
@@ -131,4 +132,4 @@ void check_validator_clean(const std::string& file)
     CHECK(report["warnings"] == 0);
 }
 
-}  // namespace homotex::test
+}   // namespace homotex::test

@@ -84,4 +84,4 @@ nlohmann::json validate_gltf(const std::string& file);
 // has HOMOTEX_REQUIRE_VALIDATOR (.ci/run).
 void check_validator_clean(const std::string& file);
 
-}  // namespace homotex::test
+}   // namespace homotex::test

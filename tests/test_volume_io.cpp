@@ -109,7 +109,7 @@ double expected_value(int datatype, std::int64_t i)
     }
     return 0;
 }
-}  // namespace
+}   // namespace
 
 TEST_CASE("NIfTI round trip: .nii and .nii.gz keep dims, spacing, origin, units and samples", "[io]")
 {
@@ -161,8 +161,9 @@ TEST_CASE("NRRD round trip: raw and gzip encodings, detached headers, big-endian
         data.push_back(char(std::uint16_t(x) & 0xff));
     }
     write_bytes(dir.file("d.raw"), data);
-    write_bytes(dir.file("d.nhdr"), "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 3 2\nspacings: 0.5 0.25 2\n"
-                                    "axis mins: 1 2 3\nendian: big\nencoding: raw\ndata file: d.raw\n\n");
+    write_bytes(dir.file("d.nhdr"),
+                "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 3 2\nspacings: 0.5 0.25 2\n"
+                "axis mins: 1 2 3\nendian: big\nencoding: raw\ndata file: d.raw\n\n");
     const Volume d = read_volume(dir.file("d.nhdr"));
     CHECK(d.nx == 4);
     CHECK((d.spacing - Vec3(0.5, 0.25, 2)).norm() < 1e-12);
@@ -188,8 +189,11 @@ TEST_CASE("NRRD space: LPS, scanner-xyz, LAS and 3-D right-handed files read as 
     const struct {
         const char* space;
         Vec3 from_ras;
-    } spaces[] = {{"left-posterior-superior", Vec3(-1, -1, 1)}, {"scanner-xyz", Vec3(-1, -1, 1)}, {"left-anterior-superior", Vec3(-1, 1, 1)},
-                  {"right-anterior-superior", Vec3(1, 1, 1)},   {"3D-right-handed", Vec3(1, 1, 1)}};
+    } spaces[] = {{"left-posterior-superior", Vec3(-1, -1, 1)},
+                  {"scanner-xyz", Vec3(-1, -1, 1)},
+                  {"left-anterior-superior", Vec3(-1, 1, 1)},
+                  {"right-anterior-superior", Vec3(1, 1, 1)},
+                  {"3D-right-handed", Vec3(1, 1, 1)}};
     for (const auto& sp : spaces) {
         INFO(sp.space);
         char line[512];
@@ -245,9 +249,12 @@ TEST_CASE("4-D volumes: --frame picks one frame of a NIfTI (plain and gzip) or a
             const float x = float(100 * f + i);
             first.append(reinterpret_cast<const char*>(&x), 4);
         }
-    write_bytes(dir.file("last.nrrd"), "NRRD0004\ntype: float\ndimension: 4\nsizes: 4 3 2 3\nkinds: domain domain domain time\nendian: little\nencoding: raw\n\n" + last);
-    write_bytes(dir.file("first.nrrd"), "NRRD0004\ntype: float\ndimension: 4\nspace: left-posterior-superior\nsizes: 3 4 3 2\n"
-                                        "space directions: none (1,0,0) (0,1,0) (0,0,1)\nkinds: list domain domain domain\nendian: little\nencoding: raw\n\n" + first);
+    write_bytes(dir.file("last.nrrd"),
+                "NRRD0004\ntype: float\ndimension: 4\nsizes: 4 3 2 3\nkinds: domain domain domain time\nendian: little\nencoding: raw\n\n" + last);
+    write_bytes(dir.file("first.nrrd"),
+                "NRRD0004\ntype: float\ndimension: 4\nspace: left-posterior-superior\nsizes: 3 4 3 2\n"
+                "space directions: none (1,0,0) (0,1,0) (0,0,1)\nkinds: list domain domain domain\nendian: little\nencoding: raw\n\n" +
+                    first);
     for (const char* name : {"series.nii", "series.nii.gz", "last.nrrd", "first.nrrd"}) {
         INFO(name);
         const std::string path = dir.file(name);
@@ -270,7 +277,8 @@ TEST_CASE("4-D volumes: --frame picks one frame of a NIfTI (plain and gzip) or a
     opt.frame = 1;
     CHECK_THROWS_WITH(read_volume(dir.file("three.nii"), opt), dir.file("three.nii") + ": --frame 1: the file has 1 frame (--frame 0)");
     write_bytes(dir.file("plain4.nrrd"), "NRRD0004\ntype: float\ndimension: 4\nsizes: 4 3 2 3\nendian: little\nencoding: raw\n\n" + last);
-    CHECK_THROWS_WITH(read_volume(dir.file("plain4.nrrd")), Catch::StartsWith(dir.file("plain4.nrrd") + ": has 4 axes and no one of them is told apart as the frames'"));
+    CHECK_THROWS_WITH(read_volume(dir.file("plain4.nrrd")),
+                      Catch::StartsWith(dir.file("plain4.nrrd") + ": has 4 axes and no one of them is told apart as the frames'"));
 }
 
 TEST_CASE("raw files: dims, type, spacing and byte order as given", "[io]")
@@ -304,8 +312,7 @@ TEST_CASE("raw files: dims, type, spacing and byte order as given", "[io]")
     CHECK(a.spacing == Vec3(1, 2, 3));
     CHECK(a.at(1, 2, 3) == float(23 * 1000 + 7));   // x fastest
     L.dims[2] = 5;
-    CHECK_THROWS_WITH(read_volume(dir.file("be.raw"), opt),
-                      dir.file("be.raw") + ": truncated: 48 bytes, 2x3x5 uint16 after 0 header bytes needs 60");
+    CHECK_THROWS_WITH(read_volume(dir.file("be.raw"), opt), dir.file("be.raw") + ": truncated: 48 bytes, 2x3x5 uint16 after 0 header bytes needs 60");
     L.dims[2] = 3;
     CHECK_THROWS_WITH(read_volume(dir.file("be.raw"), opt), Catch::StartsWith(dir.file("be.raw") + ": size mismatch: 48 bytes"));
     CHECK_THROWS_WITH(parse_voxel_type("complex"), Catch::StartsWith("--raw-type: unknown voxel type 'complex'"));
@@ -339,12 +346,14 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
         {variant("huge.nii", [](std::string& b) { patch<std::int16_t>(b, 42, 30000), patch<std::int16_t>(b, 44, 30000), patch<std::int16_t>(b, 46, 30000); }),
          ": dims 30000x30000x30000 (2.7e+13 voxels) exceed the limit of 1073741824 voxels (--max-voxels)"},
         {variant("flat.nii", [](std::string& b) { patch<std::int16_t>(b, 46, 1); }), ": dims 5x4x1: a volume needs at least 2 samples on every axis"},
-        {variant("time.nii", [](std::string& b) { patch<std::int16_t>(b, 40, 4), patch<std::int16_t>(b, 48, 3); }), ": a 4-D volume of 3 frames: choose one with --frame 0 .. 2"},
+        {variant("time.nii", [](std::string& b) { patch<std::int16_t>(b, 40, 4), patch<std::int16_t>(b, 48, 3); }),
+         ": a 4-D volume of 3 frames: choose one with --frame 0 .. 2"},
         {variant("five.nii", [](std::string& b) { patch<std::int16_t>(b, 40, 5), patch<std::int16_t>(b, 50, 2); }), ": has 5 dimensions (dim[5] = 2)"},
-        {variant("nan.nii", [](std::string& b) {
-             const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-             patch<float>(b, 352 + 4 * 7, nan), patch<float>(b, 352 + 4 * 9, inf);
-         }),
+        {variant("nan.nii",
+                 [](std::string& b) {
+                     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+                     patch<float>(b, 352 + 4 * 7, nan), patch<float>(b, 352 + 4 * 9, inf);
+                 }),
          ": 2 voxels are NaN or Inf (first at voxel 2,1,0); fix the data or mask them before use"},
         // vox_offset (byte 108) as stored: nifticlib would read 348 instead, every voxel one off.
         {variant("offset0.nii", [](std::string& b) { patch<float>(b, 108, 0.f); }), ": invalid vox_offset 0 (the voxels' place in the file; at least 352"},
@@ -385,7 +394,8 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
     cut.resize(gz.size() - 20);
     const struct {
         std::string name, data, message;
-    } gz_cases[] = {{"broken.nii.gz", broken, ": corrupt compressed data: "}, {"crc.nii.gz", crc, ": corrupt compressed data: incorrect data check"},
+    } gz_cases[] = {{"broken.nii.gz", broken, ": corrupt compressed data: "},
+                    {"crc.nii.gz", crc, ": corrupt compressed data: incorrect data check"},
                     {"cutgz.nii.gz", cut, ": truncated: voxel data has "}};
     for (const auto& c : gz_cases) {
         write_bytes(dir.file(c.name), c.data);
@@ -398,19 +408,23 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
     write_bytes(dir.file("long.raw"), std::string(3 * 8 * 8, '\1'));
     write_bytes(dir.file("nan.nhdr"), "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3 8 8\nspacings: nan 1 1\nencoding: raw\ndata file: long.raw\n\n");
     CHECK_THROWS_WITH(read_volume(dir.file("nan.nhdr")), dir.file("nan.nhdr") + ": spacings: axis 0 has none (nan); give every spatial axis its spacing");
-    write_bytes(dir.file("rgb.nhdr"), "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3 8 8\nkinds: RGB-color domain domain\nencoding: raw\ndata file: long.raw\n\n");
+    write_bytes(dir.file("rgb.nhdr"),
+                "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 3 8 8\nkinds: RGB-color domain domain\nencoding: raw\ndata file: long.raw\n\n");
     CHECK_THROWS_WITH(read_volume(dir.file("rgb.nhdr")),
                       dir.file("rgb.nhdr") + ": axis 0 is of kind RGB-color, not a spatial axis; homotex reads single 3-D scalar volumes");
     // NRRD: a truncated data file, a zero spacing, an unsupported type, a missing detached file.
     write_bytes(dir.file("cut.raw"), std::string(10, '\0'));
     write_bytes(dir.file("cut.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
     CHECK_THROWS_WITH(read_volume(dir.file("cut.nhdr")), Catch::StartsWith(dir.file("cut.nhdr") + ": truncated: NRRD data: fread got only 2"));
-    write_bytes(dir.file("zero.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nspacings: 1 0 1\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
+    write_bytes(dir.file("zero.nhdr"),
+                "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nspacings: 1 0 1\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
     // teem refuses a zero spacing itself; a negative one is legal NRRD and refused by homotex.
     CHECK_THROWS_WITH(read_volume(dir.file("zero.nhdr")), dir.file("zero.nhdr") + ": NRRD header: axis 1 spacing (0) invalid");
-    write_bytes(dir.file("neg.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nspacings: 1 1 -2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
+    write_bytes(dir.file("neg.nhdr"),
+                "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nspacings: 1 1 -2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
     CHECK_THROWS_WITH(read_volume(dir.file("neg.nhdr")), dir.file("neg.nhdr") + ": negative spacing along z (-2); spacing must be positive");
-    write_bytes(dir.file("block.nhdr"), "NRRD0004\ntype: block\nblock size: 3\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
+    write_bytes(dir.file("block.nhdr"),
+                "NRRD0004\ntype: block\nblock size: 3\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: cut.raw\n\n");
     CHECK_THROWS_WITH(read_volume(dir.file("block.nhdr")), Catch::StartsWith(dir.file("block.nhdr") + ": unsupported NRRD type block"));
     write_bytes(dir.file("nodata.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\ndata file: absent.raw\n\n");
     CHECK_THROWS_WITH(read_volume(dir.file("nodata.nhdr")), Catch::StartsWith(dir.file("nodata.nhdr") + ": NRRD header: couldn't open"));
@@ -561,7 +575,9 @@ TEST_CASE("the suggested iso of a label map is the boundary between background a
     const VolumeStats c = volume_stats(inverted, {});
     CHECK(c.suggested_by == IsoRule::zero_level);
     CHECK(c.border_inside == 1.0);
-    CHECK(c.caution == "no background around the object: 100% of the grid's face samples lie at or above the suggested iso 0, so its surface runs along the grid's box; give --iso");
+    CHECK(
+        c.caution ==
+        "no background around the object: 100% of the grid's face samples lie at or above the suggested iso 0, so its surface runs along the grid's box; give --iso");
     // The ball itself: no caution.
     CHECK(volume_stats(models::ball(41).volume, {}).caution.empty());
 }

@@ -49,7 +49,7 @@ void expect_input_error_only(const F& f)
 }
 
 constexpr std::uint64_t max_voxels = std::uint64_t(1) << 22;   // 4 M samples: 16 MB of floats
-constexpr std::size_t max_pixels = std::size_t(1) << 22;        // 4 M pixels: 64 MB as float RGBA
+constexpr std::size_t max_pixels = std::size_t(1) << 22;   // 4 M pixels: 64 MB as float RGBA
 
 // The input written as `name` and read as a volume (its extension picks the reader), with
 // max_voxels and, when given, a raw layout.
@@ -62,4 +62,4 @@ inline void read_volume_input(const std::string& name, const std::uint8_t* data,
     expect_input_error_only([&] { read_volume(path, opt); });
 }
 
-}  // namespace homotex::fuzz
+}   // namespace homotex::fuzz
