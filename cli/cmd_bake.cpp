@@ -481,8 +481,14 @@ void bake_volume_file(const BakeArgs& a, const Stopwatch& clock, MappingKind kin
     if (!a.report.empty()) {
         const MeshAnalysis an = analyze_mesh(mesh, false);
         nlohmann::ordered_json r;
-        report_start(r, a, {{"volume", a.in.path}, {"dims", {input.nx, input.ny, input.nz}}, {"spacing", vec(input.spacing)}, {"units", input.units}}, pattern,
-                     em, params, threads);
+        report_start(r, a,
+                     {{"volume", a.in.path},
+                      {"format", input.format},
+                      {"orientation", input.orientation},
+                      {"dims", {input.nx, input.ny, input.nz}},
+                      {"spacing", vec(input.spacing)},
+                      {"units", input.units}},
+                     pattern, em, params, threads);
         r["mesh"] = {{"filled_samples", vb.fill.filled},
                      {"air_level", vb.fill.air_level},
                      {"extracted_triangles", vb.extracted},

@@ -38,6 +38,19 @@ static bool voxel_type_of(int dt, VoxelType& t)
     }
 }
 
+// A qform or sform code's meaning, as NIfTI names it.
+static const char* xform_name(int code)
+{
+    switch (code) {
+    case NIFTI_XFORM_SCANNER_ANAT: return "scanner";
+    case NIFTI_XFORM_ALIGNED_ANAT: return "aligned";
+    case NIFTI_XFORM_TALAIRACH: return "Talairach";
+    case NIFTI_XFORM_MNI_152: return "MNI 152";
+    case NIFTI_XFORM_TEMPLATE_OTHER: return "template";
+    default: return "unknown code";
+    }
+}
+
 static const char* units_name(int code)
 {
     switch (code) {
@@ -200,6 +213,10 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
     v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
     v.units = units_name(nim->xyz_units);
     const nifti_dmat44* m = nim->sform_code > 0 ? &nim->sto_xyz : nim->qform_code > 0 ? &nim->qto_xyz : nullptr;
+    v.format = std::string(nim->nifti_type == NIFTI_FTYPE_NIFTI2_1 || nim->nifti_type == NIFTI_FTYPE_NIFTI2_2 ? "NIfTI-2" : "NIfTI-1") +
+        (nifti_is_gzfile(nim->iname) ? ", gzip" : "") + (frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(frames) : "");
+    v.orientation = m ? std::string(nim->sform_code > 0 ? "sform (" : "qform (") + xform_name(nim->sform_code > 0 ? nim->sform_code : nim->qform_code) + ")"
+                      : "none: pixdim alone";
     if (m) {
         for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 4; ++c)

@@ -105,6 +105,7 @@ struct NrrdGeometry {
     Mat3 axes = Mat3::Identity();
     Vec3 scanner_origin = Vec3::Zero();
     std::string units = "unknown";
+    std::string orientation;   // Volume::orientation
 };
 
 // spacings_given: the header has a "spacings" field (where "nan" means the axis has none).
@@ -156,7 +157,11 @@ NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_give
         const Vec3 flip = space_to_ras(n->space);
         g.axes = flip.asDiagonal() * g.axes;
         g.scanner_origin = flip.cwiseProduct(g.scanner_origin);
+        g.orientation = n->space == nrrdSpaceUnknown
+            ? "space directions in no named space, taken as RAS"
+            : std::string("space ") + airEnumStr(nrrdSpace, n->space) + (flip == Vec3(1, 1, 1) ? "" : ", turned into RAS");
     } else {
+        g.orientation = "none: spacings and axis mins alone";
         for (unsigned a = 0; a < 3; ++a) {
             const NrrdAxisInfo& ax = n->axis[g.spatial[a]];
             if (std::isfinite(ax.min)) g.scanner_origin[a] = ax.min;
@@ -210,6 +215,9 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt)
     v.axes = g.axes;
     v.origin = g.axes.inverse() * g.scanner_origin;
     v.units = g.units;
+    v.format = std::string("NRRD, ") + nio->encoding->name + " encoding" +
+        (g.frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(g.frames) : "");
+    v.orientation = g.orientation;
     // The frame's samples: a block of them when the frames' axis is the slowest, else gathered
     // at the axis's stride.
     const std::size_t ts = type_size(type);

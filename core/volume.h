@@ -24,6 +24,11 @@ struct Volume {
     // the scanner's superior axis up. Identity when the file has no orientation.
     Mat3 axes = Mat3::Identity();
     std::vector<float> data;
+    // What the reader read, for `info` and the report: the format ("NIfTI-1, gzip", "NRRD, raw
+    // encoding", "raw uint16 big-endian", with ", frame 2 of 5" for one frame of a 4-D file), and
+    // where `axes` and `origin` came from ("sform (scanner)", "space left-posterior-superior,
+    // turned into RAS", "none: the spacing alone", ...). Empty for a volume made in memory.
+    std::string format, orientation;
 
     std::size_t size() const { return std::size_t(nx) * std::size_t(ny) * std::size_t(nz); }
     std::size_t index(int i, int j, int k) const { return std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * std::size_t(k)); }

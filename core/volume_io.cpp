@@ -195,6 +195,9 @@ Volume read_raw(const std::string& path, const RawLayout& L, const ReadOptions& 
     v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
     v.spacing = L.spacing;
     v.units = "unknown";
+    v.format = std::string("raw ") + voxel_type_name(L.type) + (type_size(L.type) > 1 ? (L.big_endian ? " big-endian" : " little-endian") : "") +
+        (L.header_bytes ? " after " + std::to_string(L.header_bytes) + " header bytes" : "");
+    v.orientation = "none: --raw-spacing alone";
     std::ifstream in(path, std::ios::binary);
     in.seekg(std::streamoff(L.header_bytes));
     const bool host_big = std::endian::native == std::endian::big;

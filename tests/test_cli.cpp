@@ -700,6 +700,8 @@ TEST_CASE("a 4-D NIfTI from the CLI: info --frame reads one frame, and without i
     const auto second = run_homotex("info '" + path + "' --frame 1");
     CHECK(second.exit_code == 0);
     CHECK(second.out.find("range        200 .. 200, mean 200\n") != std::string::npos);
+    CHECK(second.out.find("\nformat       NIfTI-1, frame 1 of 2\n") != std::string::npos);
+    CHECK(second.out.find("\norientation  ") != std::string::npos);
     const auto past = run_homotex("info '" + path + "' --frame 2");
     CHECK(past.exit_code == 1);
     CHECK(past.err == "homotex: " + path + ": --frame 2: the file has 2 frames (--frame 0 .. 1)\n");

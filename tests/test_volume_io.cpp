@@ -214,6 +214,8 @@ TEST_CASE("NRRD space: LPS, scanner-xyz, LAS and 3-D right-handed files read as 
         CHECK((r.spacing - v.spacing).norm() < 1e-9);
         CHECK(r.units == "mm");
         CHECK(r.data == v.data);
+        CHECK(r.format == "NRRD, raw encoding");
+        CHECK(r.orientation == std::string("space ") + sp.space + (sp.from_ras == Vec3(1, 1, 1) ? "" : ", turned into RAS"));
     }
     // homotex's own NRRD names its space, so that readers assuming LPS read it right.
     write_nrrd(dir.file("own.nrrd"), v, false);
@@ -264,6 +266,7 @@ TEST_CASE("4-D volumes: --frame picks one frame of a NIfTI (plain and gzip) or a
             opt.frame = f;
             const Volume v = read_volume(path, opt);
             REQUIRE((v.nx == 4 && v.ny == 3 && v.nz == 2));
+            CHECK(v.format.find(", frame " + std::to_string(f) + " of 3") != std::string::npos);
             for (int i = 0; i < 24; ++i) CHECK(v.data[std::size_t(i)] == float(100 * int(f) + i));
         }
         opt.frame = 3;
