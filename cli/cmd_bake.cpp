@@ -270,13 +270,12 @@ void print_bake(const BakeArgs& a, const BakeResult& br, const std::string& unit
 }
 
 // homotex bake PATCHES.bpt: orient and join the patches, tessellate them to --max-error, bake the
-// texels at their true (u, v), export (bake_bezier). Volume options are refused by name.
-void bake_bezier_file(const BakeArgs& a, const CLI::App& sub, const Stopwatch& clock, MappingKind kind, GltfOptions g, int threads)
+// texels at their true (u, v), export (bake_bezier). The options of the volume group are refused
+// by name.
+void bake_bezier_file(const BakeArgs& a, const CLI::App& volume_options, const Stopwatch& clock, MappingKind kind, GltfOptions g, int threads)
 {
-    for (const char* o :
-         {"--iso", "--inside", "--outer", "--surfaces", "--keep", "--max-triangles", "--pattern-smooth", "--cavity", "--cavity-mode", "--cavity-depth",
-          "--cavity-range", "--supersample", "--extract-supersample", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-header"})
-        if (sub.count(o)) throw InputError(a.in.path, std::string(o) + " applies to volumes, not to Bezier patches");
+    for (const CLI::Option* o : volume_options.get_options())
+        if (o->count()) throw InputError(a.in.path, o->get_name() + " applies to volumes, not to Bezier patches");
     Stopwatch read;
     EdgeMismatch em;
     const Image pattern = read_pattern(a, em);
@@ -522,16 +521,19 @@ void add_bake(CLI::App& app)
 {
     auto a = std::make_shared<BakeArgs>();
     CLI::App* sub = app.add_subcommand("bake", "Extract the iso-surface, bake the pattern into a texture atlas at one size everywhere, write glTF");
-    a->in.add_options(sub);
+    // The options that only a volume takes, in a group of their own: a .bpt input refuses each of
+    // them by name (bake_bezier_file).
+    CLI::Option_group* volume = sub->add_option_group("Volume inputs", "Options for volumes only (a .bpt input refuses them)");
+    a->in.add_options(sub, volume);
     sub->add_option("-o,--output", a->out, "Output: .glb (one file) or .gltf (with .bin and images beside it)")->required();
     sub->add_option("--pattern", a->pattern, "Pattern image (PNG, JPEG, TIFF, EXR; 8-bit, 16-bit or float)")->required();
     sub->add_option("--pattern-size", a->pattern_size, "World units one pattern instance spans (the volume's units, usually mm)")->required();
-    sub->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
-    sub->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
-    a->surfaces.add_options(sub);
-    a->extract_supersample.add_options(sub);
-    sub->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
-    sub->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
+    volume->add_option("--iso", a->iso, "Iso value (default: the suggestion of `homotex info`)");
+    volume->add_option("--inside", a->inside, "Which side is the object: greater ({f >= iso}) or less")->capture_default_str();
+    a->surfaces.add_options(volume);
+    a->extract_supersample.add_options(volume);
+    volume->add_option("--keep", a->keep, "Components to keep: all, largest, or a minimum triangle count")->capture_default_str();
+    volume->add_option("--max-triangles", a->max_triangles, "Decimate to at most this many triangles (0: no decimation)")->capture_default_str();
     sub->add_option(
         "--max-error", a->max_error,
         "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel); for .bpt the chordal error of the tessellation (default: 0.1% of the control points' bounding-box diagonal)");
@@ -541,9 +543,10 @@ void add_bake(CLI::App& app)
     sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
     sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
-    sub->add_option(
-           "--pattern-smooth", a->smooth,
-           "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width at which the pattern keeps its size")
+    volume
+        ->add_option(
+            "--pattern-smooth", a->smooth,
+            "Take the mapping's normal and curvature from the volume smoothed by a Gaussian of this sigma (world units; 0: none), or auto: the smallest width at which the pattern keeps its size")
         ->capture_default_str();
     sub->add_flag("--fix-edges", a->fix_edges, "Reconcile the pattern's bottom row and left column before baking (docs/mapping.md §6)");
     sub->add_flag("--unlit", a->unlit, "Add KHR_materials_unlit: viewers show the texture without lighting");
@@ -560,11 +563,11 @@ void add_bake(CLI::App& app)
     sub->add_option(
         "--join-blend", a->join_blend,
         "Bezier patches: world units over which the curvature the mapping sees is blended across smooth joins, so the pattern does not step there (default: half the pattern size; 0: none)");
-    a->cavity.add_options(sub);
+    a->cavity.add_options(volume);
     sub->add_option("--report", a->report, "Write the bake report (JSON) here");
     sub->add_option("--threads", a->threads, "Threads (default: all cores); output is identical at any count");
     sub->get_option("volume")->description("Volume file (.nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw with --raw-dims), or Bezier patches (.bpt)");
-    sub->callback([a, sub] {
+    sub->callback([a, sub, volume] {
         const Stopwatch clock;
         check_bake_args(*a, *sub);
         const MappingKind kind = parse_mapping(a->mapping);
@@ -575,7 +578,7 @@ void add_bake(CLI::App& app)
         const int threads = a->threads ? a->threads : tbb::info::default_concurrency();
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
         if (ends_with_ci(a->in.path, ".bpt"))
-            bake_bezier_file(*a, *sub, clock, kind, g, threads);
+            bake_bezier_file(*a, *volume, clock, kind, g, threads);
         else
             bake_volume_file(*a, clock, kind, g, threads);
     });

@@ -65,14 +65,22 @@ std::string usage_error(const CLI::App& app, const CLI::ParseError& e)
         name += (name.empty() ? "" : " ") + at->get_name();
     }
     const std::string help = "see 'homotex " + (name.empty() ? "" : name + " ") + "--help'", prefix = name.empty() ? "" : name + ": ";
-    std::vector<std::string> commands;
-    for (const CLI::App* s : at->get_subcommands({})) commands.push_back(s->get_name());
+    // Its subcommands, and its options with those of its option groups (nameless subcommands).
+    std::vector<std::string> commands, names;
+    auto add_names = [&](const CLI::App* from) {
+        for (const CLI::Option* o : from->get_options())
+            for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+    };
+    add_names(at);
+    for (const CLI::App* s : at->get_subcommands({})) {
+        if (s->get_name().empty())
+            add_names(s);
+        else
+            commands.push_back(s->get_name());
+    }
     for (const std::string& arg : at->remaining()) {
         if (arg.rfind("-", 0) == 0) {
             const std::string option = arg.substr(0, arg.find('='));
-            std::vector<std::string> names;
-            for (const CLI::Option* o : at->get_options())
-                for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
             const std::string near = nearest(option, names);
             return prefix + "unknown option " + option + (near.empty() ? "" : " (did you mean " + near + "?)") + "; " + help;
         }

@@ -100,16 +100,17 @@ bool SurfacesOption::outer() const
     return outer_flag || value == "outer";
 }
 
-void VolumeInput::add_options(CLI::App* app)
+void VolumeInput::add_options(CLI::App* app, CLI::App* options)
 {
     app->add_option("volume", path, "Volume file: .nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw with --raw-dims")->required();
-    app->add_option("--raw-dims", raw_dims, "Read VOLUME as headerless raw data with these dims, NX,NY,NZ");
-    app->add_option("--raw-type", raw_type, "Raw voxel type: uint8 int8 uint16 int16 uint32 int32 uint64 int64 float32 float64")->capture_default_str();
-    app->add_option("--raw-spacing", raw_spacing, "Raw sample spacing SX,SY,SZ in world units")->capture_default_str();
-    app->add_option("--raw-endian", raw_endian, "Raw byte order: little or big")->capture_default_str();
-    app->add_option("--raw-header", raw_header, "Raw header bytes to skip")->capture_default_str();
-    app->add_option("--max-voxels", max_voxels, "Refuse volumes with more samples than this")->capture_default_str();
-    app->add_option("--frame", frame, "The frame of a 4-D volume (NIfTI dim[4], an NRRD's non-spatial axis) to read, from 0");
+    CLI::App* o = options ? options : app;
+    o->add_option("--raw-dims", raw_dims, "Read VOLUME as headerless raw data with these dims, NX,NY,NZ");
+    o->add_option("--raw-type", raw_type, "Raw voxel type: uint8 int8 uint16 int16 uint32 int32 uint64 int64 float32 float64")->capture_default_str();
+    o->add_option("--raw-spacing", raw_spacing, "Raw sample spacing SX,SY,SZ in world units")->capture_default_str();
+    o->add_option("--raw-endian", raw_endian, "Raw byte order: little or big")->capture_default_str();
+    o->add_option("--raw-header", raw_header, "Raw header bytes to skip")->capture_default_str();
+    o->add_option("--max-voxels", max_voxels, "Refuse volumes with more samples than this")->capture_default_str();
+    o->add_option("--frame", frame, "The frame of a 4-D volume (NIfTI dim[4], an NRRD's non-spatial axis) to read, from 0");
 }
 
 Volume VolumeInput::read() const

@@ -343,6 +343,8 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
         {"bake '" + bad + "'" + tail, bad + ": line 4: the file ends where control point 2 of patch 1 should be"},
         {"bake '" + teapot + "' --iso 3" + tail, teapot + ": --iso applies to volumes, not to Bezier patches"},
         {"bake '" + teapot + "' --cavity '" + skin + "'" + tail, teapot + ": --cavity applies to volumes, not to Bezier patches"},
+        {"bake '" + teapot + "' --frame 0" + tail, teapot + ": --frame applies to volumes, not to Bezier patches"},
+        {"bake '" + teapot + "' --max-triangles 100" + tail, teapot + ": --max-triangles applies to volumes, not to Bezier patches"},
         {"bake '" + teapot + "' --join-blend -1" + tail, "--join-blend: must be positive or 0"},
         {"bake '" + teapot + "' --max-error 1e-7" + tail,
          teapot + ": patch 1 needs more than 512 segments along u to stay within a chordal error of 1e-07; raise --max-error"},
