@@ -55,18 +55,7 @@ Mesh extract_surface(const Volume& v, const LevelSet& ls, const VolumeBakeOption
     return extract_level_set(v, ls, mo, opt.extract_supersample, r.supersampling);
 }
 
-// The memory the volume's working copies take beside the volume itself (float samples): the
-// outer fill's copy and its mask (a byte a sample), the field's copy padded by field_pad samples
-// on every face, and, where the mapping is smoothed, the smoothed copy and (choosing the width)
-// one trial's beside it.
-constexpr int field_pad = 3;
-std::uint64_t working_copies_bytes(const Volume& v, const VolumeBakeOptions& opt)
-{
-    const std::uint64_t voxels = v.size();
-    const std::uint64_t padded = std::uint64_t(v.nx + 2 * field_pad) * std::uint64_t(v.ny + 2 * field_pad) * std::uint64_t(v.nz + 2 * field_pad);
-    const int smoothed = !opt.pattern_smooth ? 2 : *opt.pattern_smooth > 0 ? 1 : 0;
-    return (opt.outer ? voxels * (sizeof(float) + 1) : 0) + padded * sizeof(float) + std::uint64_t(smoothed) * voxels * sizeof(float);
-}
+constexpr int field_pad = 3;   // the field's padding (bake_volume's step 2 says why)
 
 }   // namespace
 
@@ -74,7 +63,9 @@ VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBa
 {
     VolumeBake r;
     Stopwatch clock;
-    check_memory(source, working_copies_bytes(input, opt), "the volume's working copies (fill, field, smoothing)");
+    // (Choosing the smoothing keeps the best copy so far and the one being tried.)
+    const int smoothed = !opt.pattern_smooth ? 2 : *opt.pattern_smooth > 0 ? 1 : 0;
+    check_memory(source, working_copies_bytes(input, opt.outer, field_pad, smoothed), "the volume's working copies (fill, field, smoothing)");
 
     // 1. The iso, and the outer surface's fill.
     r.stats = volume_stats(input, {});

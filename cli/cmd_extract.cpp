@@ -3,6 +3,7 @@
 #include "cli/progress.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/memory.h"
 #include "extract/components.h"
 #include "extract/decimate.h"
 #include "extract/marching_cubes.h"
@@ -62,6 +63,7 @@ void add_extract(CLI::App& app)
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
 
         Volume v = a->in.read();
+        check_memory(a->in.path, working_copies_bytes(v, a->surfaces.outer(), 0, 0), "the outer fill's copy of the volume");
         const VolumeStats st = volume_stats(v, {});
         const double iso = chosen_iso(a->in.path, a->iso, st);
         check_iso_in_range(a->in.path, iso, st);

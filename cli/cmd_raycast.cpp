@@ -6,6 +6,7 @@
 #include "cli/view_args.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/memory.h"
 #include "core/fill.h"
 #include "core/surface_box.h"
 #include "core/timer.h"
@@ -91,10 +92,19 @@ void add_raycast(CLI::App& app)
         if (a->fix_edges && edge_mismatch(pattern).max > 1.0 / 255) pattern = reconcile_edges(pattern);
         const Image cavity = a->cavity.given() ? read_image(a->cavity.image) : Image{};
         const Volume input = a->in.read();
+        const std::optional<double> smooth = parse_pattern_smooth(a->smooth);
+        check_memory(a->in.path,
+                     working_copies_bytes(input, a->surfaces.outer(), 3,
+                                          !smooth           ? 2
+                                              : *smooth > 0 ? 1
+                                                            : 0),
+                     "the volume's working copies (fill, field, smoothing)");
         const VolumeStats st = volume_stats(input, {});
         const double iso = chosen_iso(a->in.path, a->iso, st);
         check_iso_in_range(a->in.path, iso, st);
-        const Volume v = a->surfaces.outer() ? fill_outer(a->in.path, input, iso, inside) : input;
+        std::optional<Volume> filled;
+        if (a->surfaces.outer()) filled = fill_outer(a->in.path, input, iso, inside);
+        const Volume& v = filled ? *filled : input;
         // (Padded, as bake makes it: the ray steps and hits at the grid's faces and just beyond
         // them are evaluated from whole rows, not through clamped indices.)
         const Field f(v, 3);
@@ -104,7 +114,7 @@ void add_raycast(CLI::App& app)
         smooth_map.box = sb.box;
         smooth_map.density = 1 / a->pattern_size;
         smooth_map.kind = ro.map.kind;
-        const PatternSmoothing smoothing(parse_pattern_smooth(a->smooth), v, ls, smooth_map);
+        const PatternSmoothing smoothing(smooth, v, ls, smooth_map);
         // --view's frame: glTF's +Y (up) and +Z (towards the viewer) taken back to the grid's frame.
         const Mat3 R = to_gltf * input.axes;
         ro.camera = a->view.resolve(sb.surface, R.inverse() * Vec3::UnitY(), R.inverse() * Vec3::UnitZ());

@@ -256,6 +256,13 @@ std::optional<float> outer_surface_iso(const Volume& v, float tissue)
 }
 }   // namespace
 
+std::uint64_t working_copies_bytes(const Volume& v, bool outer, int pad, int smoothed)
+{
+    const std::uint64_t voxels = v.size();
+    const std::uint64_t padded = pad > 0 ? std::uint64_t(v.nx + 2 * pad) * std::uint64_t(v.ny + 2 * pad) * std::uint64_t(v.nz + 2 * pad) : 0;
+    return (outer ? voxels * (sizeof(float) + 1) : 0) + padded * sizeof(float) + std::uint64_t(smoothed) * voxels * sizeof(float);
+}
+
 const char* describe(IsoRule r)
 {
     switch (r) {

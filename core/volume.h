@@ -89,6 +89,12 @@ private:
     std::vector<int> face_, a_;
 };
 
+// The memory the working copies of v take beside it (float samples, core/memory.h estimates them
+// before they are made): the outer fill's copy and its mask (a byte a sample) when `outer`, a
+// field's copy padded by `pad` samples on every face when pad > 0 (Field(v, pad); Field(v) makes
+// none), and `smoothed` smoothed copies.
+std::uint64_t working_copies_bytes(const Volume& v, bool outer, int pad, int smoothed);
+
 enum class IsoRule { label_boundary, outer_edge, zero_level, otsu };
 // The rule in words, for `info` and the commands that default to its suggestion.
 const char* describe(IsoRule r);
