@@ -3,6 +3,7 @@
 // edges), charts packed into pages with a gutter.
 #pragma once
 
+#include "bake/defaults.h"
 #include "core/mesh.h"
 
 #include <Eigen/Dense>
@@ -19,8 +20,8 @@ namespace homotex {
 
 struct AtlasOptions {
     double texel_size = 1;   // world units per texel; > 0
-    int max_texture = 4096;   // page side limit, texels
-    int gutter = 4;   // texels around every chart (bilinear filtering and the first mip level)
+    int max_texture = defaults::max_texture;   // page side limit, texels
+    int gutter = defaults::gutter;   // texels around every chart (bilinear filtering and the first mip level)
     int max_pages = 16;   // more pages than this is an error (raise the texel size)
     double chart_radius = 512;   // texels a chart may reach from its seed triangle (at most half a page)
     double max_normal_angle = 90;   // degrees a chart's triangles may turn from its seed's normal

@@ -171,7 +171,7 @@ std::vector<std::uint32_t> check_disk(const Mesh& m, const AtlasOptions& opt, co
 {
     std::vector<std::uint32_t> kept;
     PlaneGrid grid;   // slots parallel to kept
-    grid.reach = opt.gutter + 2;
+    grid.reach = defaults::chart_reach(opt.gutter);
     const double s = 1.0 / opt.texel_size;
     for (const std::uint32_t t : tris) {
         const V2* q = &uv[3 * std::size_t(t)];

@@ -50,7 +50,7 @@ struct Grower {
         V3 P[3];
         for (int k = 0; k < 3; ++k) P[k] = mesh_vertex(m, m.indices[3 * t + k]);
         const PlaneMap mt = plane_map(P, q);
-        const double near = opt.gutter + 2;
+        const double near = defaults::chart_reach(opt.gutter);
         return grid.near(plane_box(q), [&](std::uint32_t s) {
             if (s == parent_slot) return true;
             const std::uint32_t u = members[s];
@@ -76,7 +76,7 @@ struct Grower {
         members.clear();
         maps.clear();
         grid.clear();
-        grid.reach = opt.gutter + 2;
+        grid.reach = defaults::chart_reach(opt.gutter);
     }
 
     // A chart laid out already (uv set for `tris`) grown further by unfolding.

@@ -12,7 +12,7 @@ namespace homotex {
 
 namespace {
 // The automatic texel size's limits (docs/bake.md, "The texel size").
-constexpr double texels_per_instance_least = 64;   // the coarsest automatic texel: pattern size / 64
+using defaults::texels_per_instance_least;
 constexpr double usual_utilization = 0.6;   // what the packing reaches on scans (0.61-0.63 on the head)
 // The memory a page texel takes after the atlas's owner map (its float colour, the seam solve, the
 // 8-bit page and its PNG): peak resident memory over page texels, measured (docs/measurements.md).
@@ -66,7 +66,7 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
         ao.texel_size = texel;
         r.atlas = build_atlas(m, ao, source);
         if (automatic && int(r.atlas.pages.size()) > p.auto_max_pages) {
-            texel *= 1.1;
+            texel *= defaults::texel_raise;
             continue;
         }
         // The page-filling texel spilled at most a quarter page onto a second one (the packing

@@ -16,9 +16,9 @@ namespace homotex {
 struct BakeParams {
     double pattern_size = 10;   // world units per pattern instance (1 / density); > 0
     double texel_size = 0;   // world units per texel; 0: automatic (bake_mesh: one page filled, 64 to pattern-width texels per instance)
-    int auto_max_pages = 4;   // the automatic texel size keeps the atlas within this many pages
-    int max_texture = 4096;
-    int gutter = 4;
+    int auto_max_pages = defaults::auto_max_pages;   // the automatic texel size keeps the atlas within this many pages
+    int max_texture = defaults::max_texture;
+    int gutter = defaults::gutter;
     MappingKind mapping = MappingKind::homotopy;
     Box box;   // the mapping's box (surface_box)
     const Field* mapping_field = nullptr;   // --pattern-smooth's field, or nothing

@@ -38,7 +38,7 @@ struct VolumeBakeOptions {
     bool outer = true;   // only the surface seen from outside (fill_cavities; --surfaces outer)
     ComponentFilter keep;   // connected components kept (all)
     std::optional<int> extract_supersample;   // K; none: extract_level_set's choice (not for a carved surface)
-    std::size_t max_triangles = 200000;   // decimated to at most this many; 0: not decimated
+    std::size_t max_triangles = defaults::max_triangles;   // decimated to at most this many; 0: not decimated
     double max_error = 0;   // the decimation's bound, world units; 0: half a voxel
     std::optional<double> pattern_smooth;   // the mapping field's width; none: PatternSmoothing's choice
     CavityOptions cavity;

@@ -35,8 +35,8 @@ struct BakeArgs {
     double pattern_size = 0, texel_size = 0, max_error = 0;
     std::optional<double> iso, join_blend;
     std::string copyright;
-    std::size_t max_triangles = 200000;
-    int max_texture = 4096, gutter = 4, threads = 0;
+    std::size_t max_triangles = VolumeBakeOptions{}.max_triangles;
+    int max_texture = BakeParams{}.max_texture, gutter = BakeParams{}.gutter, threads = 0;
     bool unlit = false, fix_edges = false, jpeg = false, no_seam_solve = false, center = false;
     SurfacesOption surfaces{"outer"};
     SupersampleOption extract_supersample;
@@ -539,7 +539,8 @@ void add_bake(CLI::App& app)
         "World units the decimated surface may stray from the level set (default: half a voxel; carved: from the carved surface, half a fine voxel); for .bpt the chordal error of the tessellation (default: 0.1% of the control points' bounding-box diagonal)");
     sub->add_option(
         "--texel-size", a->texel_size,
-        "World units per texel (default: the size that fills one --max-texture page, between 64 texels per pattern instance and one texel per pattern pixel; raised with a warning past 4 pages)");
+        "World units per texel (default: the size that fills one --max-texture page, between " + format_number(defaults::texels_per_instance_least) +
+            " texels per pattern instance and one texel per pattern pixel; raised with a warning past " + std::to_string(defaults::auto_max_pages) + " pages)");
     sub->add_option("--max-texture", a->max_texture, "Largest atlas page side, texels")->capture_default_str();
     sub->add_option("--gutter", a->gutter, "Texels evaluated around every chart (bilinear filtering, mip levels)")->capture_default_str();
     sub->add_option("--mapping", a->mapping, "homotopy (the paper), envmap or triplanar (baselines)")->capture_default_str();
