@@ -195,8 +195,9 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt)
     if (std::abs(g.axes.determinant()) < 1e-6) throw InputError(path, "space directions are not independent");
     const std::uint64_t frame = chosen_frame(path, g.frames, opt);
     const std::uint64_t voxels = std::uint64_t(g.dims[0]) * std::uint64_t(g.dims[1]) * std::uint64_t(g.dims[2]);
-    if (g.frames > 1)   // (teem reads every frame)
-        check_memory(path, g.frames * voxels * type_size(type), "the file's " + std::to_string(g.frames) + " frames as stored");
+    // teem reads the whole file's samples as stored (every frame) before they are converted.
+    check_memory(path, g.frames * voxels * type_size(type) + voxels * sizeof(float),
+                 g.frames > 1 ? "the file's " + std::to_string(g.frames) + " frames as stored and one as float" : "the volume as stored and as float");
 
     std::unique_ptr<Nrrd, NrrdDeleter> n(nrrdNew());
     {
