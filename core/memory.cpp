@@ -39,6 +39,17 @@ std::uint64_t number_in(const std::string& file)
     return unknown;
 }
 
+// The "key value" line of a cgroup's memory.stat (bytes); unknown when absent.
+std::uint64_t stat_value(const std::string& file, const std::string& key)
+{
+    std::ifstream f(file);
+    std::string k;
+    std::uint64_t v = 0;
+    while (f >> k >> v)
+        if (k == key) return v;
+    return unknown;
+}
+
 // What the process's memory cgroup still allows: v2's memory.max less memory.current, or v1's
 // limit_in_bytes less usage_in_bytes, in the group /proc/self/cgroup names or, where the
 // container shows its own group as the root, at the root.
@@ -51,16 +62,26 @@ std::uint64_t cgroup_room()
         const std::size_t at = line.find(":memory:");
         if (at != std::string::npos) v1 = line.substr(at + 8);
     }
+    // The usage counts the page cache, which the kernel gives back before it refuses memory:
+    // its inactive file pages (memory.stat) are counted as room, as container tools do.
     struct Files {
-        std::string limit, usage;
+        std::string limit, usage, stat, inactive;
     };
     std::vector<Files> tries;
-    for (const std::string& g : {v2, std::string()}) tries.push_back({"/sys/fs/cgroup" + g + "/memory.max", "/sys/fs/cgroup" + g + "/memory.current"});
-    for (const std::string& g : {v1, std::string()})
-        tries.push_back({"/sys/fs/cgroup/memory" + g + "/memory.limit_in_bytes", "/sys/fs/cgroup/memory" + g + "/memory.usage_in_bytes"});
+    for (const std::string& g : {v2, std::string()}) {
+        const std::string d = "/sys/fs/cgroup" + g;
+        tries.push_back({d + "/memory.max", d + "/memory.current", d + "/memory.stat", "inactive_file"});
+    }
+    for (const std::string& g : {v1, std::string()}) {
+        const std::string d = "/sys/fs/cgroup/memory" + g;
+        tries.push_back({d + "/memory.limit_in_bytes", d + "/memory.usage_in_bytes", d + "/memory.stat", "total_inactive_file"});
+    }
     for (const Files& t : tries) {
-        const std::uint64_t limit = number_in(t.limit), usage = number_in(t.usage);
+        const std::uint64_t limit = number_in(t.limit);
+        std::uint64_t usage = number_in(t.usage);
         if (limit == unknown || usage == unknown) continue;
+        const std::uint64_t cache = stat_value(t.stat, t.inactive);
+        if (cache != unknown) usage -= std::min(usage, cache);
         return limit > usage ? limit - usage : 0;
     }
     return unknown;

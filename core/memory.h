@@ -9,9 +9,9 @@
 namespace homotex {
 
 // Bytes this process can still allocate without swapping: the kernel's MemAvailable
-// (/proc/meminfo), lowered to what the process's memory cgroup (v2 or v1) still allows and to
-// its address-space limit (RLIMIT_AS less the address space in use). Read afresh at
-// every call; where none of these can be read, the largest uint64.
+// (/proc/meminfo), lowered to what the process's memory cgroup (v2 or v1; its inactive page
+// cache counted as room) still allows and to its address-space limit (RLIMIT_AS less the address
+// space in use). Read afresh at every call; where none of these can be read, the largest uint64.
 std::uint64_t available_memory();
 
 // "9.6 GB", "512 MB", "40 kB", "12 bytes" (decimal units, 2 significant digits past 10).
