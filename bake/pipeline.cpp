@@ -55,17 +55,14 @@ Mesh extract_surface(const Volume& v, const LevelSet& ls, const VolumeBakeOption
     return extract_level_set(v, ls, mo, opt.extract_supersample, r.supersampling);
 }
 
-constexpr int field_pad = 3;   // the field's padding (bake_volume's step 2 says why)
-
 }   // namespace
 
 VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBakeOptions& opt, const std::string& source)
 {
     VolumeBake r;
     Stopwatch clock;
-    // (Choosing the smoothing keeps the best copy so far and the one being tried.)
-    const int smoothed = !opt.pattern_smooth ? 2 : *opt.pattern_smooth > 0 ? 1 : 0;
-    check_memory(source, working_copies_bytes(input, opt.outer, field_pad, smoothed), "the volume's working copies (fill, field, smoothing)");
+    check_memory(source, working_copies_bytes(input, opt.outer, Field::surface_pad, smoothing_copies(opt.pattern_smooth)),
+                 "the volume's working copies (fill, field, smoothing)");
 
     // 1. The iso, and the outer surface's fill.
     r.stats = volume_stats(input, {});
@@ -83,7 +80,7 @@ VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBa
     // 2. The field (padded: the caps that close the surface half a voxel outside the grid, and the
     // Newton steps near them, are evaluated from whole rows, not through clamped indices), the
     // mapping's box, and the mapping's variables from a smoothed copy (needed before carving).
-    const Field f(v, field_pad);
+    const Field f(v, Field::surface_pad);
     const LevelSet ls{f, r.iso, opt.inside};
     r.box = surface_box(ls, source);
     r.seconds["box"] = clock.lap();

@@ -93,11 +93,7 @@ void add_raycast(CLI::App& app)
         const Image cavity = a->cavity.given() ? read_image(a->cavity.image) : Image{};
         const Volume input = a->in.read();
         const std::optional<double> smooth = parse_pattern_smooth(a->smooth);
-        check_memory(a->in.path,
-                     working_copies_bytes(input, a->surfaces.outer(), 3,
-                                          !smooth           ? 2
-                                              : *smooth > 0 ? 1
-                                                            : 0),
+        check_memory(a->in.path, working_copies_bytes(input, a->surfaces.outer(), Field::surface_pad, smoothing_copies(smooth)),
                      "the volume's working copies (fill, field, smoothing)");
         const VolumeStats st = volume_stats(input, {});
         const double iso = chosen_iso(a->in.path, a->iso, st);
@@ -107,7 +103,7 @@ void add_raycast(CLI::App& app)
         const Volume& v = filled ? *filled : input;
         // (Padded, as bake makes it: the ray steps and hits at the grid's faces and just beyond
         // them are evaluated from whole rows, not through clamped indices.)
-        const Field f(v, 3);
+        const Field f(v, Field::surface_pad);
         const LevelSet ls{f, iso, inside};
         const SurfaceBoxInfo sb = surface_box(ls, a->in.path);
         MappingParams smooth_map;

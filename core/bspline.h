@@ -35,6 +35,9 @@ public:
     // the grid are evaluated from whole rows in memory, not through clamped indices, with the
     // same bits as Field(v). Costs the copy (v's size and a few per cent); pad >= 0.
     Field(const Volume& v, int pad);
+    // The padding bake and raycast give the level set's field: the caps that close the surface
+    // half a voxel outside the grid, and the Newton steps and ray hits near them, read whole rows.
+    static constexpr int surface_pad = 3;
 
     // Value, gradient and Hessian at world position x. Thread-safe (const, no state).
     FieldSample sample(const Vec3& x) const;

@@ -73,6 +73,11 @@ SmoothChoice choose_pattern_smooth(const Volume& v, const LevelSet& ls, const Sm
 // The mapping's field as bake and raycast make it: smoothed by a given width (world units; 0:
 // the level set's own field), or, with no width, the choice of choose_pattern_smooth at the level
 // set's own points. Holds the smoothed copy the field reads; neither copied nor moved.
+// The copies of the volume PatternSmoothing(given, ...) holds at its peak (what memory estimates
+// count): choosing the width (auto, no `given`) keeps the best copy so far beside the one being
+// tried, a given width > 0 one copy, 0 none.
+inline int smoothing_copies(const std::optional<double>& given) { return !given ? 2 : *given > 0 ? 1 : 0; }
+
 struct PatternSmoothing {
     PatternSmoothing(std::optional<double> width, const Volume& v, const LevelSet& ls, const MappingParams& map);
     PatternSmoothing(const PatternSmoothing&) = delete;
