@@ -62,6 +62,14 @@ struct Atlas {
     long seam_edges = 0;   // mesh edges whose two sides are laid out apart
 };
 
+// The texels of all the atlas's pages (width x height summed).
+inline std::uint64_t page_texels(const Atlas& a)
+{
+    std::uint64_t n = 0;
+    for (const auto& [w, h] : a.pages) n += std::uint64_t(w) * std::uint64_t(h);
+    return n;
+}
+
 // Lays out every triangle of m. Throws InputError naming `source` when a triangle does not fit a
 // page or the atlas needs more than max_pages pages. Deterministic: the same atlas at any thread
 // count (chart growth and packing run on the calling thread; masks and turns in parallel).

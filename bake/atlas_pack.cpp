@@ -345,8 +345,7 @@ void pack_charts(Atlas& at, const std::vector<V2>& uv, const AtlasOptions& opt, 
         if (opt.progress && n % 64 == 0) opt.progress(0.8 + 0.2 * double(n) / double(order.size()));
     }
     for (const int u : used) at.pages.push_back({width, std::min(opt.max_texture, (u + 3) / 4 * 4)});
-    std::uint64_t texels = 0;
-    for (const auto& [w, h] : at.pages) texels += std::uint64_t(w) * std::uint64_t(h);
+    const std::uint64_t texels = page_texels(at);
     check_memory(source, texels * sizeof(std::int32_t),
                  "the atlas's owner maps (" + std::to_string(at.pages.size()) + " pages, " + std::to_string(texels) + " texels)");
     for (const auto& [w, h] : at.pages) {

@@ -272,8 +272,7 @@ SeamStats measure_seams(const Mesh& m, const Atlas& atlas, const std::vector<Ima
 
 double utilization(const Atlas& atlas, long inside_texels)
 {
-    double total = 0;
-    for (const auto& [w, h] : atlas.pages) total += double(w) * double(h);
+    const double total = double(page_texels(atlas));
     return total > 0 ? double(inside_texels) / total : 0;
 }
 

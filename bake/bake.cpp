@@ -88,10 +88,9 @@ BakeResult bake_mesh(const Mesh& m, const Image& pattern, const BakeParams& p, c
     }
     r.stats.texel_size = texel;
     r.stats.seconds_atlas = clock.lap();
-    std::uint64_t page_texels = 0;
-    for (const auto& wh : r.atlas.pages) page_texels += std::uint64_t(wh[0]) * std::uint64_t(wh[1]);
-    check_memory(source, page_texels * bytes_per_page_texel,
-                 "the pages (" + std::to_string(r.atlas.pages.size()) + " pages, " + std::to_string(page_texels) + " texels)");
+    const std::uint64_t page_count = page_texels(r.atlas);
+    check_memory(source, page_count * bytes_per_page_texel,
+                 "the pages (" + std::to_string(r.atlas.pages.size()) + " pages, " + std::to_string(page_count) + " texels)");
 
     // The pattern averaged over a texel's footprint: one texel spans texel / pattern_size of an
     // instance, which the size-preserving mapping keeps nearly constant over the surface.
