@@ -153,7 +153,7 @@ NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_give
         // The directions and the origin turned from the file's space into RAS, the project's
         // scanner frame (NIfTI's): LPS (DICOM's, 3D Slicer's and ITK's) and scanner-xyz (the same
         // as LPS for a patient lying as usual) flip x and y, LAS flips x; a 3-D right-handed space
-        // is taken as it is, a left-handed one mirrored in x (docs/mapping.md §1).
+        // is taken as it is, a left-handed one mirrored in x (docs/mapping.md, "Conventions in one place").
         const Vec3 flip = space_to_ras(n->space);
         g.axes = flip.asDiagonal() * g.axes;
         g.scanner_origin = flip.cwiseProduct(g.scanner_origin);
