@@ -24,12 +24,13 @@ double outside_medium(const Volume& v, double iso, Inside inside)
     const bool greater = inside == Inside::greater;
     const FaceRays rays(v);
     std::vector<std::vector<float>> found(rays.lines());
-    tbb::parallel_for(std::size_t(0), found.size(), [&](std::size_t l) {
+    auto reaches = [&](float x) { return greater ? x >= iso : x <= iso; };
+    rays.for_each_walk(reaches, [&](std::size_t l, const FaceRays::Walk& walk) {
         for (int r = 0; r < rays.rays(l); ++r) {
             float back[rim_steps + 1] = {};
-            for (int t = 0; t < rays.length(l); ++t) {
-                const float x = rays.at(l, r, t);
-                if (greater ? x >= iso : x <= iso) {
+            for (int t = 0; t < walk.count[std::size_t(r)]; ++t) {
+                const float x = walk.at(r, t);
+                if (reaches(x)) {
                     if (t >= rim_steps) found[l].push_back(back[(t - rim_steps) % (rim_steps + 1)]);
                     break;
                 }

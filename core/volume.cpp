@@ -74,10 +74,11 @@ std::vector<std::uint64_t> histogram(const std::vector<float>& data, int bins, c
 }
 
 // The samples of the given ranks (each < data.size()) in ascending order of value, exactly, in two
-// passes over the data instead of a copy and a selection per rank: a histogram of 2^16 bins over
+// or three passes over the data instead of a copy and a selection per rank: a histogram of 2^16 bins over
 // [lo, hi] (the data's range; the bin is monotone in the value, so a lower bin holds only lower
 // values), counted per chunk on all threads; the bins that hold the ranks found by the running
-// count; their samples alone gathered and selected. The values, not their order, are returned, so
+// count; their ranges; the samples of those that hold more than one value alone gathered and
+// selected. The values, not their order, are returned, so
 // the result does not depend on the thread count.
 std::vector<float> values_at_ranks(const std::vector<float>& data, float lo, float hi, const std::vector<std::size_t>& ranks)
 {
@@ -95,22 +96,41 @@ std::vector<float> values_at_ranks(const std::vector<float>& data, float lo, flo
     std::vector<int> distinct = wanted;
     std::sort(distinct.begin(), distinct.end());
     distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
-    std::vector<char> is_wanted(bins, 0);
-    for (const int b : distinct) is_wanted[std::size_t(b)] = 1;
-    std::vector<std::vector<float>> gathered(chunks);
-    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
-        const std::size_t end = std::min(data.size(), (c + 1) * stats_chunk);
-        for (std::size_t i = c * stats_chunk; i < end; ++i)
-            if (is_wanted[std::size_t(bin_of(data[i]))]) gathered[c].push_back(data[i]);
+    std::vector<int> slot(bins, -1);   // a wanted bin's place in `distinct`
+    for (std::size_t d = 0; d < distinct.size(); ++d) slot[std::size_t(distinct[d])] = int(d);
+    auto in_chunks = [&](auto&& per_chunk) {
+        tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+            const std::size_t end = std::min(data.size(), (c + 1) * stats_chunk);
+            for (std::size_t i = c * stats_chunk; i < end; ++i)
+                if (const int d = slot[std::size_t(bin_of(data[i]))]; d >= 0) per_chunk(c, std::size_t(d), data[i]);
+        });
+    };
+    // First each wanted bin's range: a bin that holds one value (a whole-numbered scan's bins are
+    // narrower than 1) gives it at every rank without gathering its samples.
+    std::vector<std::vector<std::pair<float, float>>> range(chunks, std::vector<std::pair<float, float>>(distinct.size(), {hi, lo}));
+    in_chunks([&](std::size_t c, std::size_t d, float x) { range[c][d] = {std::min(range[c][d].first, x), std::max(range[c][d].second, x)}; });
+    std::vector<char> spread(distinct.size(), 0);
+    for (std::size_t d = 0; d < distinct.size(); ++d) {
+        float mn = hi, mx = lo;
+        for (const auto& r : range) mn = std::min(mn, r[d].first), mx = std::max(mx, r[d].second);
+        spread[d] = mn < mx;
+        for (std::size_t r = 0; r < ranks.size(); ++r)
+            if (wanted[r] == distinct[d]) out[r] = mn;
+    }
+    if (std::find(spread.begin(), spread.end(), 1) == spread.end()) return out;
+    // The other bins' samples gathered, per chunk (in chunk order: the same at any thread count),
+    // and the ranks selected among them.
+    std::vector<std::vector<std::vector<float>>> gathered(chunks, std::vector<std::vector<float>>(distinct.size()));
+    in_chunks([&](std::size_t c, std::size_t d, float x) {
+        if (spread[d]) gathered[c][d].push_back(x);
     });
-    for (const int b : distinct) {
+    for (std::size_t d = 0; d < distinct.size(); ++d) {
+        if (!spread[d]) continue;
         std::vector<float> in_bin;
-        for (const auto& g : gathered)
-            for (const float x : g)
-                if (bin_of(x) == b) in_bin.push_back(x);
+        for (const auto& g : gathered) in_bin.insert(in_bin.end(), g[d].begin(), g[d].end());
         for (std::size_t r = 0; r < ranks.size(); ++r) {
-            if (wanted[r] != b) continue;
-            const std::size_t local = ranks[r] - std::size_t(below[std::size_t(b)]);
+            if (wanted[r] != distinct[d]) continue;
+            const std::size_t local = ranks[r] - std::size_t(below[std::size_t(distinct[d])]);
             std::nth_element(in_bin.begin(), in_bin.begin() + std::ptrdiff_t(local), in_bin.end());
             out[r] = in_bin[local];
         }
@@ -206,42 +226,38 @@ constexpr double edge_contrast = 3;
 
 std::optional<float> outer_surface_iso(const Volume& v, float tissue)
 {
-    // One line of rays per task; the median and the counts do not depend on the order the lines
-    // are joined in.
+    // Lines of rays shared out among threads; the median and the counts do not depend on the order
+    // the lines are joined in.
     struct Line {
         std::vector<double> edges;
         std::size_t reaching = 0, contrasted = 0;
     };
     const FaceRays rays(v);
     std::vector<Line> lines(rays.lines());
-    tbb::parallel_for(std::size_t(0), lines.size(), [&](std::size_t l) {
+    auto at_tissue = [&](float x) { return x >= tissue; };
+    auto on_line = [&](std::size_t l, const FaceRays::Walk& walk) {
         Line& line = lines[l];
-        std::vector<double> steps;
         for (int r = 0; r < rays.rays(l); ++r) {
-            double prev = 0, best_step = 0, edge = 0;
-            bool reached = false;
-            steps.clear();
-            for (int t = 0; t < rays.length(l); ++t) {
-                const double x = rays.at(l, r, t);
-                if (t == 0 && x >= tissue) break;   // the object touches the border here
-                if (t > 0) {
-                    steps.push_back(std::abs(x - prev));
-                    if (x - prev > best_step) best_step = x - prev, edge = 0.5 * (x + prev);
-                }
-                if (x >= tissue) {
-                    reached = true;
-                    break;
-                }
-                prev = x;
+            // The walk ends at the first sample at tissue, if the ray reaches it (not on the face:
+            // there the object touches the border).
+            const int n = walk.count[std::size_t(r)];
+            if (n == 1 || walk.at(r, n - 1) < tissue) continue;
+            double best_step = 0, edge = 0;
+            for (int t = 1; t < n; ++t) {
+                const double x = walk.at(r, t), prev = walk.at(r, t - 1);
+                if (x - prev > best_step) best_step = x - prev, edge = 0.5 * (x + prev);
             }
-            if (!reached) continue;
             ++line.reaching;
-            const auto mid = steps.begin() + std::ptrdiff_t(steps.size() / 2);
-            std::nth_element(steps.begin(), mid, steps.end());
             if (best_step > 0) line.edges.push_back(edge);
-            line.contrasted += best_step > 0 && best_step >= edge_contrast * *mid;
+            // Contrasted when the median of the n - 1 steps (the upper one, number (n - 1) / 2
+            // from 0 in ascending order) is at most best_step / edge_contrast: when at least
+            // (n - 1) / 2 + 1 steps are.
+            std::size_t low = 0;
+            for (int t = 1; t < n; ++t) low += edge_contrast * std::abs(double(walk.at(r, t)) - double(walk.at(r, t - 1))) <= best_step;
+            line.contrasted += best_step > 0 && low >= std::size_t(n - 1) / 2 + 1;
         }
-    });
+    };
+    rays.for_each_walk(at_tissue, on_line);
     std::vector<double> edges;
     std::size_t reaching = 0, contrasted = 0;
     for (const Line& line : lines) {
@@ -278,34 +294,33 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
 {
     VolumeStats s;
     if (v.data.empty()) return s;
-    // Per chunk of samples: its range, then its sum and count at the minimum, joined in chunk order
-    // (so the sum's rounding, too, is the same at any thread count).
+    // Per chunk of samples, in one pass: its range, its sum and how many samples hold its minimum,
+    // joined in chunk order (so the sum's rounding, too, is the same at any thread count).
     const std::size_t chunks = (v.data.size() + stats_chunk - 1) / stats_chunk;
     struct Part {
         float lo, hi;
         double sum;
-        std::size_t at_min;
+        std::size_t at_lo;
     };
     std::vector<Part> part(chunks);
     tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
-        const auto b = v.data.begin() + std::ptrdiff_t(c * stats_chunk), e = v.data.begin() + std::ptrdiff_t(std::min(v.data.size(), (c + 1) * stats_chunk));
-        const auto [mn, mx] = std::minmax_element(b, e);
-        part[c] = {*mn, *mx, 0.0, 0};
+        const std::size_t begin = c * stats_chunk, end = std::min(v.data.size(), (c + 1) * stats_chunk);
+        Part p{v.data[begin], v.data[begin], 0.0, 0};
+        for (std::size_t i = begin; i < end; ++i) {
+            const float x = v.data[i];
+            p.sum += x;
+            if (x < p.lo) p.lo = x, p.at_lo = 0;
+            p.at_lo += x == p.lo;
+            p.hi = std::max(p.hi, x);
+        }
+        part[c] = p;
     });
     s.min = part[0].lo;
     s.max = part[0].hi;
     for (const Part& p : part) s.min = std::min(s.min, p.lo), s.max = std::max(s.max, p.hi);
-    tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
-        double sum = 0;
-        std::size_t at_min = 0;
-        const std::size_t end = std::min(v.data.size(), (c + 1) * stats_chunk);
-        for (std::size_t i = c * stats_chunk; i < end; ++i) sum += v.data[i], at_min += v.data[i] == s.min;
-        part[c].sum = sum;
-        part[c].at_min = at_min;
-    });
     double sum = 0;
     std::size_t at_min = 0;
-    for (const Part& p : part) sum += p.sum, at_min += p.at_min;
+    for (const Part& p : part) sum += p.sum, at_min += p.lo == s.min ? p.at_lo : 0;
     s.mean = sum / double(v.data.size());
 
     std::vector<std::size_t> ranks;   // percentile p: the sample of rank round(p / 100 (n - 1))

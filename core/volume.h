@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace homotex {
 
 using Vec3 = Eigen::Vector3d;
@@ -73,13 +76,69 @@ public:
     std::size_t lines() const { return face_.size(); }
     int rays(std::size_t l) const { return (n_[ray_axis(l)] + 1) / 2; }
     int length(std::size_t l) const { return n_[face_[l] / 2]; }
-    // Sample t (0: on the face) of ray r of line l.
-    float at(std::size_t l, int r, int t) const
+    // Ray r of line l: its samples from the face inwards, ray[t] (t = 0: on the face), a pointer
+    // and a stride into the volume's samples.
+    struct Ray {
+        const float* first;
+        std::ptrdiff_t stride;
+        float operator[](int t) const { return first[std::ptrdiff_t(t) * stride]; }
+    };
+    Ray ray(std::size_t l, int r) const
     {
         const int axis = face_[l] / 2, ra = ray_axis(l);
         int p[3];
-        p[3 - axis - ra] = a_[l], p[ra] = 2 * r, p[axis] = face_[l] % 2 == 0 ? t : n_[axis] - 1 - t;
-        return v_.at(p[0], p[1], p[2]);
+        p[3 - axis - ra] = a_[l], p[ra] = 2 * r, p[axis] = face_[l] % 2 == 0 ? 0 : n_[axis] - 1;
+        const std::ptrdiff_t step[3] = {1, std::ptrdiff_t(n_[0]), std::ptrdiff_t(n_[0]) * n_[1]};
+        return {v_.data.data() + v_.index(p[0], p[1], p[2]), face_[l] % 2 == 0 ? step[axis] : -step[axis]};
+    }
+
+    // Line l's rays read in step: every ray's sample t before any ray's sample t + 1, each ray up
+    // to and including its first sample where stop(x) holds (all of it if none does). So the rays
+    // of a y- or z-face read each plane once, in order, instead of crossing all the planes once a
+    // ray; an x-face's rays run along the rows and are read one after the other. Ray r's sample t
+    // is at(r, t), for t < count[r].
+    struct Walk {
+        std::vector<float> samples;   // sample t of ray r at t * rays + r
+        std::vector<int> count;
+        std::size_t rays = 0;
+        float at(int r, int t) const { return samples[std::size_t(t) * rays + std::size_t(r)]; }
+    };
+    // f(l, walk) for every line l, lines shared out among threads, with the walk of line l for
+    // `stop` (one Walk's memory for a range of lines, not one a line).
+    template <class Stop, class F>
+    void for_each_walk(const Stop& stop, const F& f) const
+    {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lines()), [&](const tbb::blocked_range<std::size_t>& range) {
+            Walk w;
+            for (std::size_t l = range.begin(); l != range.end(); ++l) {
+                walk(l, stop, w);
+                f(l, static_cast<const Walk&>(w));
+            }
+        });
+    }
+    template <class Stop>
+    void walk(std::size_t l, const Stop& stop, Walk& w) const
+    {
+        const int n = rays(l), len = length(l);
+        w.rays = std::size_t(n);
+        w.samples.resize(std::size_t(n) * std::size_t(len));
+        w.count.assign(std::size_t(n), len);
+        std::vector<int> going(static_cast<std::size_t>(n));
+        std::vector<Ray> ray_of(static_cast<std::size_t>(n));
+        for (int r = 0; r < n; ++r) going[std::size_t(r)] = r, ray_of[std::size_t(r)] = ray(l, r);
+        for (int t = 0; t < len && !going.empty(); ++t) {
+            std::size_t kept = 0;
+            float* out = w.samples.data() + std::size_t(t) * w.rays;
+            for (const int r : going) {
+                const float x = ray_of[std::size_t(r)][t];
+                out[r] = x;
+                if (stop(x))
+                    w.count[std::size_t(r)] = t + 1;
+                else
+                    going[kept++] = r;
+            }
+            going.resize(kept);
+        }
     }
 
 private:
