@@ -33,7 +33,8 @@ void warn(const BakeParams& p, const std::string& message)
 }
 
 // The level set's mesh, or the carved surface (opt.cavity): the mesh, with what was done in `r`.
-Mesh extract_surface(const Volume& v, const LevelSet& ls, const VolumeBakeOptions& opt, VolumeBake& r, std::optional<CarvedField>& carved)
+Mesh extract_surface(const Volume& v, const LevelSet& ls, const VolumeBakeOptions& opt, VolumeBake& r, std::optional<CarvedField>& carved,
+                     const std::string& source)
 {
     const Field* mapping_field = r.smoothing->field();
     if (opt.cavity.image) {
@@ -46,12 +47,14 @@ Mesh extract_surface(const Volume& v, const LevelSet& ls, const VolumeBakeOption
         CarveOptions co;
         co.supersample = opt.cavity.supersample;
         co.progress = stage_progress(opt.bake, "carve");
+        co.source = source;
         return extract_carved(*carved, co, &r.carve);
     }
     MarchingCubesOptions mo;
     mo.iso = r.iso;
     mo.inside = opt.inside;
     mo.progress = stage_progress(opt.bake, "extract");
+    mo.source = source;
     return extract_level_set(v, ls, mo, opt.extract_supersample, r.supersampling);
 }
 
@@ -93,7 +96,7 @@ VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBa
 
     // 3. The surface: extracted or carved, its components filtered.
     std::optional<CarvedField> carved;
-    r.mesh = extract_surface(v, ls, opt, r, carved);
+    r.mesh = extract_surface(v, ls, opt, r, carved, source);
     if (r.mesh.triangle_count() == 0) {
         std::ostringstream s;
         s << "no surface at iso " << r.iso << " (data range " << r.stats.min << " .. " << r.stats.max << ")" << (carved ? " after carving" : "");
@@ -109,6 +112,7 @@ VolumeBake bake_volume(const Volume& input, const Image& pattern, const VolumeBa
         d.max_triangles = opt.max_triangles;
         d.max_error = opt.max_error;
         d.progress = stage_progress(opt.bake, "decimate");
+        d.source = source;
         r.mesh = carved ? decimate(r.mesh, CarvedDistance(*carved, opt.cavity.supersample), d, &r.decimation) : decimate(r.mesh, ls, d, &r.decimation);
     }
     r.seconds["decimate"] = clock.lap();

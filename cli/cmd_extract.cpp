@@ -72,6 +72,7 @@ void add_extract(CLI::App& app)
         mo.iso = iso;
         mo.inside = inside;
         mo.pad = !a->open_boundary;
+        mo.source = a->in.path;
         Progress bar("extract");
         mo.progress = [&](double f) { bar.update(f); };
         MarchingCubesStats ms;
@@ -97,6 +98,7 @@ void add_extract(CLI::App& app)
             d.max_triangles = a->max_triangles;
             d.ratio = a->ratio;
             d.max_error = a->max_error;
+            d.source = a->in.path;
             Progress dbar("decimate");
             d.progress = [&dbar](double fr) { dbar.update(fr); };
             DecimateReport dr;

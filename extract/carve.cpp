@@ -32,6 +32,7 @@ Mesh extract_carved(const CarvedField& g, const CarveOptions& opt, CarveStats* s
     MarchingCubesOptions mo;
     mo.project = false;
     mo.progress = opt.progress;
+    mo.source = opt.source;
     mo.planes = [&](int k, float* out) {
         tbb::parallel_for(0, fine.ny, [&](int j) {
             long ns = 0, np = 0;

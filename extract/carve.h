@@ -11,12 +11,14 @@
 
 #include <array>
 #include <functional>
+#include <string>
 
 namespace homotex {
 
 struct CarveOptions {
     int supersample = 2;   // fine samples per voxel along each axis, 1 .. 8
     std::function<void(double)> progress;   // from the calling thread only
+    std::string source = "the volume";   // the file a refusal for memory names (MarchingCubesOptions::source)
 };
 
 struct CarveStats {

@@ -3,6 +3,7 @@
 #include "extract/decimate.h"
 
 #include "core/error.h"
+#include "core/memory.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
@@ -26,6 +27,11 @@
 namespace homotex {
 
 namespace {
+// The decimater's peak beside its input, per input triangle: measured 108 bytes on a 512^3 ball
+// (885,788 triangles halved) and 46 on ch2better (2,156,456 to a tenth), VmHWM reset before the
+// call (2026-12-22, docs/measurements.md); the slabs' OpenMesh copies, their quadrics and heaps.
+constexpr std::uint64_t decimate_bytes_per_triangle = 128;
+
 struct Traits : OpenMesh::DefaultTraits {
     typedef OpenMesh::Vec3d Point;
     typedef OpenMesh::Vec3d Normal;
@@ -616,6 +622,7 @@ Mesh decimate(const Mesh& in, const SurfaceDistance& dist, const DecimateOptions
         }
         return in;
     }
+    check_memory(opt.source, std::uint64_t(before) * decimate_bytes_per_triangle, "the decimation of " + std::to_string(before) + " triangles");
     omlog().disable();   // OpenMesh reports progress and stalls on its own streams
     omout().disable();
     omerr().disable();

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <string>
 
 namespace homotex {
 
@@ -20,6 +21,9 @@ struct DecimateOptions {
     // The fraction of the collapses done, now and then, and 1 at the end; called from worker
     // threads, one at a time. The result does not depend on it.
     std::function<void(double)> progress;
+    // The file a refusal for memory names: the decimater's working memory is estimated (about 128
+    // bytes an input triangle) and checked against what is available before it starts.
+    std::string source = "the mesh";
 };
 
 // What the decimater keeps the surface close to. estimate(x): a cheap distance from x to the

@@ -87,7 +87,7 @@ void area_weighted_normals(Mesh& m)
     }
 }
 
-Mesh marching_cubes_fine(const LevelSet& ls, int K, bool pad, const std::function<void(double)>& progress)
+Mesh marching_cubes_fine(const LevelSet& ls, int K, bool pad, const std::function<void(double)>& progress, const std::string& source)
 {
     HOMOTEX_CHECK(K >= 1 && K <= 8, "supersample");
     const Volume& v = ls.field.volume();
@@ -98,6 +98,7 @@ Mesh marching_cubes_fine(const LevelSet& ls, int K, bool pad, const std::functio
     mo.project = false;
     mo.pad = pad;
     mo.progress = progress;
+    mo.source = source;
     mo.planes = [&](int k, float* out) {
         tbb::parallel_for(0, fine.ny, [&](int j) {
             float* row = out + std::size_t(j) * std::size_t(fine.nx);
@@ -120,7 +121,7 @@ Mesh marching_cubes_fine(const LevelSet& ls, int K, bool pad, const std::functio
 }
 
 SupersampleChoice choose_supersample(const Mesh& coarse, const LevelSet& ls, double tolerance, double most_cells, bool pad, Mesh& out,
-                                     const std::function<void(double)>& progress)
+                                     const std::function<void(double)>& progress, const std::string& source)
 {
     const Volume& v = ls.field.volume();
     SupersampleChoice c;
@@ -128,7 +129,7 @@ SupersampleChoice choose_supersample(const Mesh& coarse, const LevelSet& ls, dou
     if (cells * 8 > most_cells) return c;   // no finer grid fits: nothing to choose (and not measured)
     c.coarse = c.distance = surface_error(coarse, ls);
     for (int K = 2; K <= 8 && c.distance.max > tolerance && cells * K * K * K <= most_cells; K *= 2) {
-        Mesh m = marching_cubes_fine(ls, K, pad, progress);
+        Mesh m = marching_cubes_fine(ls, K, pad, progress, source);
         c.K = K;
         c.distance = surface_error(m, ls);
         out = std::move(m);
@@ -152,7 +153,7 @@ Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesO
                        MarchingCubesStats* stats)
 {
     if (K && *K > 1) {
-        Mesh m = marching_cubes_fine(ls, *K, mo.pad, mo.progress);
+        Mesh m = marching_cubes_fine(ls, *K, mo.pad, mo.progress, mo.source);
         choice.K = *K;
         choice.distance = surface_error(m, ls);
         return m;
@@ -164,7 +165,7 @@ Mesh extract_level_set(const Volume& v, const LevelSet& ls, const MarchingCubesO
         return coarse;
     }
     Mesh fine;
-    choice = choose_supersample(coarse, ls, supersample_tolerance_voxels * v.spacing.minCoeff(), supersample_most_cells, mo.pad, fine, mo.progress);
+    choice = choose_supersample(coarse, ls, supersample_tolerance_voxels * v.spacing.minCoeff(), supersample_most_cells, mo.pad, fine, mo.progress, mo.source);
     return choice.K > 1 ? fine : coarse;
 }
 

@@ -19,8 +19,10 @@ namespace homotex {
 // voxels), every vertex refined along its fine edge onto the field's exact level set (regula
 // falsi), normals from the gradient; closed by caps half a fine voxel outside the grid where the
 // surface reaches the border (area-weighted normals there). Deterministic at any thread count.
-// pad false: surfaces that reach the border stay open (MarchingCubesOptions::pad).
-Mesh marching_cubes_fine(const LevelSet& ls, int K, bool pad = true, const std::function<void(double)>& progress = {});
+// pad false: surfaces that reach the border stay open (MarchingCubesOptions::pad); source: the file
+// a refusal for memory names (MarchingCubesOptions::source).
+Mesh marching_cubes_fine(const LevelSet& ls, int K, bool pad = true, const std::function<void(double)>& progress = {},
+                         const std::string& source = "the volume");
 
 // Per fine-grid vertex of m, refined in place along the fine grid edge it lies on onto the zero of
 // g (g(a) and g(b) of opposite signs at the edge's ends; Illinois regula falsi, 12 steps at most);
@@ -42,7 +44,7 @@ struct SupersampleChoice {
     SurfaceError coarse;   // of K = 1's
 };
 SupersampleChoice choose_supersample(const Mesh& coarse, const LevelSet& ls, double tolerance, double most_cells, bool pad, Mesh& out,
-                                     const std::function<void(double)>& progress = {});
+                                     const std::function<void(double)>& progress = {}, const std::string& source = "the volume");
 
 // Marching Cubes (mo) on ls's level set (v its volume) at K samples per voxel, or with no K the
 // choice of choose_supersample: the smallest K of 1, 2, 4, 8 at which the mesh lies within a

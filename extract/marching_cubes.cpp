@@ -7,6 +7,7 @@
 #include "core/bspline.h"
 #include "core/error.h"
 #include "core/huge_pages.h"
+#include "core/memory.h"
 #include "extract/mc_tables.h"
 
 #include <oneapi/tbb/blocked_range.h>
@@ -262,6 +263,17 @@ inline void march_cell(int p, int q, int N0, const float* P0, const float* P1, c
     for (int k = 0; k < 3 * e.tri_count; ++k) C.tris.push_back(eid[e.tris[std::size_t(k)]]);
 }
 
+// Room for `more` elements past b's size, the capacity at least doubled, the memory checked first
+// (twice the new capacity: another thread's chunk may be growing beside this one).
+template <class T, class What>
+void make_room(Buffer<T>& b, std::size_t more, const std::string& source, const What& what)
+{
+    if (b.capacity() - b.size() >= more) return;
+    const std::size_t cap = std::max(b.size() + more, 2 * b.capacity());
+    check_memory(source, 2 * std::uint64_t(cap) * sizeof(T), what());
+    b.reserve(cap);
+}
+
 // Chunk c: the vertices of its planes (numbered from 0 in the canonical order) and the triangles
 // of its slabs' cells; its top slab's cells refer to the next chunk's first plane, numbered the
 // same way and flagged.
@@ -308,15 +320,22 @@ void march_chunk(int c, int chunks, const Volume& v, const Grid& G, const Marchi
         }
     };
 
-    C.tris.reserve(std::size_t(next_local) * 2 * kChunk * 3);
-    C.positions.reserve(std::size_t(next_local) * kChunk * 3);
-    if (opt.project) C.info.reserve(std::size_t(next_local) * kChunk);
+    auto what = [&] { return "the surface's mesh (its slabs " + std::to_string(s0) + " to " + std::to_string(s1) + " of " + std::to_string(slabs) + ")"; };
+    make_room(C.tris, std::size_t(next_local) * 2 * kChunk * 3, opt.source, what);
+    make_room(C.positions, std::size_t(next_local) * kChunk * 3, opt.source, what);
+    if (opt.project) make_room(C.info, std::size_t(next_local) * kChunk, opt.source, what);
     for (int r = s0; r != s1; ++r) {
         const bool top = r + 2 >= N2;   // plane r + 1 is the last: no z edges above it
         const bool foreign = r + 1 == s1 && !last_chunk;   // plane r + 1 is the next chunk's
         const std::uint32_t n_hi = number_plane(G, P1.data(), top ? nullptr : P2.data(), foreign ? 0 : next_local, hi);
         if (foreign)
             for (const std::uint32_t e : hi.list) hi.ids[e] |= kNextFlag;
+        // Room for plane r's vertices and, generously, the slab's triangles (a closed mesh has
+        // about 2 a vertex; here 4 for every vertex of the slab's two planes): the growth checked,
+        // not left to push_back.
+        make_room(C.positions, 3 * lo.list.size(), opt.source, what);
+        if (opt.project) make_room(C.info, lo.list.size(), opt.source, what);
+        make_room(C.tris, 3 * 4 * (lo.list.size() + hi.list.size()), opt.source, what);
         emit_plane(r);
         // Triangles of the slab's cells.
         for (int q = 0; q + 1 < N1; ++q) {
@@ -523,6 +542,9 @@ Mesh marching_cubes(const Volume& v, const MarchingCubesOptions& opt, MarchingCu
     }
     const std::uint32_t edge_vertices = base[std::size_t(chunks)];
     const std::size_t centers_total = center_base[std::size_t(chunks)];
+    const std::uint64_t vertices = std::uint64_t(edge_vertices) + centers_total;
+    check_memory(opt.source, vertices * (3 * sizeof(float) + (opt.project ? 3 * sizeof(float) + sizeof(std::uint64_t) : 0)) + total * sizeof(std::uint32_t),
+                 "the surface's mesh (" + std::to_string(total / 3) + " triangles, " + std::to_string(vertices) + " vertices)");
     Mesh mesh;
     reserve_huge(mesh.positions, 3 * (std::size_t(edge_vertices) + centers_total));
     reserve_huge(mesh.indices, total);

@@ -6,6 +6,7 @@
 #include "core/mesh.h"
 
 #include <functional>
+#include <string>
 
 namespace homotex {
 
@@ -29,6 +30,11 @@ struct MarchingCubesOptions {
     std::function<void(int k, float* out)> planes;
     // Progress callback: fraction done in [0,1]; called from the calling thread only.
     std::function<void(double)> progress;
+    // The file a refusal for memory names: the mesh's arrays are checked against the memory
+    // available (core/memory.h) as every chunk of slabs is reserved and before the chunks are
+    // joined, so a surface too large for the machine ends in "FILE: needs ... for the surface's
+    // mesh" instead of the out-of-memory killer.
+    std::string source = "the volume";
 };
 
 struct MarchingCubesStats {

@@ -683,6 +683,37 @@ TEST_CASE("out of memory: one line naming the input, exit 1, no output", "[cli][
     CHECK(!std::filesystem::exists(out));
 }
 
+TEST_CASE("a surface too large for the memory: refused as Marching Cubes grows it and before decimation, one line, no output", "[cli][ulimit]")
+{
+    TempDir dir("oom_mesh");
+    const std::string noise = dir.file("noise.nii"), out = dir.file("out.ply"), err = dir.file("err.txt");
+    REQUIRE(run_homotex("models noise --size 100 -o '" + noise + "'").exit_code == 0);
+    // White noise cut at its median: about 2.4 million triangles at the voxels, 9.1 million on
+    // the grid of 2 samples a voxel that the automatic choice takes. Below, about 230 MB of the
+    // address space is the process's own before the mesh (libraries, two threads' stacks).
+    struct Case {
+        const char* limit_kb;
+        const char* args;
+        const char* what;
+    };
+    const Case cases[] = {
+        {"400000", "", " for the surface's mesh ("},
+        {"450000", " --extract-supersample 1 --decimate 0.5", " for the decimation of 2401728 triangles, "},
+    };
+    for (const Case& c : cases) {
+        const std::string cmd = "ulimit -v " + std::string(c.limit_kb) + "; '" + std::string(HOMOTEX_EXE) + "' extract '" + noise + "' --iso 127 --threads 2" +
+            c.args + " -o '" + out + "' 2>'" + err + "' >/dev/null";
+        const int status = std::system(("/bin/sh -c \"" + cmd + "\"").c_str());
+        REQUIRE(WIFEXITED(status));
+        CHECK(WEXITSTATUS(status) == 1);
+        std::ifstream in(err);
+        const std::string text((std::istreambuf_iterator<char>(in)), {});
+        CHECK_THAT(text, Catch::StartsWith("homotex: " + noise + ": needs ") && Catch::Contains(c.what) && Catch::EndsWith(" available\n"));
+        CHECK(homotex::test::count_lines(text) == 1);
+        CHECK(!std::filesystem::exists(out));
+    }
+}
+
 TEST_CASE("a 4-D NIfTI from the CLI: info --frame reads one frame, and without it the error counts the frames", "[cli]")
 {
     TempDir dir("frame_cli");
