@@ -99,7 +99,10 @@ Image oiio_read_image(const std::string& path, PixelDepth* stored_depth)
     PixelDepth depth = PixelDepth::u8;
     std::string error;
     QuietStderr quiet;   // (libtiff, libwebp ... print their own lines before OpenImageIO reports them)
-    if (!m.read(path.c_str(), &img, &depth, &error)) throw InputError(path, error);
+    const ImageAdmit admit = [&](std::size_t width, std::size_t height, int channels, int stored_bytes) {
+        check_image_size(path, width, height, channels, stored_bytes, max_image_pixels);
+    };
+    if (!m.read(path.c_str(), &admit, &img, &depth, &error)) throw InputError(path, error);
     if (stored_depth) *stored_depth = depth;
     return img;
 }

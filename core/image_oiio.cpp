@@ -9,7 +9,7 @@ namespace {
 
 std::string first_line(const std::string& s) { return s.substr(0, s.find_first_of("\r\n")); }
 
-bool read(const char* path, homotex::Image* img, homotex::PixelDepth* stored_depth, std::string* error)
+bool read(const char* path, const homotex::ImageAdmit* admit, homotex::Image* img, homotex::PixelDepth* stored_depth, std::string* error)
 {
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);   // colour as stored, not premultiplied
@@ -18,10 +18,7 @@ bool read(const char* path, homotex::Image* img, homotex::PixelDepth* stored_dep
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) return *error = "image has no pixels", false;
     if (spec.depth > 1) return *error = "is a volume image; a pattern must be 2-D", false;
-    if (std::size_t(spec.width) * std::size_t(spec.height) > homotex::max_image_pixels)
-        return *error = "image of " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " pixels, more than the " +
-                   std::to_string(homotex::max_image_pixels) + " homotex reads",
-               false;
+    (*admit)(std::size_t(spec.width), std::size_t(spec.height), spec.nchannels, int(spec.format.size()));   // throws to refuse
     img->width = spec.width;
     img->height = spec.height;
     img->channels = std::min(spec.nchannels, 4);   // extra channels (depth, masks) are not colour

@@ -16,9 +16,11 @@
 #include <zlib.h>
 
 #include <link.h>
+#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -239,6 +241,44 @@ TEST_CASE("bad PNG and JPEG files: one line naming the file, no allocation from 
     // Cut after its header: libjpeg would fill the rest in grey with a warning.
     refuses("half.jpg", {jpeg.begin(), jpeg.begin() + std::ptrdiff_t(jpeg.size() / 2)}, ": cannot read image: JPEG: truncated (Premature end of JPEG file)");
     CHECK_THROWS_WITH(decode_image(good.data() + 1, good.size() - 1, "image 3"), "image 3: cannot read image: neither PNG nor JPEG");
+}
+
+namespace {
+// A TGA header (uncompressed RGBA, 8 bits a channel, top-left origin) claiming w x h pixels,
+// followed by one row of them.
+std::string tga_claiming(const test::TempDir& dir, const std::string& name, std::uint16_t w, std::uint16_t h)
+{
+    std::vector<unsigned char> b(18 + 4 * std::size_t(w), 0x80);
+    std::fill(b.begin(), b.begin() + 18, 0);
+    b[2] = 2;
+    b[12] = std::uint8_t(w & 0xff), b[13] = std::uint8_t(w >> 8), b[14] = std::uint8_t(h & 0xff), b[15] = std::uint8_t(h >> 8);
+    b[16] = 32, b[17] = 0x28;
+    save(dir.file(name), b);
+    return dir.file(name);
+}
+}   // namespace
+
+TEST_CASE("an image read through OpenImageIO: its header's size checked against the pixel limit before any pixel is allocated", "[io]")
+{
+    test::TempDir dir("oiio_huge");
+    CHECK(read_image(tga_claiming(dir, "small.tga", 8, 1)).width == 8);
+    const std::string vast = tga_claiming(dir, "vast.tga", 65535, 65535);
+    CHECK_THROWS_WITH(read_image(vast), vast + ": image of 65535 x 65535 pixels, more than the 268435456 homotex reads");
+}
+
+TEST_CASE("an image read through OpenImageIO: its header's size checked against the memory before any pixel is allocated", "[io][ulimit]")
+{
+    // Within the pixel limit, past the memory of a process held to 2 GB of address space:
+    // 16,000^2 RGBA8 pixels kept as float need 5.1 GB.
+    test::TempDir dir("oiio_big");
+    const std::string big = tga_claiming(dir, "big.tga", 16000, 16000), err = dir.file("err.txt");
+    const std::string cmd = "ulimit -v 2000000; '" + std::string(HOMOTEX_EXE) + "' pattern check '" + big + "' 2>'" + err + "' >/dev/null";
+    const int status = std::system(("/bin/sh -c \"" + cmd + "\"").c_str());
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 1);
+    std::ifstream in(err);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    CHECK_THAT(text, Catch::StartsWith("homotex: " + big + ": needs 5.1 GB for the image's pixels, ") && Catch::EndsWith(" available\n"));
 }
 
 TEST_CASE("OpenImageIO: not loaded by PNG and JPEG or by the executable, loaded for TIFF", "[io]")
