@@ -18,7 +18,8 @@ void CavityArgs::add_options(CLI::App* app)
 void CavityArgs::check() const
 {
     if (!given()) {
-        if (mode != "intensity" || depth != 0 || !range.empty() || supersample != 2) throw InputError("--cavity", "the cavity options need --cavity IMG");
+        if (mode != "intensity" || depth != 0 || !range.empty() || supersample != CarveOptions{}.supersample)
+            throw InputError("--cavity", "the cavity options need --cavity IMG");
         return;
     }
     const CavityMode m = parse_cavity_mode(mode);

@@ -3,6 +3,7 @@
 
 #include "core/cavity.h"
 #include "core/volume.h"
+#include "extract/carve.h"
 
 #include <CLI/CLI.hpp>
 
@@ -14,7 +15,7 @@ namespace homotex::cli {
 struct CavityArgs {
     std::string image, mode = "intensity", range;
     double depth = 0;
-    int supersample = 2;
+    int supersample = CarveOptions{}.supersample;
 
     void add_options(CLI::App* app);
     bool given() const { return !image.empty(); }

@@ -12,7 +12,7 @@ namespace homotex::cli {
 namespace {
 struct CompareArgs {
     std::string a, b, out;
-    int radius = 1;
+    int radius = default_silhouette_radius;
 };
 }   // namespace
 

@@ -40,7 +40,7 @@ void add_models(CLI::App& app)
                 throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
         };
         if (a->name == "teapot-volume") {
-            const int n = a->size ? a->size : 128;
+            const int n = a->size ? a->size : models::default_teapot_volume_size;
             if (n < 16 || n > 1024) throw InputError("--size", "teapot-volume takes 16 to 1024 samples along its longest side, got " + std::to_string(n));
             if (!(ends_with_ci(a->out, ".nrrd") || ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz")))
                 throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
@@ -60,7 +60,7 @@ void add_models(CLI::App& app)
         const bool is_volume = a->name == "ball" || a->name == "torus" || a->name == "genus2" || a->name == "dipole" || a->name == "noise" ||
             a->name == "ct-head" || a->name == "dose";
         if (is_volume) {
-            const int n = a->size ? a->size : a->name == "noise" ? 64 : a->name == "ct-head" ? 160 : a->name == "dose" ? 100 : 101;
+            const int n = a->size ? a->size : models::default_size(a->name);
             if (n < 8 || n > 1024) throw InputError("--size", "volumes take 8 to 1024 samples per axis, got " + std::to_string(n));
             models::make_volume_model(a->name, n, a->seed, vm);
             write_volume(vm.volume);
@@ -68,7 +68,7 @@ void add_models(CLI::App& app)
             std::printf("%s: %s; %d x %d x %d samples at %g mm; iso %g\n", a->out.c_str(), vm.description.c_str(), v.nx, v.ny, v.nz, v.spacing.x(), vm.iso);
             return;
         }
-        const int n = a->size ? a->size : 512;
+        const int n = a->size ? a->size : models::default_pattern_size;
         if (n < 4 || n > 16384) throw InputError("--size", "patterns take 4 to 16384 pixels per side, got " + std::to_string(n));
         Image img;
         PixelDepth depth = PixelDepth::u8;

@@ -15,7 +15,7 @@ namespace homotex::cli {
 namespace {
 struct ProbeArgs {
     VolumeInput in;
-    double iso = 0, size = 0, eps = 1e-3;
+    double iso = 0, size = 0, eps = MappingParams{}.eps;
     std::string box, mapping = "homotopy", inside = "greater";
 };
 
@@ -59,9 +59,10 @@ void add_probe(CLI::App& app)
                          p.box.hi.y(), p.box.hi.z());
         }
 
-        // Points may start far from the surface: allow the walk to cross the whole grid.
+        // Points may start far from the surface: allow the walk to cross the whole grid (400
+        // steps, 20 times the default's, and as far as the grid's diagonal).
         ProjectOptions po;
-        po.max_steps = 400;
+        po.max_steps = 20 * ProjectOptions{}.max_steps;
         po.max_distance = (v.hi() - v.lo()).norm();
         std::string line;
         long lineno = 0;

@@ -29,7 +29,7 @@ struct RaycastArgs {
     std::string smooth = "auto";
     double pattern_size = 0, paint_width = 0, paint_depth = 0, pattern_filter = 0;
     std::optional<double> iso;
-    int samples = 2, threads = 0;
+    int samples = default_view_samples, threads = 0;
     bool fix_edges = false;
     SurfacesOption surfaces{"outer"};
     CavityArgs cavity;

@@ -20,7 +20,7 @@ namespace {
 struct RenderArgs {
     std::string in, out, shading = "unlit";
     ViewArgs view;
-    int samples = 2, threads = 0;
+    int samples = default_view_samples, threads = 0;
 };
 }   // namespace
 

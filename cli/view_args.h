@@ -14,6 +14,11 @@ namespace homotex::cli {
 // Throws InputError naming --camera.
 Camera parse_camera(const std::string& s);
 
+// --samples' default for raycast and render alike: 2 x 2 rays or sub-pixels a pixel, so that the
+// two commands' images are antialiased the same way and `compare` measures the mapping, not the
+// edges (the libraries' own default, 1, is the bare image the tests reason about).
+inline constexpr int default_view_samples = 2;
+
 struct ViewArgs {
     std::string camera, view, size = "512x512";
     double fov = 30;

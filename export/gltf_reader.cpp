@@ -286,17 +286,15 @@ std::optional<Vec3> vec3(const tinygltf::Value& v)
     return p;
 }
 
-}   // namespace
-
-GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
+// The file parsed by tinygltf, its images decoded into `decoded`, its URIs read only from inside
+// the asset's folder.
+tinygltf::Model load_model(const std::string& path, Decoded& decoded)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
     const bool binary = ends_with_ci(path, ".glb");
     if (!binary && !ends_with_ci(path, ".gltf")) throw InputError(path, "expected a .glb or .gltf file");
     tinygltf::TinyGLTF loader;
-    Decoded decoded;
-    decoded.max_pixels = max_pixels;
     loader.SetImageLoader(decode_image, &decoded);
     std::error_code fec;
     std::filesystem::path folder = std::filesystem::canonical(std::filesystem::absolute(path).parent_path(), fec);
@@ -312,10 +310,16 @@ GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
         throw InputError(path, "cannot read glTF: " + one_line(e.what()));
     }
     if (!ok) throw InputError(path, "cannot read glTF: " + one_line(err.empty() ? warn : err));
+    return model;
+}
 
-    GltfScene s;
+// What homotex wrote in asset.extras: the world-to-glTF transform (and the origin --center
+// moved), the surface's box.
+void read_homotex_extras(const tinygltf::Model& model, GltfScene& s)
+{
     const tinygltf::Value& extras = model.asset.extras;
-    if (extras.IsObject() && extras.Has("world_to_gltf")) {
+    if (!extras.IsObject()) return;
+    if (extras.Has("world_to_gltf")) {
         const tinygltf::Value& w = extras.Get("world_to_gltf");
         const tinygltf::Value& rot = w.Get("rotation");
         const double mpu = number(w.Get("metres_per_unit"));
@@ -330,12 +334,98 @@ GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
                     if (const auto o = vec3(w.Get("origin")); o && o->allFinite()) s.origin = *o;
             }
         }
-        if (extras.Has("homotex") && extras.Get("homotex").Has("surface_box")) {
-            const tinygltf::Value& b = extras.Get("homotex").Get("surface_box");
-            const auto lo = vec3(b.Get("lo")), hi = vec3(b.Get("hi"));
-            if (lo && hi && (hi->array() > lo->array()).all()) s.surface_box = Box{*lo, *hi};
+    }
+    if (extras.Has("homotex") && extras.Get("homotex").Has("surface_box")) {
+        const tinygltf::Value& b = extras.Get("homotex").Get("surface_box");
+        const auto lo = vec3(b.Get("lo")), hi = vec3(b.Get("hi"));
+        if (lo && hi && (hi->array() > lo->array()).all()) s.surface_box = Box{*lo, *hi};
+    }
+}
+
+// One triangle primitive, its positions and normals carried by T (the node's transform into the
+// scene's frame), appended to s with its texture (an index into the decoded images, or -1) and
+// base colour.
+void add_primitive(const tinygltf::Model& model, const tinygltf::Primitive& prim, const Eigen::Affine3d& T, const Decoded& decoded, const std::string& path,
+                   GltfScene& s)
+{
+    const Mat3 L = T.linear();
+    const Mat3 NL = L.inverse().transpose();
+    const auto pos_it = prim.attributes.find("POSITION");
+    if (pos_it == prim.attributes.end()) throw InputError(path, "a primitive has no POSITION");
+    Mesh m;
+    m.positions = read_floats(model, pos_it->second, 3, path, "POSITION");
+    const std::size_t nv = m.vertex_count();
+    for (std::size_t i = 0; i < nv; ++i) {
+        const Vec3 p = T * mesh_vertex(m, std::uint32_t(i));
+        for (int k = 0; k < 3; ++k) m.positions[3 * i + std::size_t(k)] = float(p[k]);
+    }
+    if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
+        m.normals = read_floats(model, it->second, 3, path, "NORMAL");
+        if (m.normals.size() != 3 * nv) throw InputError(path, "NORMAL and POSITION counts differ");
+        for (std::size_t i = 0; i < nv; ++i) {
+            Vec3 q = NL * Vec3(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
+            if (q.norm() > 0) q.normalize();
+            for (int k = 0; k < 3; ++k) m.normals[3 * i + std::size_t(k)] = float(q[k]);
         }
     }
+    if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
+        m.uvs = read_floats(model, it->second, 2, path, "TEXCOORD_0");
+        if (m.uvs.size() != 2 * nv) throw InputError(path, "TEXCOORD_0 and POSITION counts differ");
+    }
+    if (prim.indices >= 0) {
+        m.indices = read_indices(model, prim.indices, path);
+    } else {
+        m.indices.resize(nv);
+        for (std::size_t i = 0; i < nv; ++i) m.indices[i] = std::uint32_t(i);
+    }
+    if (m.indices.size() % 3) throw InputError(path, "a triangle primitive's index count is not a multiple of 3");
+    for (std::uint32_t i : m.indices)
+        if (i >= nv) throw InputError(path, "an index points past the vertices");
+    if (L.determinant() < 0)
+        for (std::size_t t = 0; t < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
+    int tex = -1;
+    Color base{1, 1, 1, 1};
+    if (prim.material >= 0 && std::size_t(prim.material) < model.materials.size()) {
+        const tinygltf::PbrMetallicRoughness& pbr = model.materials[std::size_t(prim.material)].pbrMetallicRoughness;
+        for (int k = 0; k < 4 && k < int(pbr.baseColorFactor.size()); ++k) base[std::size_t(k)] = float(pbr.baseColorFactor[std::size_t(k)]);
+        const int ti = pbr.baseColorTexture.index;
+        if (ti >= 0 && std::size_t(ti) < model.textures.size() && !m.uvs.empty()) {
+            const int src = model.textures[std::size_t(ti)].source;
+            if (src >= 0 && std::size_t(src) < decoded.images.size() && decoded.images[std::size_t(src)].width > 0) {
+                // One texture per image, shared by the parts that use it.
+                tex = src;
+            }
+        }
+    }
+    s.asset.parts.push_back(std::move(m));
+    s.texture_of.push_back(tex);
+    s.base_colour.push_back(base);
+}
+
+// The camera's target moved to the scene's depth, so that it means something (pixel footprints,
+// --view).
+void aim_at_scene(GltfScene& s)
+{
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max()), hi = -lo;
+    for (const Mesh& m : s.asset.parts)
+        for (std::size_t i = 0; i < m.vertex_count(); ++i) {
+            const Vec3 p(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
+            lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+        }
+    const Vec3 fwd = s.camera->target - s.camera->eye;
+    const double dist = (0.5 * (lo + hi) - s.camera->eye).dot(fwd);
+    if (dist > 0) s.camera->target = s.camera->eye + dist * fwd;
+}
+
+}   // namespace
+
+GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
+{
+    Decoded decoded;
+    decoded.max_pixels = max_pixels;
+    const tinygltf::Model model = load_model(path, decoded);
+    GltfScene s;
+    read_homotex_extras(model, s);
     // glTF space to the frame the scene is returned in.
     Eigen::Affine3d to_out = Eigen::Affine3d::Identity();
     if (s.world_frame) {
@@ -369,80 +459,15 @@ GltfScene read_gltf(const std::string& path, std::size_t max_pixels)
         }
         if (n.mesh >= 0) {
             if (std::size_t(n.mesh) >= model.meshes.size()) throw InputError(path, "a node names a mesh that does not exist");
-            const Mat3 L = T.linear();
-            const Mat3 NL = L.inverse().transpose();
-            const bool flip = L.determinant() < 0;
-            for (const tinygltf::Primitive& prim : model.meshes[std::size_t(n.mesh)].primitives) {
-                if (prim.mode != TINYGLTF_MODE_TRIANGLES) continue;
-                const auto pos_it = prim.attributes.find("POSITION");
-                if (pos_it == prim.attributes.end()) throw InputError(path, "a primitive has no POSITION");
-                Mesh m;
-                m.positions = read_floats(model, pos_it->second, 3, path, "POSITION");
-                const std::size_t nv = m.vertex_count();
-                for (std::size_t i = 0; i < nv; ++i) {
-                    const Vec3 p = T * mesh_vertex(m, std::uint32_t(i));
-                    for (int k = 0; k < 3; ++k) m.positions[3 * i + std::size_t(k)] = float(p[k]);
-                }
-                if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-                    m.normals = read_floats(model, it->second, 3, path, "NORMAL");
-                    if (m.normals.size() != 3 * nv) throw InputError(path, "NORMAL and POSITION counts differ");
-                    for (std::size_t i = 0; i < nv; ++i) {
-                        Vec3 q = NL * Vec3(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
-                        if (q.norm() > 0) q.normalize();
-                        for (int k = 0; k < 3; ++k) m.normals[3 * i + std::size_t(k)] = float(q[k]);
-                    }
-                }
-                if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
-                    m.uvs = read_floats(model, it->second, 2, path, "TEXCOORD_0");
-                    if (m.uvs.size() != 2 * nv) throw InputError(path, "TEXCOORD_0 and POSITION counts differ");
-                }
-                if (prim.indices >= 0) {
-                    m.indices = read_indices(model, prim.indices, path);
-                } else {
-                    m.indices.resize(nv);
-                    for (std::size_t i = 0; i < nv; ++i) m.indices[i] = std::uint32_t(i);
-                }
-                if (m.indices.size() % 3) throw InputError(path, "a triangle primitive's index count is not a multiple of 3");
-                for (std::uint32_t i : m.indices)
-                    if (i >= nv) throw InputError(path, "an index points past the vertices");
-                if (flip)
-                    for (std::size_t t = 0; t < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
-                int tex = -1;
-                Color base{1, 1, 1, 1};
-                if (prim.material >= 0 && std::size_t(prim.material) < model.materials.size()) {
-                    const tinygltf::PbrMetallicRoughness& pbr = model.materials[std::size_t(prim.material)].pbrMetallicRoughness;
-                    for (int k = 0; k < 4 && k < int(pbr.baseColorFactor.size()); ++k) base[std::size_t(k)] = float(pbr.baseColorFactor[std::size_t(k)]);
-                    const int ti = pbr.baseColorTexture.index;
-                    if (ti >= 0 && std::size_t(ti) < model.textures.size() && !m.uvs.empty()) {
-                        const int src = model.textures[std::size_t(ti)].source;
-                        if (src >= 0 && std::size_t(src) < decoded.images.size() && decoded.images[std::size_t(src)].width > 0) {
-                            // One texture per image, shared by the parts that use it.
-                            tex = src;
-                        }
-                    }
-                }
-                s.asset.parts.push_back(std::move(m));
-                s.texture_of.push_back(tex);
-                s.base_colour.push_back(base);
-            }
+            for (const tinygltf::Primitive& prim : model.meshes[std::size_t(n.mesh)].primitives)
+                if (prim.mode == TINYGLTF_MODE_TRIANGLES) add_primitive(model, prim, T, decoded, path, s);
         }
         for (int c : n.children) visit(c, t, depth + 1);
     };
     for (int ni : model.scenes[std::size_t(scene_index)].nodes) visit(ni, Eigen::Affine3d::Identity(), 0);
     if (s.asset.parts.empty()) throw InputError(path, "has no triangles");
     s.asset.textures = std::move(decoded.images);
-    if (s.camera) {
-        // Aim at the scene's depth so the target means something (pixel footprints, --view).
-        Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max()), hi = -lo;
-        for (const Mesh& m : s.asset.parts)
-            for (std::size_t i = 0; i < m.vertex_count(); ++i) {
-                const Vec3 p(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
-                lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-            }
-        const Vec3 fwd = s.camera->target - s.camera->eye;
-        const double dist = (0.5 * (lo + hi) - s.camera->eye).dot(fwd);
-        if (dist > 0) s.camera->target = s.camera->eye + dist * fwd;
-    }
+    if (s.camera) aim_at_scene(s);
     return s;
 }
 

@@ -202,6 +202,11 @@ const std::vector<std::string>& volume_model_names()
     return names;
 }
 
+int default_size(const std::string& name)
+{
+    return name == "noise" ? default_noise_size : name == "ct-head" ? default_ct_head_size : name == "dose" ? default_dose_size : default_shape_size;
+}
+
 bool make_volume_model(const std::string& name, int n, std::uint64_t seed, VolumeModel& out)
 {
     if (name == "ball")
