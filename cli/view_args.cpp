@@ -10,8 +10,7 @@ namespace homotex::cli {
 
 Camera parse_camera(const std::string& s)
 {
-    Camera c;
-    c.yfov_deg = 45;
+    Camera c;   // (its field of view unless fov= is given)
     bool eye = false, target = false;
     std::stringstream ss(s);
     std::string part;

@@ -21,7 +21,7 @@ inline constexpr int default_view_samples = 2;
 
 struct ViewArgs {
     std::string camera, view, size = "512x512";
-    double fov = 30;
+    double fov = default_orbit_yfov_deg;
 
     void add_options(CLI::App* app);
     bool given() const { return !camera.empty() || !view.empty(); }

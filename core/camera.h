@@ -21,13 +21,16 @@ struct CameraFrame {
 };
 CameraFrame camera_frame(const Camera& c);
 
+// The field of view of the views around a box unless told (degrees; --fov of raycast and render).
+inline constexpr double default_orbit_yfov_deg = 30;
+
 // The view from azimuth and elevation (degrees) around a box: the target is the box's centre, the
 // eye on the sphere that frames the box's bounding sphere at the given field of view, `up` the
 // world axis that is up (azimuth 0 looks along -forward_axis, i.e. from +forward_axis, and turns
 // counter-clockwise seen from above; elevation 90 looks down). For a RAS+ head (up +z, forward +y)
 // azimuth 0 is the face.
 Camera orbit_camera(const Box& frame, double azimuth_deg, double elevation_deg, const Vec3& up = Vec3::UnitZ(), const Vec3& forward = Vec3::UnitY(),
-                    double yfov_deg = 30);
+                    double yfov_deg = default_orbit_yfov_deg);
 
 // The primary ray through image point (x, y) in pixels (0,0 the top-left corner of the top-left
 // pixel) of a width x height image: unit direction from the eye. Square pixels.
