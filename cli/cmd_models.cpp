@@ -25,7 +25,7 @@ void add_models(CLI::App& app)
     CLI::App* sub = app.add_subcommand(
         "models", "Write a generated volume (ball torus genus2 dipole noise ct-head dose teapot-volume) or pattern (checker ramp skin waves)");
     sub->add_option("name", a->name, "ball, torus, genus2, dipole, noise, ct-head, dose, teapot-volume, checker, ramp, skin or waves")->required();
-    sub->add_option("-o,--output", a->out, "Output: .nii/.nii.gz/.nrrd for volumes, an image (.png, .tif, .exr) for patterns")->required();
+    sub->add_option("-o,--output", a->out, "Output: .nii/.nii.gz/.nrrd/.mha for volumes, an image (.png, .tif, .exr) for patterns")->required();
     sub->add_option(
         "--size", a->size,
         "Samples per axis (volumes; default 101, noise 64, ct-head 160, dose 100 along x, teapot-volume 128 along its longest side) or pixels per side (patterns; default 512)");
@@ -36,14 +36,16 @@ void add_models(CLI::App& app)
                 write_nrrd(a->out, v, true);
             else if (ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz"))
                 write_nifti(a->out, v);
+            else if (ends_with_ci(a->out, ".mha"))
+                write_metaimage(a->out, v, true);
             else
-                throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
+                throw InputError(a->out, "volume models are written as .nii, .nii.gz, .nrrd or .mha");
         };
         if (a->name == "teapot-volume") {
             const int n = a->size ? a->size : models::default_teapot_volume_size;
             if (n < 16 || n > 1024) throw InputError("--size", "teapot-volume takes 16 to 1024 samples along its longest side, got " + std::to_string(n));
-            if (!(ends_with_ci(a->out, ".nrrd") || ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz")))
-                throw InputError(a->out, "volume models are written as .nii, .nii.gz or .nrrd");
+            if (!(ends_with_ci(a->out, ".nrrd") || ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz") || ends_with_ci(a->out, ".mha")))
+                throw InputError(a->out, "volume models are written as .nii, .nii.gz, .nrrd or .mha");
             check_output_folder(a->out);
             const Stopwatch clock;
             models::DistanceVolumeStats st;

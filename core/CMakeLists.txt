@@ -1,5 +1,5 @@
 add_library(homotex_core
-  volume.cpp volume_io.cpp nifti_io.cpp nrrd_io.cpp file_util.cpp units.cpp mesh_util.cpp
+  volume.cpp volume_io.cpp nifti_io.cpp nrrd_io.cpp metaimage_io.cpp file_util.cpp units.cpp mesh_util.cpp
   bspline.cpp frame.cpp box.cpp surface_box.cpp homotopy.cpp
   camera.cpp image.cpp png.cpp jpeg.cpp pattern.cpp mapping.cpp mapping_lanes.cpp mapping_analysis.cpp smooth.cpp smooth_choice.cpp fill.cpp huge_pages.cpp memory.cpp value_blocks.cpp cavity.cpp bezier.cpp)
 target_include_directories(homotex_core PUBLIC ${PROJECT_SOURCE_DIR})

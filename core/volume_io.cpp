@@ -227,8 +227,10 @@ Volume read_volume(const std::string& path, const ReadOptions& opt)
         v = detail::read_nifti(path, opt);
     } else if (ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr")) {
         v = detail::read_nrrd(path, opt);
+    } else if (ends_with_ci(path, ".mha") || ends_with_ci(path, ".mhd")) {
+        v = detail::read_metaimage(path, opt);
     } else {
-        throw InputError(path, "unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd or .nhdr; for raw data give --raw-dims and --raw-type)");
+        throw InputError(path, "unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mha or .mhd; for raw data give --raw-dims and --raw-type)");
     }
     detail::check_finite(path, v);
     return v;

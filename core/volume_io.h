@@ -1,5 +1,6 @@
 // Reading and writing volumes: NIfTI-1/2 (.nii, .nii.gz, .hdr/.img) through nifticlib, NRRD
-// (.nrrd, .nhdr; raw and gzip encodings) through teem, and headerless raw files.
+// (.nrrd, .nhdr; raw and gzip encodings) through teem, MetaImage (.mha, .mhd; raw and zlib data;
+// core/metaimage_io.cpp), and headerless raw files.
 //
 // Every reader either returns a complete, valid Volume or throws InputError with one line
 // "PATH: problem". Valid means: 3-D, every spacing finite and > 0, at most max_voxels samples, and
@@ -46,6 +47,10 @@ const char* voxel_type_name(VoxelType t);
 // v.units. Written to a temporary name beside `path` and renamed when complete.
 void write_nifti(const std::string& path, const Volume& v);
 
+// Writes a float32 MetaImage (.mha: header and samples in one file), raw or zlib-compressed, with
+// TransformMatrix and Offset in LPS as ITK writes them. Same atomic-rename rule.
+void write_metaimage(const std::string& path, const Volume& v, bool compressed);
+
 // Writes a float NRRD (.nrrd), raw or gzip encoded, with space origin and directions. Used by tests
 // and by users converting data; same atomic-rename rule.
 void write_nrrd(const std::string& path, const Volume& v, bool gzip);
@@ -61,6 +66,7 @@ std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const 
 void check_finite(const std::string& path, const Volume& v);
 Volume read_nifti(const std::string& path, const ReadOptions& opt);
 Volume read_nrrd(const std::string& path, const ReadOptions& opt);
+Volume read_metaimage(const std::string& path, const ReadOptions& opt);
 Volume read_raw(const std::string& path, const RawLayout& layout, const ReadOptions& opt);
 // Converts n samples of type t (native byte order) to float with y = slope * x + inter.
 void convert_samples(const void* src, VoxelType t, std::size_t n, double slope, double inter, float* dst);

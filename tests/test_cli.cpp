@@ -147,6 +147,61 @@ TEST_CASE("info on the MRI head", "[cli][mri]")
           std::string::npos);   // the skin (models/README.md)
 }
 
+TEST_CASE("the MRI head as NIfTI, as NRRD in RAS and in LPS, and as MetaImage bakes to the same asset", "[cli][mri][slow]")
+{
+    const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz";
+    if (!std::filesystem::exists(head)) FAIL("mricron-data is not installed (scripts/setup installs it)");
+    TempDir dir("formats");
+    const Volume v = read_volume(head);
+    write_nifti(dir.file("head.nii.gz"), v);
+    write_nrrd(dir.file("head_ras.nrrd"), v, true);
+    write_metaimage(dir.file("head.mha"), v, true);
+    // LPS, as 3D Slicer writes it: the directions and the origin with x and y negated.
+    {
+        std::ofstream raw(dir.file("head_lps.raw"), std::ios::binary);
+        raw.write(reinterpret_cast<const char*>(v.data.data()), std::streamsize(v.data.size() * sizeof(float)));
+        std::ostringstream h;
+        h.precision(17);
+        const Vec3 to_lps(-1, -1, 1);
+        h << "NRRD0004\ntype: float\ndimension: 3\nspace: left-posterior-superior\nsizes: " << v.nx << " " << v.ny << " " << v.nz << "\nspace directions:";
+        for (int a = 0; a < 3; ++a) {
+            const Vec3 d = to_lps.cwiseProduct(v.axes.col(a) * v.spacing[a]);
+            h << " (" << d.x() << "," << d.y() << "," << d.z() << ")";
+        }
+        const Vec3 o = to_lps.cwiseProduct(v.axes * v.origin);
+        h << "\nspace origin: (" << o.x() << "," << o.y() << "," << o.z()
+          << ")\nspace units: \"mm\" \"mm\" \"mm\"\nendian: little\nencoding: raw\ndata file: head_lps.raw\n\n";
+        std::ofstream(dir.file("head_lps.nhdr")) << h.str();
+    }
+    REQUIRE(run_homotex("models skin --size 256 -o '" + dir.file("skin.png") + "'").exit_code == 0);
+    std::vector<GltfScene> assets;
+    for (const char* name : {"head.nii.gz", "head_ras.nrrd", "head_lps.nhdr", "head.mha"}) {
+        INFO(name);
+        const std::string out = dir.file(std::string(name) + ".glb");
+        const auto r = run_homotex("bake '" + dir.file(name) + "' --pattern '" + dir.file("skin.png") +
+                                   "' --pattern-size 12 --max-triangles 30000 --max-texture 1024 -o '" + out + "'");
+        REQUIRE(r.exit_code == 0);
+        assets.push_back(read_gltf(out));
+    }
+    const GltfScene& ref = assets[0];
+    for (std::size_t k = 1; k < assets.size(); ++k) {
+        const GltfScene& a = assets[k];
+        INFO(k);
+        CHECK((a.world_to_gltf - ref.world_to_gltf).norm() < 1e-12);   // the same way up in a viewer
+        CHECK((a.origin - ref.origin).norm() < 1e-9);
+        REQUIRE(a.asset.parts.size() == ref.asset.parts.size());
+        const Mesh &m = a.asset.parts[0], &n = ref.asset.parts[0];
+        REQUIRE(m.positions.size() == n.positions.size());
+        double far = 0;   // world units (mm)
+        for (std::size_t i = 0; i < m.positions.size(); ++i) far = std::max(far, double(std::abs(m.positions[i] - n.positions[i])));
+        CHECK(far * ref.metres_per_unit < 1e-6);
+        CHECK(m.indices == n.indices);
+        CHECK(m.uvs == n.uvs);
+        REQUIRE(a.asset.textures.size() == ref.asset.textures.size());
+        for (std::size_t t = 0; t < ref.asset.textures.size(); ++t) CHECK(a.asset.textures[t].pixels == ref.asset.textures[t].pixels);
+    }
+}
+
 TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file", "[cli]")
 {
     TempDir dir("badcli");

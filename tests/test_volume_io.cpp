@@ -15,6 +15,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <sstream>
 
 using namespace homotex;
 
@@ -223,6 +224,117 @@ TEST_CASE("NRRD space: LPS, scanner-xyz, LAS and 3-D right-handed files read as 
     const Volume own = read_volume(dir.file("own.nrrd"));
     CHECK((own.axes - v.axes).norm() < 1e-9);
     CHECK((own.origin - v.origin).norm() < 1e-9);
+}
+
+TEST_CASE("MetaImage: .mha raw and zlib, an ITK-style .mhd in LPS with big-endian shorts, 4-D frames, read as the NIfTI's RAS volume", "[io]")
+{
+    test::TempDir dir("metaimage");
+    Volume v = small_volume();
+    v.axes = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+    // homotex's own, both ways.
+    for (const bool compressed : {false, true}) {
+        INFO(compressed);
+        write_metaimage(dir.file("own.mha"), v, compressed);
+        const Volume r = read_volume(dir.file("own.mha"));
+        CHECK((r.axes - v.axes).norm() < 1e-12);
+        CHECK((r.origin - v.origin).norm() < 1e-12);
+        CHECK((r.spacing - v.spacing).norm() < 1e-12);
+        CHECK(r.data == v.data);
+        CHECK(r.units == "mm");
+        CHECK(r.format == std::string("MetaImage, ") + (compressed ? "zlib" : "raw") + " data");
+        CHECK(r.orientation == "TransformMatrix and Offset in LPS, turned into RAS");
+    }
+    // As ITK writes a scan: a detached header, the directions and origin in LPS, big-endian
+    // signed shorts after a 7-byte preamble in the data file.
+    std::string data = "garbage";
+    for (int i = 0; i < 60; ++i) {
+        const std::uint16_t x = std::uint16_t(std::int16_t(i * 37 - 1000));
+        data.push_back(char(x >> 8)), data.push_back(char(x & 0xff));
+    }
+    write_bytes(dir.file("scan.raw"), data);
+    const Vec3 to_lps(-1, -1, 1);
+    std::ostringstream h;
+    h.precision(17);
+    h << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = True\nCompressedData = False\nTransformMatrix =";
+    for (int a = 0; a < 3; ++a)
+        for (int r = 0; r < 3; ++r) h << " " << to_lps[r] * v.axes(r, a);
+    const Vec3 o = to_lps.cwiseProduct(v.axes * v.origin);
+    h << "\nOffset = " << o.x() << " " << o.y() << " " << o.z() << "\nCenterOfRotation = 0 0 0\nAnatomicalOrientation = RAI\nElementSpacing = 0.5 0.75 2\n"
+      << "DimSize = 5 4 3\nHeaderSize = 7\nElementType = MET_SHORT\nElementDataFile = scan.raw\n";
+    write_bytes(dir.file("scan.mhd"), h.str());
+    const Volume itk = read_volume(dir.file("scan.mhd"));
+    CHECK((itk.axes - v.axes).norm() < 1e-12);
+    CHECK((itk.origin - v.origin).norm() < 1e-12);
+    for (int i = 0; i < 60; ++i) CHECK(itk.data[std::size_t(i)] == float(i * 37 - 1000));
+    CHECK(itk.format == "MetaImage, raw data in scan.raw");
+    CHECK(itk.orientation == "TransformMatrix and Offset in LPS, turned into RAS (AnatomicalOrientation RAI)");
+    // 4-D: frames along the fourth axis; --frame picks one, without it the error counts them.
+    std::string frames;
+    for (int f = 0; f < 3; ++f)
+        for (int i = 0; i < 60; ++i) frames.push_back(char(10 * f + i % 7));
+    write_bytes(dir.file("series.mha"),
+                "ObjectType = Image\nNDims = 4\nDimSize = 5 4 3 3\nElementSpacing = 1 1 1 2.5\nTransformMatrix = 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n"
+                "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n" +
+                    frames);
+    CHECK_THROWS_WITH(read_volume(dir.file("series.mha")), dir.file("series.mha") + ": a 4-D volume of 3 frames: choose one with --frame 0 .. 2");
+    ReadOptions second;
+    second.frame = 1;
+    const Volume f1 = read_volume(dir.file("series.mha"), second);
+    CHECK(f1.format == "MetaImage, raw data, frame 1 of 3");
+    for (int i = 0; i < 60; ++i) CHECK(f1.data[std::size_t(i)] == float(10 + i % 7));
+}
+
+TEST_CASE("bad MetaImage files: one line naming the file", "[io]")
+{
+    test::TempDir dir("bad_metaimage");
+    write_metaimage(dir.file("good.mha"), small_volume(), true);
+    const std::string good = read_bytes(dir.file("good.mha"));
+    const std::size_t at = good.find("ElementDataFile = LOCAL\n") + std::strlen("ElementDataFile = LOCAL\n");
+    std::string corrupt = good;
+    for (std::size_t i = at + 2; i < corrupt.size(); ++i) corrupt[i] = char(corrupt[i] ^ 0x5a);
+    auto with = [&](const std::string& from, const std::string& to) {
+        std::string s = good;
+        s.replace(s.find(from), from.size(), to);
+        return s;
+    };
+    std::string with_cut_unsized = good.substr(0, at + 20);
+    with_cut_unsized.erase(with_cut_unsized.find("CompressedDataSize"),
+                           with_cut_unsized.find('\n', with_cut_unsized.find("CompressedDataSize")) - with_cut_unsized.find("CompressedDataSize") + 1);
+    const std::string hdr = "ObjectType = Image\nNDims = 3\nDimSize = 5 4 3\nElementType = MET_UCHAR\n";
+    const struct {
+        const char* name;
+        std::string bytes;
+        std::string says;
+    } cases[] = {
+        {"cut.mha", good.substr(0, at + 20), ": truncated: MetaImage CompressedDataSize "},
+        {"cut_unsized.mha", with_cut_unsized, ": truncated: MetaImage compressed data ends before its samples"},
+        {"corrupt.mha", corrupt, ": MetaImage compressed data: "},
+        {"raw_cut.mha", hdr + "ElementDataFile = LOCAL\n" + std::string(50, 'x'), ": truncated: 50 bytes of samples, 60 needed (60 uint8)"},
+        {"long.mha", with("MET_FLOAT", "MET_LONG"),
+         ": MetaImage ElementType MET_LONG: its size differs between writers; homotex reads MET_INT or MET_LONG_LONG"},
+        {"rgb.mha", hdr + "ElementNumberOfChannels = 3\nElementDataFile = LOCAL\n", ": MetaImage ElementNumberOfChannels 3: homotex reads scalar volumes"},
+        {"list.mhd", hdr + "ElementDataFile = LIST\nslice0.raw\n",
+         ": MetaImage ElementDataFile 'LIST': a list of slice files; homotex reads one data file or LOCAL"},
+        {"none.mhd", hdr + "ElementDataFile = missing.raw\n", ": MetaImage ElementDataFile 'missing.raw': no such file beside the header"},
+        {"nodims.mha", "ObjectType = Image\nNDims = 3\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", ": MetaImage header: no DimSize"},
+        {"twod.mha", "NDims = 2\nDimSize = 5 4\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n",
+         ": MetaImage NDims 2: homotex reads 3-D volumes and one frame of a 4-D one"},
+        {"nan.mha", with("ElementSpacing = 0.5", "ElementSpacing = nan"), ": MetaImage ElementSpacing: a value is not finite"},
+        {"flat.mha", hdr + "TransformMatrix = 1 0 0 1 0 0 0 0 1\nElementDataFile = LOCAL\n" + std::string(60, 'x'),
+         ": MetaImage TransformMatrix: the axes' directions are not independent"},
+        {"text.mha", "not a header at all\n", ": MetaImage header: line 1 is not 'Key = Value'"},
+        {"endless.mha", hdr, ": MetaImage header: ends before ElementDataFile"},
+    };
+    for (const auto& c : cases) {
+        INFO(c.name);
+        write_bytes(dir.file(c.name), c.bytes);
+        CHECK_THROWS_WITH(read_volume(dir.file(c.name)), Catch::StartsWith(dir.file(c.name) + c.says));
+        try {
+            read_volume(dir.file(c.name));
+        } catch (const InputError& e) {
+            CHECK(std::string(e.what()).find('\n') == std::string::npos);
+        }
+    }
 }
 
 TEST_CASE("4-D volumes: --frame picks one frame of a NIfTI (plain and gzip) or an NRRD (frames' axis last or first), else the error counts them", "[io]")
