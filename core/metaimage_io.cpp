@@ -78,7 +78,8 @@ Header read_header(const std::string& path)
         h.fields[key] = trimmed(line.substr(eq + 1));
         if (key == "elementdatafile") {
             h.data_offset = std::uint64_t(in.tellg());
-            if (!in) h.data_offset = std::filesystem::file_size(path);
+            std::error_code ec;
+            if (!in) h.data_offset = std::filesystem::file_size(path, ec);
             return h;
         }
     }
@@ -134,7 +135,8 @@ std::string data_file(const std::string& path, const Header& h)
     if (lower(name).rfind("list", 0) == 0 || name.find('%') != std::string::npos)
         throw InputError(path, "MetaImage ElementDataFile '" + name + "': a list of slice files; homotex reads one data file or LOCAL");
     const std::filesystem::path p = std::filesystem::path(path).parent_path() / name;
-    if (!std::filesystem::exists(p)) throw InputError(path, "MetaImage ElementDataFile '" + name + "': no such file beside the header");
+    std::error_code ec;   // (the error_code forms: a name too long for the system is a missing file, not an exception)
+    if (!std::filesystem::is_regular_file(p, ec)) throw InputError(path, "MetaImage ElementDataFile '" + name + "': no such file beside the header");
     return p.string();
 }
 
