@@ -15,7 +15,7 @@ namespace {
 struct ModelArgs {
     std::string name, out;
     int size = 0;
-    std::uint64_t seed = 1;
+    std::uint64_t seed = models::default_seed;
 };
 }   // namespace
 

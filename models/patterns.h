@@ -2,13 +2,11 @@
 #pragma once
 
 #include "core/image.h"
+#include "models/defaults.h"
 
 #include <cstdint>
 
 namespace homotex::models {
-
-// Pixels per side a pattern model has unless told (`homotex models` without --size too).
-inline constexpr int default_pattern_size = 512;
 
 // Black and white squares, `cells` per side, the bottom-left cell white. Satisfies the edge
 // condition I(h,0) = I(0,h) exactly (docs/mapping.md §6).
@@ -27,6 +25,9 @@ Image ramp(int n = default_pattern_size);
 // A skin-like RGB pattern: a warm base tone with low-frequency mottling, a network of fine creases
 // (distance to Voronoi cell borders) and small dark pores, seeded and deterministic; then
 // edge-reconciled so it meets itself along the box edges.
+// (Its default seed, 7, is the tests' and benches' skin; `homotex models skin` and the demo use
+// default_seed, 1. The torus's texel-against-ray bound in tests/test_render.cpp holds for 7's and
+// not for 1's, 3.7 levels: not yet looked into.)
 Image skin(int n = default_pattern_size, std::uint64_t seed = 7);
 
 }   // namespace homotex::models

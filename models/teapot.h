@@ -4,6 +4,7 @@
 
 #include "core/bezier.h"
 #include "core/volume.h"
+#include "models/defaults.h"
 
 #include <vector>
 
@@ -29,8 +30,7 @@ struct DistanceVolumeStats {
 // between lid and rim, its open spout, and the handle's and spout's ends inside the body) the way a
 // ray-parity test cannot. Far clusters of triangles count as one dipole (their area vector at their
 // centroid). Units "unknown" (those of the patches). oneTBB-parallel, the same at any thread count.
-// Samples along the longest side `homotex models teapot-volume` takes unless told.
-inline constexpr int default_teapot_volume_size = 128;
+// (`homotex models teapot-volume` without --size: n = default_teapot_volume_size, models/defaults.h.)
 Volume patch_distance_volume(std::vector<BezierPatch> patches, int n, DistanceVolumeStats* stats = nullptr);
 
 }   // namespace homotex::models

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/volume.h"
+#include "models/defaults.h"
 
 #include <cstdint>
 #include <string>
@@ -16,10 +17,7 @@ struct VolumeModel {
     std::string description;   // one line: what the surface is, with its dimensions
 };
 
-// The samples per axis a volume model has unless told (the functions' defaults below, and
-// `homotex models`' without --size): 101 for the shapes (a 100 mm domain at 1 mm), 64 for noise,
-// 160 for the CT-like head (a head's width at 1 mm), 100 along x for the dose.
-inline constexpr int default_shape_size = 101, default_noise_size = 64, default_ct_head_size = 160, default_dose_size = 100;
+// The samples per axis of each volume model unless told (models/defaults.h).
 int default_size(const std::string& name);   // by the names make_volume_model takes
 
 // Signed distance to a sphere of radius 0.3 (n-1) centred in the grid, positive inside; iso 0.
@@ -35,7 +33,7 @@ VolumeModel genus2(int n = default_shape_size);
 VolumeModel dipole(int n = default_shape_size);
 // White noise: independent integers 0..255 from a seeded generator (splitmix64), so any integer
 // iso equals many voxel values. iso: the median, 127.5 rounded down to 127.
-VolumeModel noise(int n = default_noise_size, std::uint64_t seed = 1);
+VolumeModel noise(int n = default_noise_size, std::uint64_t seed = default_seed);
 
 // A CT-like head in Hounsfield units, n^3 at 1 mm (default 160): air -1000, soft tissue 40
 // (scalp, face, neck), a skull of 1200 HU tables around a 500 HU diploe with a frontal sinus, CSF 8,
@@ -43,7 +41,7 @@ VolumeModel noise(int n = default_noise_size, std::uint64_t seed = 1);
 // column of 700 HU whose spinal canal (CSF) runs from the grid's bottom face into the skull; the
 // neck is cut by the grid's bottom face. Partial volume (27 points a voxel) and Gaussian noise of
 // 12 HU (seeded). iso -500: the skin; 300: the bone.
-VolumeModel ct_head(int n = default_ct_head_size, std::uint64_t seed = 1);
+VolumeModel ct_head(int n = default_ct_head_size, std::uint64_t seed = default_seed);
 
 // A radiotherapy-like dose cloud in Gy, cropped by the grid through the surface of interest: a 60 Gy
 // Gaussian (sigma 40, 28, 25 mm) and a 15 Gy boost (sigma 12 mm at (30, -10, 5)), sampled over 198 x
