@@ -95,8 +95,9 @@ public:
     // Line l's rays read in step: every ray's sample t before any ray's sample t + 1, each ray up
     // to and including its first sample where stop(x) holds (all of it if none does). So the rays
     // of a y- or z-face read each plane once, in order, instead of crossing all the planes once a
-    // ray; an x-face's rays run along the rows and are read one after the other. Ray r's sample t
-    // is at(r, t), for t < count[r].
+    // ray (an x-face's too, in step: walking them one after the other along the rows measured
+    // slower, 7.4 s against 6.9 for the 1024^3 head's statistics). Ray r's sample t is at(r, t),
+    // for t < count[r].
     struct Walk {
         std::vector<float> samples;   // sample t of ray r at t * rays + r
         std::vector<int> count;
