@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -263,6 +264,9 @@ Volume read_metaimage(const std::string& path, const ReadOptions& opt)
             throw InputError(path, "MetaImage HeaderSize " + h.at("headersize") + ": not a byte count (or -1 for raw data at the file's end)");
     }
     const std::uint64_t voxels = v.size(), frame_bytes = voxels * type_size(type);
+    // (The frames' bytes counted without wrapping: DimSize's fourth entry is the file's word.)
+    if (frames > (std::numeric_limits<std::uint64_t>::max() >> 1) / frame_bytes)
+        throw InputError(path, "MetaImage DimSize " + h.at("dimsize") + ": more frames than any file holds");
     std::error_code ec;
     const std::uint64_t file_size = std::filesystem::file_size(file, ec);
     if (ec) throw InputError(path, "cannot read " + file + ": " + ec.message());
