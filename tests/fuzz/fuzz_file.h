@@ -62,4 +62,15 @@ inline void read_volume_input(const std::string& name, const std::uint8_t* data,
     expect_input_error_only([&] { read_volume(path, opt); });
 }
 
+// A format with a text header that names its data file (NRRD, MetaImage): the input read as the
+// attached file `attached`, then, after writing the input's last 64 bytes as detached.raw beside
+// it, as the header-only file `detached`, so both layouts are reached.
+inline void read_attached_and_detached(const std::string& attached, const std::string& detached, const std::uint8_t* data, std::size_t size)
+{
+    read_volume_input(attached, data, size);
+    const std::size_t tail = size < 64 ? size : 64;
+    write_input("detached.raw", data + size - tail, tail);
+    read_volume_input(detached, data, size);
+}
+
 }   // namespace homotex::fuzz

@@ -5,10 +5,6 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
-    using namespace homotex;
-    fuzz::read_volume_input("input.nrrd", data, size);
-    const std::size_t tail = size < 64 ? size : 64;
-    fuzz::write_input("detached.raw", data + size - tail, tail);
-    fuzz::read_volume_input("input.nhdr", data, size);
+    homotex::fuzz::read_attached_and_detached("input.nrrd", "input.nhdr", data, size);
     return 0;
 }
