@@ -237,14 +237,13 @@ Volume read_metaimage(const std::string& path, const ReadOptions& opt)
             origin_lps = Vec3(o[0], o[1], o[2]);
             break;
         }
-    const Vec3 to_ras(-1, -1, 1);
     Volume v;
     v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
     v.spacing = spacing;
     v.units = "mm";   // (MetaImage has no units field; ITK's are millimetres)
-    v.axes = to_ras.asDiagonal() * lps;
+    v.axes = lps_to_ras.asDiagonal() * lps;
     for (int a = 0; a < 3; ++a) v.axes.col(a).normalize();
-    v.origin = v.axes.inverse() * to_ras.cwiseProduct(origin_lps);
+    v.origin = v.axes.inverse() * lps_to_ras.cwiseProduct(origin_lps);
     v.format = std::string("MetaImage, ") + (compressed ? "zlib" : "raw") + " data" + (file_is_local(h) ? "" : " in " + h.at("elementdatafile")) +
         (frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(frames) : "");
     v.orientation = "TransformMatrix and Offset in LPS, turned into RAS" +
@@ -329,10 +328,9 @@ void write_metaimage(const std::string& path, const Volume& v, bool compressed)
         z.resize(n);
         data.swap(z);
     }
-    const Vec3 to_ras(-1, -1, 1);
     auto clean = [](double x) { return x == 0 ? 0.0 : x; };   // (no "-0" in the header)
-    const Mat3 lps = (to_ras.asDiagonal() * v.axes).unaryExpr(clean);
-    const Vec3 origin = to_ras.cwiseProduct(v.axes * v.origin).unaryExpr(clean);
+    const Mat3 lps = (detail::lps_to_ras.asDiagonal() * v.axes).unaryExpr(clean);
+    const Vec3 origin = detail::lps_to_ras.cwiseProduct(v.axes * v.origin).unaryExpr(clean);
     std::ostringstream h;
     h.precision(17);
     h << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = " << (std::endian::native == std::endian::big ? "True" : "False")

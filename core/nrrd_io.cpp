@@ -62,7 +62,7 @@ Vec3 space_to_ras(int space)
 {
     switch (space) {
     case nrrdSpaceLeftPosteriorSuperior:
-    case nrrdSpaceScannerXYZ: return Vec3(-1, -1, 1);
+    case nrrdSpaceScannerXYZ: return lps_to_ras;
     case nrrdSpaceLeftAnteriorSuperior:
     case nrrdSpace3DLeftHanded: return Vec3(-1, 1, 1);
     default: return Vec3(1, 1, 1);   // RAS, 3-D right-handed, or no named space

@@ -56,6 +56,9 @@ void write_metaimage(const std::string& path, const Volume& v, bool compressed);
 void write_nrrd(const std::string& path, const Volume& v, bool gzip);
 
 namespace detail {
+// The signs that turn LPS coordinates (DICOM's, ITK's, 3D Slicer's: NRRD's left-posterior-superior
+// space, MetaImage's physical space) into RAS, the project's scanner frame, and back.
+inline const Vec3 lps_to_ras{-1, -1, 1};
 // Checks shared by all readers: dims, spacing, voxel limit, and the memory the volume needs as
 // float (core/memory.h), before data is read.
 void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt);
