@@ -52,6 +52,8 @@ add_library(oiio::oiio UNKNOWN IMPORTED)
 set_target_properties(oiio::oiio PROPERTIES IMPORTED_LOCATION "${OIIO_LIBRARY}"
                       INTERFACE_INCLUDE_DIRECTORIES "${OIIO_INCLUDE_DIR}"
                       INTERFACE_LINK_LIBRARIES "${OIIO_UTIL_LIBRARY}")
+# DICOM through GDCM, linked only by the module core/dicom_gdcm.cpp (core/dicom_module.h says why).
+find_package(GDCM 3.0 REQUIRED)
 # PNG and JPEG, on every command's path: libspng and libjpeg-turbo's TurboJPEG (pkg-config files).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)

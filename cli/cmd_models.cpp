@@ -17,6 +17,31 @@ struct ModelArgs {
     int size = 0;
     std::uint64_t seed = models::default_seed;
 };
+const char* const volume_outputs = "volume models are written as .nii, .nii.gz, .nrrd, .mha, .dcm (one multi-frame DICOM file) or FOLDER/ (a DICOM series)";
+
+bool is_volume_output(const std::string& out)
+{
+    return ends_with_ci(out, ".nrrd") || ends_with_ci(out, ".nii") || ends_with_ci(out, ".nii.gz") || ends_with_ci(out, ".mha") || ends_with_ci(out, ".dcm") ||
+        (!out.empty() && out.back() == '/');
+}
+
+void write_volume(const std::string& out, const Volume& v)
+{
+    if (ends_with_ci(out, ".nrrd")) {
+        write_nrrd(out, v, true);
+    } else if (ends_with_ci(out, ".nii") || ends_with_ci(out, ".nii.gz")) {
+        write_nifti(out, v);
+    } else if (ends_with_ci(out, ".mha")) {
+        write_metaimage(out, v, true);
+    } else if (ends_with_ci(out, ".dcm") || (!out.empty() && out.back() == '/')) {
+        DicomWriteOptions o;
+        o.multiframe = out.back() != '/';
+        write_dicom(out, v, o);
+    } else {
+        throw InputError(out, volume_outputs);
+    }
+}
+
 }   // namespace
 
 void add_models(CLI::App& app)
@@ -25,32 +50,23 @@ void add_models(CLI::App& app)
     CLI::App* sub = app.add_subcommand(
         "models", "Write a generated volume (ball torus genus2 dipole noise ct-head dose teapot-volume) or pattern (checker ramp skin waves)");
     sub->add_option("name", a->name, "ball, torus, genus2, dipole, noise, ct-head, dose, teapot-volume, checker, ramp, skin or waves")->required();
-    sub->add_option("-o,--output", a->out, "Output: .nii/.nii.gz/.nrrd/.mha for volumes, an image (.png, .tif, .exr) for patterns")->required();
+    sub->add_option("-o,--output", a->out,
+                    "Output: .nii/.nii.gz/.nrrd/.mha/.dcm or FOLDER/ (a DICOM series) for volumes, an image (.png, .tif, .exr) for patterns")
+        ->required();
     sub->add_option(
         "--size", a->size,
         "Samples per axis (volumes; default 101, noise 64, ct-head 160, dose 100 along x, teapot-volume 128 along its longest side) or pixels per side (patterns; default 512)");
     sub->add_option("--seed", a->seed, "Seed for noise and skin")->capture_default_str();
     sub->callback([a] {
-        auto write_volume = [&](const Volume& v) {
-            if (ends_with_ci(a->out, ".nrrd"))
-                write_nrrd(a->out, v, true);
-            else if (ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz"))
-                write_nifti(a->out, v);
-            else if (ends_with_ci(a->out, ".mha"))
-                write_metaimage(a->out, v, true);
-            else
-                throw InputError(a->out, "volume models are written as .nii, .nii.gz, .nrrd or .mha");
-        };
         if (a->name == "teapot-volume") {
             const int n = a->size ? a->size : models::default_teapot_volume_size;
             if (n < 16 || n > 1024) throw InputError("--size", "teapot-volume takes 16 to 1024 samples along its longest side, got " + std::to_string(n));
-            if (!(ends_with_ci(a->out, ".nrrd") || ends_with_ci(a->out, ".nii") || ends_with_ci(a->out, ".nii.gz") || ends_with_ci(a->out, ".mha")))
-                throw InputError(a->out, "volume models are written as .nii, .nii.gz, .nrrd or .mha");
+            if (!is_volume_output(a->out)) throw InputError(a->out, volume_outputs);
             check_output_folder(a->out);
             const Stopwatch clock;
             models::DistanceVolumeStats st;
             const Volume v = models::patch_distance_volume(models::utah_teapot(), n, &st);
-            write_volume(v);
+            write_volume(a->out, v);
             std::printf("%s: the Utah teapot (models/teapot.bpt) as signed distance, positive inside; %dx%dx%d samples at %.5g (the patches' units); iso 0\n",
                         a->out.c_str(), v.nx, v.ny, v.nz, st.spacing);
             std::printf(
@@ -65,7 +81,7 @@ void add_models(CLI::App& app)
             const int n = a->size ? a->size : models::default_size(a->name);
             if (n < 8 || n > 1024) throw InputError("--size", "volumes take 8 to 1024 samples per axis, got " + std::to_string(n));
             models::make_volume_model(a->name, n, a->seed, vm);
-            write_volume(vm.volume);
+            write_volume(a->out, vm.volume);
             const Volume& v = vm.volume;
             std::printf("%s: %s; %d x %d x %d samples at %g mm; iso %g\n", a->out.c_str(), vm.description.c_str(), v.nx, v.ny, v.nz, v.spacing.x(), vm.iso);
             return;

@@ -102,7 +102,9 @@ bool SurfacesOption::outer() const
 
 void VolumeInput::add_options(CLI::App* app, CLI::App* options)
 {
-    app->add_option("volume", path, "Volume file: .nii, .nii.gz, .hdr, .nrrd, .nhdr, or raw with --raw-dims")->required();
+    app->add_option("volume", path,
+                    "Volume: .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mha, .mhd, DICOM (a folder, a slice of a series, a multi-frame file), or raw with --raw-dims")
+        ->required();
     CLI::App* o = options ? options : app;
     o->add_option("--raw-dims", raw_dims, "Read VOLUME as headerless raw data with these dims, NX,NY,NZ");
     o->add_option("--raw-type", raw_type, "Raw voxel type: uint8 int8 uint16 int16 uint32 int32 uint64 int64 float32 float64")->capture_default_str();
@@ -110,7 +112,8 @@ void VolumeInput::add_options(CLI::App* app, CLI::App* options)
     o->add_option("--raw-endian", raw_endian, "Raw byte order: little or big")->capture_default_str();
     o->add_option("--raw-header", raw_header, "Raw header bytes to skip")->capture_default_str();
     o->add_option("--max-voxels", max_voxels, "Refuse volumes with more samples than this")->capture_default_str();
-    o->add_option("--frame", frame, "The frame of a 4-D volume (NIfTI dim[4], an NRRD's non-spatial axis) to read, from 0");
+    o->add_option("--frame", frame, "The frame of a 4-D volume (NIfTI dim[4], an NRRD's or MetaImage's fourth axis) to read, from 0");
+    o->add_option("--series", series, "The DICOM series (its Series Instance UID) to read from a folder that holds several");
 }
 
 Volume VolumeInput::read() const
@@ -118,6 +121,7 @@ Volume VolumeInput::read() const
     ReadOptions opt;
     opt.max_voxels = max_voxels;
     opt.frame = frame;
+    opt.series = series;
     RawLayout raw;
     if (!raw_dims.empty()) {
         const auto d = parse_list(raw_dims, 3, "--raw-dims");

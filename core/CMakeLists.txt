@@ -1,5 +1,5 @@
 add_library(homotex_core
-  volume.cpp volume_io.cpp nifti_io.cpp nrrd_io.cpp metaimage_io.cpp file_util.cpp units.cpp mesh_util.cpp
+  volume.cpp volume_io.cpp nifti_io.cpp nrrd_io.cpp metaimage_io.cpp dicom.cpp module.cpp file_util.cpp units.cpp mesh_util.cpp
   bspline.cpp frame.cpp box.cpp surface_box.cpp homotopy.cpp
   camera.cpp image.cpp png.cpp jpeg.cpp pattern.cpp mapping.cpp mapping_lanes.cpp mapping_analysis.cpp smooth.cpp smooth_choice.cpp fill.cpp huge_pages.cpp memory.cpp value_blocks.cpp cavity.cpp bezier.cpp)
 target_include_directories(homotex_core PUBLIC ${PROJECT_SOURCE_DIR})
@@ -12,4 +12,11 @@ add_library(homotex_oiio MODULE image_oiio.cpp)
 target_include_directories(homotex_oiio PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(homotex_oiio PRIVATE oiio::oiio homotex_warnings)
 set_target_properties(homotex_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/homotex
+                      CXX_VISIBILITY_PRESET hidden)
+
+# The DICOM module, loaded by core/dicom.cpp on demand from the same folder.
+add_library(homotex_dicom MODULE dicom_gdcm.cpp)
+target_include_directories(homotex_dicom PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(homotex_dicom PRIVATE gdcmMSFF Eigen3::Eigen homotex_warnings)
+set_target_properties(homotex_dicom PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/homotex
                       CXX_VISIBILITY_PRESET hidden)

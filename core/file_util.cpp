@@ -37,7 +37,9 @@ std::string temp_path_for(const std::string& target)
 
 void check_output_folder(const std::string& target)
 {
-    const std::filesystem::path dir = std::filesystem::path(target).parent_path();
+    std::string t = target;
+    while (t.size() > 1 && t.back() == '/') t.pop_back();   // (a folder to write: its parent must exist)
+    const std::filesystem::path dir = std::filesystem::path(t).parent_path();
     std::error_code ec;
     if (!dir.empty() && !std::filesystem::is_directory(dir, ec)) throw InputError(target, "cannot write: no folder " + dir.string());
 }
@@ -49,13 +51,13 @@ void write_atomically(const std::string& target, const std::function<void(const 
         write(tmp);
     } catch (...) {
         std::error_code ec;
-        std::filesystem::remove(tmp, ec);
+        std::filesystem::remove_all(tmp, ec);   // (a folder too: a DICOM series)
         throw;
     }
     std::error_code ec;
     std::filesystem::rename(tmp, target, ec);
     if (ec) {
-        std::filesystem::remove(tmp, ec);
+        std::filesystem::remove_all(tmp, ec);   // (a folder too: a DICOM series)
         throw InputError(target, "cannot write: " + ec.message());
     }
 }

@@ -5,9 +5,8 @@
 #include "core/image_oiio.h"
 #include "core/jpeg.h"
 #include "core/memory.h"
+#include "core/module.h"
 #include "core/png.h"
-
-#include <dlfcn.h>
 
 #include <cstring>
 #include <filesystem>
@@ -27,33 +26,14 @@ Kind kind_of(const unsigned char* b, std::size_t n)
     return Kind::other;
 }
 
-// The module, loaded once: beside the executable's tree (<bin>/../lib/homotex/, where the build
-// puts it), else wherever the dynamic loader finds it. Throws InputError naming `path` when it
-// cannot be loaded.
+// The module, loaded once (core/module.h). Throws InputError naming `path` when it cannot be
+// loaded.
 const OiioModule& oiio_module(const std::string& path)
 {
     static std::once_flag once;
     static const OiioModule* module = nullptr;
     static std::string why;
-    std::call_once(once, [] {
-        const char* name = "libhomotex_oiio.so";
-        std::error_code ec;
-        const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-        void* h = nullptr;
-        if (!ec) h = ::dlopen((exe.parent_path() / ".." / "lib" / "homotex" / name).c_str(), RTLD_NOW | RTLD_LOCAL);
-        if (!h) h = ::dlopen(name, RTLD_NOW | RTLD_LOCAL);
-        if (!h) {
-            const char* e = ::dlerror();
-            why = e ? one_line(e) : std::string("not found");
-            return;
-        }
-        auto api = reinterpret_cast<const OiioModule* (*)()>(::dlsym(h, "homotex_oiio_api"));
-        if (!api || api()->abi != oiio_module_abi) {
-            why = std::string(name) + " is not this homotex's";
-            return;
-        }
-        module = api();
-    });
+    std::call_once(once, [] { module = static_cast<const OiioModule*>(load_module("libhomotex_oiio.so", "homotex_oiio_api", oiio_module_abi, &why)); });
     if (!module) throw InputError(path, "this image format needs OpenImageIO, whose module did not load: " + why);
     return *module;
 }

@@ -241,9 +241,7 @@ Volume read_metaimage(const std::string& path, const ReadOptions& opt)
     v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
     v.spacing = spacing;
     v.units = "mm";   // (MetaImage has no units field; ITK's are millimetres)
-    v.axes = lps_to_ras.asDiagonal() * lps;
-    for (int a = 0; a < 3; ++a) v.axes.col(a).normalize();
-    v.origin = v.axes.inverse() * lps_to_ras.cwiseProduct(origin_lps);
+    set_lps_geometry(v, lps, origin_lps);
     v.format = std::string("MetaImage, ") + (compressed ? "zlib" : "raw") + " data" + (file_is_local(h) ? "" : " in " + h.at("elementdatafile")) +
         (frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(frames) : "");
     v.orientation = "TransformMatrix and Offset in LPS, turned into RAS" +

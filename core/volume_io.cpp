@@ -121,6 +121,13 @@ std::uint64_t read_samples(Volume& v, VoxelType t, bool swap, double slope, doub
     return got;
 }
 
+void set_lps_geometry(Volume& v, const Mat3& lps_axes, const Vec3& origin_lps)
+{
+    v.axes = (lps_to_ras.asDiagonal() * lps_axes).unaryExpr([](double x) { return x + 0.0; });   // (no -0 from a flipped 0)
+    for (int a = 0; a < 3; ++a) v.axes.col(a).normalize();
+    v.origin = v.axes.inverse() * lps_to_ras.cwiseProduct(origin_lps);
+}
+
 void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt)
 {
     for (int a = 0; a < 3; ++a)
@@ -215,22 +222,32 @@ Volume read_volume(const std::string& path, const ReadOptions& opt)
 {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
-    if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a volume file");
-    {
+    const bool folder = std::filesystem::is_directory(path, ec);
+    if (folder && opt.raw) throw InputError(path, "is a folder, not a raw volume file");
+    if (!folder) {
         std::ifstream probe(path, std::ios::binary);
         if (!probe) throw InputError(path, "cannot open for reading");
     }
+    const bool nifti = ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") || ends_with_ci(path, ".hdr.gz");
+    const bool nrrd = ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr"), metaimage = ends_with_ci(path, ".mha") || ends_with_ci(path, ".mhd");
+    const bool dicom = !opt.raw && (folder || (!nifti && !nrrd && !metaimage && detail::is_dicom_file(path)));
+    if (!opt.series.empty() && !dicom) throw InputError(path, "--series " + opt.series + ": not DICOM (--series chooses a DICOM series)");
     Volume v;
     if (opt.raw) {
         v = detail::read_raw(path, *opt.raw, opt);
-    } else if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") || ends_with_ci(path, ".hdr.gz")) {
+    } else if (dicom) {
+        v = detail::read_dicom(path, opt);
+    } else if (nifti) {
         v = detail::read_nifti(path, opt);
-    } else if (ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr")) {
+    } else if (nrrd) {
         v = detail::read_nrrd(path, opt);
-    } else if (ends_with_ci(path, ".mha") || ends_with_ci(path, ".mhd")) {
+    } else if (metaimage) {
         v = detail::read_metaimage(path, opt);
     } else {
-        throw InputError(path, "unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mha or .mhd; for raw data give --raw-dims and --raw-type)");
+        throw InputError(
+            path,
+            "unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mha, .mhd, or DICOM: a folder, a .dcm file or a file starting with "
+            "DICOM's preamble; for raw data give --raw-dims and --raw-type)");
     }
     detail::check_finite(path, v);
     return v;

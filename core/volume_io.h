@@ -1,6 +1,7 @@
 // Reading and writing volumes: NIfTI-1/2 (.nii, .nii.gz, .hdr/.img) through nifticlib, NRRD
 // (.nrrd, .nhdr; raw and gzip encodings) through teem, MetaImage (.mha, .mhd; raw and zlib data;
-// core/metaimage_io.cpp), and headerless raw files.
+// core/metaimage_io.cpp), DICOM (a folder of slices, one slice standing for its series, or a
+// multi-frame file) through GDCM (core/dicom_module.h), and headerless raw files.
 //
 // Every reader either returns a complete, valid Volume or throws InputError with one line
 // "PATH: problem". Valid means: 3-D, every spacing finite and > 0, at most max_voxels samples, and
@@ -35,6 +36,9 @@ struct ReadOptions {
     // axis. A 4-D file of more than one frame without it is refused, naming how many it has; a
     // 3-D file has the one frame 0.
     std::optional<std::uint64_t> frame;
+    // DICOM: the Series Instance UID to read from a folder of several series (empty: the folder's
+    // only series; several without it are refused, listed).
+    std::string series;
 };
 
 Volume read_volume(const std::string& path, const ReadOptions& opt = {});
@@ -51,6 +55,22 @@ void write_nifti(const std::string& path, const Volume& v);
 // TransformMatrix and Offset in LPS as ITK writes them. Same atomic-rename rule.
 void write_metaimage(const std::string& path, const Volume& v, bool compressed);
 
+// How write_dicom writes: a folder of one file a slice (IM00001.dcm ...), CT or MR Image Storage,
+// or one Enhanced CT or MR multi-frame file; the pixels raw (Explicit VR Little Endian) or
+// losslessly compressed ("rle", "jpeg-lossless", "jpeg-ls", "jpeg2000"). An empty series UID is
+// made from the volume's content (the same volume, the same files).
+struct DicomWriteOptions {
+    bool multiframe = false;
+    std::string transfer_syntax = "raw";
+    std::string series_uid, modality = "CT", description = "homotex";
+};
+
+// Writes `v` as DICOM, int16 samples: whole numbers in int16's range as they are (Rescale Slope 1,
+// Intercept 0), other values spread over the 65536 steps with a rescale (rounded to a step). The
+// geometry in DICOM's LPS. `path` is the folder (which must not exist) or, multi-frame, the file.
+// Same atomic-rename rule (the folder appears complete or not at all).
+void write_dicom(const std::string& path, const Volume& v, const DicomWriteOptions& o = {});
+
 // Writes a float NRRD (.nrrd), raw or gzip encoded, with space origin and directions. Used by tests
 // and by users converting data; same atomic-rename rule.
 void write_nrrd(const std::string& path, const Volume& v, bool gzip);
@@ -65,11 +85,17 @@ void check_header(const std::string& path, const std::int64_t dims[3], const Vec
 // The frame to read of a file with `frames` frames (opt.frame, or 0 for a file of one); refuses
 // a missing or out-of-range --frame, naming how many frames there are.
 std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const ReadOptions& opt);
+// The volume's axes and origin from a grid's axes (columns, any length) and origin in LPS.
+void set_lps_geometry(Volume& v, const Mat3& lps_axes, const Vec3& origin_lps);
+// A DICOM file by its name (.dcm, .dicom, .ima) or its Part 10 preamble ("DICM" at byte 128).
+bool is_dicom_file(const std::string& path);
 // Throws if any sample is NaN or Inf, naming the count and the first voxel.
 void check_finite(const std::string& path, const Volume& v);
 Volume read_nifti(const std::string& path, const ReadOptions& opt);
 Volume read_nrrd(const std::string& path, const ReadOptions& opt);
 Volume read_metaimage(const std::string& path, const ReadOptions& opt);
+// `path`: a folder, a slice or a multi-frame file.
+Volume read_dicom(const std::string& path, const ReadOptions& opt);
 Volume read_raw(const std::string& path, const RawLayout& layout, const ReadOptions& opt);
 // Converts n samples of type t (native byte order) to float with y = slope * x + inter.
 void convert_samples(const void* src, VoxelType t, std::size_t n, double slope, double inter, float* dst);

@@ -147,7 +147,7 @@ TEST_CASE("info on the MRI head", "[cli][mri]")
           std::string::npos);   // the skin (models/README.md)
 }
 
-TEST_CASE("the MRI head as NIfTI, as NRRD in RAS and in LPS, and as MetaImage bakes to the same asset", "[cli][mri][slow]")
+TEST_CASE("the MRI head as NIfTI, as a DICOM series, as NRRD in RAS and in LPS, and as MetaImage bakes to the same asset", "[cli][mri][slow]")
 {
     const std::string head = std::string(HOMOTEX_MRI_DIR) + "/ch2.nii.gz";
     if (!std::filesystem::exists(head)) FAIL("mricron-data is not installed (scripts/setup installs it)");
@@ -156,6 +156,10 @@ TEST_CASE("the MRI head as NIfTI, as NRRD in RAS and in LPS, and as MetaImage ba
     write_nifti(dir.file("head.nii.gz"), v);
     write_nrrd(dir.file("head_ras.nrrd"), v, true);
     write_metaimage(dir.file("head.mha"), v, true);
+    DicomWriteOptions dicom;
+    dicom.modality = "MR";
+    dicom.transfer_syntax = "jpeg-ls";
+    write_dicom(dir.file("head_dicom"), v, dicom);
     // LPS, as 3D Slicer writes it: the directions and the origin with x and y negated.
     {
         std::ofstream raw(dir.file("head_lps.raw"), std::ios::binary);
@@ -175,7 +179,7 @@ TEST_CASE("the MRI head as NIfTI, as NRRD in RAS and in LPS, and as MetaImage ba
     }
     REQUIRE(run_homotex("models skin --size 256 -o '" + dir.file("skin.png") + "'").exit_code == 0);
     std::vector<GltfScene> assets;
-    for (const char* name : {"head.nii.gz", "head_ras.nrrd", "head_lps.nhdr", "head.mha"}) {
+    for (const char* name : {"head.nii.gz", "head_dicom", "head_ras.nrrd", "head_lps.nhdr", "head.mha"}) {
         INFO(name);
         const std::string out = dir.file(std::string(name) + ".glb");
         const auto r = run_homotex("bake '" + dir.file(name) + "' --pattern '" + dir.file("skin.png") +
@@ -210,6 +214,8 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
     {
         std::ofstream(junk) << "not an image";
         std::ofstream(dir.file("junk.nii")) << "not a volume";
+        std::filesystem::create_directories(dir.file("no_dicom"));
+        std::ofstream(dir.file("no_dicom/readme.txt")) << "not DICOM";
     }
     {
         // dim[0] = 9 (byte 40): nifticlib prints "** ERROR: ... bad dim[0]" itself; the user sees one line.
@@ -223,6 +229,8 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
         {"info '" + dir.file("nope.nii") + "'", "", dir.file("nope.nii") + ": no such file"},
         {"info '" + dir.file("dim9.nii") + "'", "", dir.file("dim9.nii") + ": not a readable NIfTI file (bad or truncated header)"},
         {"info '" + dir.file("junk.nii") + "'", "", dir.file("junk.nii") + ": truncated: 12 bytes"},
+        {"info '" + dir.file("no_dicom") + "'", "", dir.file("no_dicom") + ": no DICOM image files in this folder or below it (1 file looked at)"},
+        {"info '" + ball + "' --series 1.2.3", "", ball + ": --series 1.2.3: not DICOM"},
         {"info '" + ball + "' --raw-dims 2,2", "", "--raw-dims: expected 3 numbers"},
         {"info '" + ball + "' --raw-dims 40,40,40", "", ball + ": truncated: "},
         {"info '" + ball + "' --raw-dims 30,30,30", "", ball + ": size mismatch: "},
