@@ -54,6 +54,13 @@ set_target_properties(oiio::oiio PROPERTIES IMPORTED_LOCATION "${OIIO_LIBRARY}"
                       INTERFACE_LINK_LIBRARIES "${OIIO_UTIL_LIBRARY}")
 # DICOM through GDCM, linked only by the module core/dicom_gdcm.cpp (core/dicom_module.h says why).
 find_package(GDCM 3.0 REQUIRED)
+# OpenVDB, linked only by the module core/vdb_openvdb.cpp (core/vdb_module.h says why). Found by
+# hand: Debian's FindOpenVDB.cmake brings its own FindTBB, which the project's TBBConfig supersedes.
+find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h REQUIRED)
+find_library(OPENVDB_LIBRARY openvdb REQUIRED)
+add_library(openvdb::openvdb UNKNOWN IMPORTED)
+set_target_properties(openvdb::openvdb PROPERTIES IMPORTED_LOCATION "${OPENVDB_LIBRARY}"
+                      INTERFACE_INCLUDE_DIRECTORIES "${OPENVDB_INCLUDE_DIR}" INTERFACE_LINK_LIBRARIES TBB::tbb)
 # PNG and JPEG, on every command's path: libspng and libjpeg-turbo's TurboJPEG (pkg-config files).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)

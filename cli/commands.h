@@ -24,10 +24,10 @@ struct VolumeInput {
     std::uint64_t raw_header = 0;
     std::uint64_t max_voxels = std::uint64_t(1) << 30;
     std::optional<std::uint64_t> frame;
-    std::string series;
+    std::string series, grid;
 
     // The positional VOLUME into app, the reading options (raw layout, --max-voxels, --frame,
-    // --series)
+    // --series, --grid)
     // into `options` (an option group of app's; app itself when none is given).
     void add_options(CLI::App* app, CLI::App* options = nullptr);
     Volume read() const;

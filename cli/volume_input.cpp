@@ -102,8 +102,9 @@ bool SurfacesOption::outer() const
 
 void VolumeInput::add_options(CLI::App* app, CLI::App* options)
 {
-    app->add_option("volume", path,
-                    "Volume: .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mha, .mhd, DICOM (a folder, a slice of a series, a multi-frame file), or raw with --raw-dims")
+    app->add_option(
+           "volume", path,
+           "Volume: .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mha, .mhd, .vdb, DICOM (a folder, a slice of a series, a multi-frame file), or raw with --raw-dims")
         ->required();
     CLI::App* o = options ? options : app;
     o->add_option("--raw-dims", raw_dims, "Read VOLUME as headerless raw data with these dims, NX,NY,NZ");
@@ -114,6 +115,7 @@ void VolumeInput::add_options(CLI::App* app, CLI::App* options)
     o->add_option("--max-voxels", max_voxels, "Refuse volumes with more samples than this")->capture_default_str();
     o->add_option("--frame", frame, "The frame of a 4-D volume (NIfTI dim[4], an NRRD's or MetaImage's fourth axis) to read, from 0");
     o->add_option("--series", series, "The DICOM series (its Series Instance UID) to read from a folder that holds several");
+    o->add_option("--grid", grid, "The grid (by name) to read from an OpenVDB file that holds several");
 }
 
 Volume VolumeInput::read() const
@@ -122,6 +124,7 @@ Volume VolumeInput::read() const
     opt.max_voxels = max_voxels;
     opt.frame = frame;
     opt.series = series;
+    opt.grid = grid;
     RawLayout raw;
     if (!raw_dims.empty()) {
         const auto d = parse_list(raw_dims, 3, "--raw-dims");

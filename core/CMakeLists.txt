@@ -1,5 +1,5 @@
 add_library(homotex_core
-  volume.cpp volume_io.cpp nifti_io.cpp nrrd_io.cpp metaimage_io.cpp dicom.cpp module.cpp file_util.cpp units.cpp mesh_util.cpp
+  volume.cpp volume_io.cpp nifti_io.cpp nrrd_io.cpp metaimage_io.cpp dicom.cpp vdb.cpp module.cpp file_util.cpp units.cpp mesh_util.cpp
   bspline.cpp frame.cpp box.cpp surface_box.cpp homotopy.cpp
   camera.cpp image.cpp png.cpp jpeg.cpp pattern.cpp mapping.cpp mapping_lanes.cpp mapping_analysis.cpp smooth.cpp smooth_choice.cpp fill.cpp huge_pages.cpp memory.cpp value_blocks.cpp cavity.cpp bezier.cpp)
 target_include_directories(homotex_core PUBLIC ${PROJECT_SOURCE_DIR})
@@ -20,3 +20,10 @@ target_include_directories(homotex_dicom PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(homotex_dicom PRIVATE gdcmMSFF Eigen3::Eigen homotex_warnings)
 set_target_properties(homotex_dicom PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/homotex
                       CXX_VISIBILITY_PRESET hidden)
+
+# The OpenVDB module, loaded by core/vdb.cpp on demand from the same folder.
+add_library(homotex_vdb MODULE vdb_openvdb.cpp)
+target_include_directories(homotex_vdb PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(homotex_vdb PRIVATE openvdb::openvdb homotex_warnings)
+# (Default visibility: OpenVDB's header templates hidden in the module crash openvdb::initialize().)
+set_target_properties(homotex_vdb PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/homotex)

@@ -282,6 +282,7 @@ std::uint64_t working_copies_bytes(const Volume& v, bool outer, int pad, int smo
 const char* describe(IsoRule r)
 {
     switch (r) {
+    case IsoRule::level_set: return "the file's level set: its zero";
     case IsoRule::label_boundary: return "a label map: the boundary between the background and all labels";
     case IsoRule::outer_edge: return "the sharpest edge between background and object: the outer surface";
     case IsoRule::zero_level: return "no edge between background and object: a smooth field's zero level";
@@ -333,7 +334,10 @@ VolumeStats volume_stats(const Volume& v, const std::vector<double>& percents)
     // Otsu's split to it: the tissue level is then Otsu's split of the other values.
     const bool flat_background = double(at_min) > 0.2 * double(v.data.size());
     const float tissue = flat_background ? otsu_threshold(v.data, s.min, s.max, s.min) : s.otsu;
-    if (const auto labels = label_background(v, s.min, at_min)) {
+    if (v.level_set && s.min < 0 && s.max > 0) {
+        s.suggested_iso = 0;
+        s.suggested_by = IsoRule::level_set;
+    } else if (const auto labels = label_background(v, s.min, at_min)) {
         s.suggested_iso = 0.5f * (labels->first + labels->second);
         s.suggested_by = IsoRule::label_boundary;
     } else if (const std::optional<float> edge = outer_surface_iso(v, tissue)) {

@@ -32,6 +32,9 @@ struct Volume {
     // where `axes` and `origin` came from ("sform (scanner)", "space left-posterior-superior,
     // turned into RAS", "none: the spacing alone", ...). Empty for a volume made in memory.
     std::string format, orientation;
+    // The file says the samples are a signed distance to the surface, positive inside (an OpenVDB
+    // level set, negated on reading): the surface is their zero, whatever the values' histogram.
+    bool level_set = false;
 
     std::size_t size() const { return std::size_t(nx) * std::size_t(ny) * std::size_t(nz); }
     std::size_t index(int i, int j, int k) const { return std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * std::size_t(k)); }
@@ -155,7 +158,7 @@ private:
 // none), and `smoothed` smoothed copies.
 std::uint64_t working_copies_bytes(const Volume& v, bool outer, int pad, int smoothed);
 
-enum class IsoRule { label_boundary, outer_edge, zero_level, otsu };
+enum class IsoRule { level_set, label_boundary, outer_edge, zero_level, otsu };
 // The rule in words, for `info` and the commands that default to its suggestion.
 const char* describe(IsoRule r);
 
@@ -166,6 +169,7 @@ struct VolumeStats {
     std::vector<std::pair<double, float>> percentiles;   // (percent, value), percent in [0,100]
     float otsu = 0;   // Otsu's threshold over a 1024-bin histogram
     // Suggested iso for the outer surface (suggested_by says which rule gave it):
+    // - level_set: 0, for a volume read as a level set (Volume::level_set) that straddles it;
     // - label_boundary: a label map (whole numbers, the smallest value a background of at least a
     //   fifth of the samples, at least two other values, and at least 80% of the neighbouring pairs
     //   of labelled samples along x equal: piecewise constant), midway between the background and

@@ -230,8 +230,10 @@ Volume read_volume(const std::string& path, const ReadOptions& opt)
     }
     const bool nifti = ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") || ends_with_ci(path, ".hdr.gz");
     const bool nrrd = ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr"), metaimage = ends_with_ci(path, ".mha") || ends_with_ci(path, ".mhd");
-    const bool dicom = !opt.raw && (folder || (!nifti && !nrrd && !metaimage && detail::is_dicom_file(path)));
+    const bool vdb = !opt.raw && !folder && ends_with_ci(path, ".vdb");
+    const bool dicom = !opt.raw && (folder || (!nifti && !nrrd && !metaimage && !vdb && detail::is_dicom_file(path)));
     if (!opt.series.empty() && !dicom) throw InputError(path, "--series " + opt.series + ": not DICOM (--series chooses a DICOM series)");
+    if (!opt.grid.empty() && !vdb) throw InputError(path, "--grid " + opt.grid + ": not an OpenVDB file (--grid chooses a grid of a .vdb)");
     Volume v;
     if (opt.raw) {
         v = detail::read_raw(path, *opt.raw, opt);
@@ -243,10 +245,12 @@ Volume read_volume(const std::string& path, const ReadOptions& opt)
         v = detail::read_nrrd(path, opt);
     } else if (metaimage) {
         v = detail::read_metaimage(path, opt);
+    } else if (vdb) {
+        v = detail::read_vdb(path, opt);
     } else {
         throw InputError(
             path,
-            "unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mha, .mhd, or DICOM: a folder, a .dcm file or a file starting with "
+            "unknown volume format (expected .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mha, .mhd, .vdb, or DICOM: a folder, a .dcm file or a file starting with "
             "DICOM's preamble; for raw data give --raw-dims and --raw-type)");
     }
     detail::check_finite(path, v);

@@ -1,7 +1,8 @@
 // Reading and writing volumes: NIfTI-1/2 (.nii, .nii.gz, .hdr/.img) through nifticlib, NRRD
 // (.nrrd, .nhdr; raw and gzip encodings) through teem, MetaImage (.mha, .mhd; raw and zlib data;
 // core/metaimage_io.cpp), DICOM (a folder of slices, one slice standing for its series, or a
-// multi-frame file) through GDCM (core/dicom_module.h), and headerless raw files.
+// multi-frame file) through GDCM (core/dicom_module.h), OpenVDB (.vdb: one float or double grid,
+// densified; core/vdb_module.h), and headerless raw files.
 //
 // Every reader either returns a complete, valid Volume or throws InputError with one line
 // "PATH: problem". Valid means: 3-D, every spacing finite and > 0, at most max_voxels samples, and
@@ -39,6 +40,8 @@ struct ReadOptions {
     // DICOM: the Series Instance UID to read from a folder of several series (empty: the folder's
     // only series; several without it are refused, listed).
     std::string series;
+    // OpenVDB: the grid to read by name (empty: the file's only float or double grid).
+    std::string grid;
 };
 
 Volume read_volume(const std::string& path, const ReadOptions& opt = {});
@@ -96,6 +99,8 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt);
 Volume read_metaimage(const std::string& path, const ReadOptions& opt);
 // `path`: a folder, a slice or a multi-frame file.
 Volume read_dicom(const std::string& path, const ReadOptions& opt);
+// A level set's values negated (inside positive), its format saying so.
+Volume read_vdb(const std::string& path, const ReadOptions& opt);
 Volume read_raw(const std::string& path, const RawLayout& layout, const ReadOptions& opt);
 // Converts n samples of type t (native byte order) to float with y = slope * x + inter.
 void convert_samples(const void* src, VoxelType t, std::size_t n, double slope, double inter, float* dst);

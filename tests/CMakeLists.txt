@@ -13,13 +13,13 @@ include(Catch)
 
 add_executable(homotex_tests
   test_main.cpp test_bspline.cpp test_frame_box.cpp test_homotopy.cpp test_pattern.cpp
-  test_mapping.cpp test_volume_io.cpp test_dicom.cpp test_cli.cpp test_util.cpp test_extract.cpp test_export.cpp test_bake.cpp test_render.cpp test_cavity.cpp test_bezier.cpp test_patches.cpp test_lanes.cpp test_image_io.cpp consistency.cpp)
+  test_mapping.cpp test_volume_io.cpp test_dicom.cpp test_vdb.cpp test_cli.cpp test_util.cpp test_extract.cpp test_export.cpp test_bake.cpp test_render.cpp test_cavity.cpp test_bezier.cpp test_patches.cpp test_lanes.cpp test_image_io.cpp consistency.cpp)
 target_link_libraries(homotex_tests PRIVATE homotex_core homotex_extract homotex_bake homotex_export homotex_render homotex_models TBB::tbb TinyGLTF::TinyGLTF Catch2::Catch2 nlohmann_json::nlohmann_json
-                      nifti::nifti2 PkgConfig::SPNG ZLIB::ZLIB ${CMAKE_DL_LIBS} homotex_warnings)
+                      nifti::nifti2 openvdb::openvdb PkgConfig::SPNG ZLIB::ZLIB ${CMAKE_DL_LIBS} homotex_warnings)
 target_compile_definitions(homotex_tests PRIVATE
   HOMOTEX_EXE="$<TARGET_FILE:homotex>"
   HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}"
   HOMOTEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMOTEX_NODE="${HOMOTEX_NODE_PATH}")
-add_dependencies(homotex_tests homotex homotex_oiio homotex_dicom)
+add_dependencies(homotex_tests homotex homotex_oiio homotex_dicom homotex_vdb)
 catch_discover_tests(homotex_tests)
