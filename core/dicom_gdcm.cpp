@@ -174,6 +174,56 @@ struct Ordered {
     DicomGeometry geometry;
 };
 
+// The signed step between neighbouring slices along `normal`, from their positions (in the order
+// they will be stacked; `names` name them in messages, `what` names the series): refused, as
+// Failure naming `where`, when two share a position, when a gap is more than 1% (plus 1 um) off
+// the median gap or runs the other way, or when the positions drift sideways off the normal (a
+// gantry tilt). 1 for a single slice.
+double checked_step(const std::vector<V3>& positions, const std::vector<std::string>& names, const V3& normal, const std::string& where,
+                    const std::string& what)
+{
+    const std::size_t n = positions.size();
+    if (n < 2) return 1;
+    std::vector<double> along(n), gaps(n - 1);
+    for (std::size_t k = 0; k < n; ++k) along[k] = dot(positions[k], normal);
+    for (std::size_t k = 0; k + 1 < n; ++k) gaps[k] = along[k + 1] - along[k];
+    const double extent = along[n - 1] - along[0], same = 1e-6 * std::max(1.0, std::abs(extent));
+    // Repeated positions first (several volumes in one series), then the gaps against their
+    // median: the odd one out is named.
+    for (std::size_t k = 0; k + 1 < n; ++k)
+        if (std::abs(gaps[k]) < same) {
+            std::size_t count = 0;
+            for (const double x : along) count += std::abs(x - along[k]) < same;
+            std::ostringstream m;
+            m << what << ": " << count << " slices share the position " << along[k]
+              << " mm along the normal (several acquisitions, echoes or time points in one series): homotex reads one volume";
+            throw Failure{where, m.str()};
+        }
+    std::vector<double> sorted = gaps;
+    std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    const double tolerance = 1e-3 + 0.01 * std::abs(median);   // positions are decimal strings, rounded by their writer
+    for (std::size_t k = 0; k + 1 < n; ++k)
+        if (std::abs(gaps[k] - median) > tolerance) {
+            std::ostringstream m;
+            m << "irregular slice spacing: " << std::abs(gaps[k]) << " mm " << (gaps[k] * median < 0 ? "backwards " : "") << "between " << names[k] << " and "
+              << names[k + 1] << ", " << std::abs(median) << " mm between most of its " << n
+              << " slices (a missing slice?); homotex reads evenly spaced slices";
+            throw Failure{where, m.str()};
+        }
+    // The positions must advance along the normal: a sideways drift is a gantry tilt.
+    const V3 d{positions[n - 1][0] - positions[0][0], positions[n - 1][1] - positions[0][1], positions[n - 1][2] - positions[0][2]};
+    const double length = std::sqrt(dot(d, d)), off = std::sqrt(std::max(0.0, length * length - extent * extent));
+    if (off > 1e-3 + 1e-3 * length) {
+        std::ostringstream m;
+        m << "the slices' positions move " << off << " mm sideways over " << std::abs(extent) << " mm along their normal (a gantry tilt of " << std::fixed
+          << std::setprecision(1) << std::atan2(off, std::abs(extent)) * 180 / M_PI
+          << " degrees): homotex reads untilted series; resample it first (e.g. 3D Slicer's Resample Scalar Volume)";
+        throw Failure{where, m.str()};
+    }
+    return extent / double(n - 1);
+}
+
 Ordered order_slices(const std::string& folder, const Series& s, const gdcm::Scanner& scan)
 {
     struct Slice {
@@ -206,49 +256,11 @@ Ordered order_slices(const std::string& folder, const Series& s, const gdcm::Sca
     for (Slice& sl : slices) sl.along = dot(sl.position, normal);
     std::sort(slices.begin(), slices.end(), [](const Slice& a, const Slice& b) { return a.along < b.along || (a.along == b.along && a.file < b.file); });
 
+    std::vector<V3> positions;
+    std::vector<std::string> names;
+    for (const Slice& sl : slices) positions.push_back(sl.position), names.push_back(std::filesystem::path(sl.file).filename().string());
+    const double step = checked_step(positions, names, normal, folder, "series " + describe(trimmed(scan.GetValue(s.files[0].c_str(), series_uid_tag)), s));
     const std::size_t n = slices.size();
-    double step = 1;
-    if (n >= 2) {
-        // Repeated positions first (several volumes in one series), then the gaps against their
-        // median: the odd one out is named.
-        std::vector<double> gaps;
-        for (std::size_t k = 0; k + 1 < n; ++k) gaps.push_back(slices[k + 1].along - slices[k].along);
-        const double extent = slices[n - 1].along - slices[0].along, same = 1e-6 * std::max(1.0, extent);
-        for (std::size_t k = 0; k + 1 < n; ++k)
-            if (gaps[k] < same) {
-                std::size_t count = 0;
-                for (const Slice& sl : slices) count += std::abs(sl.along - slices[k].along) < same;
-                std::ostringstream m;
-                m << "series " << describe(trimmed(scan.GetValue(s.files[0].c_str(), series_uid_tag)), s) << ": " << count << " slices share the position "
-                  << slices[k].along << " mm along the normal (several acquisitions, echoes or time points in one series): homotex reads one volume";
-                throw Failure{folder, m.str()};
-            }
-        std::vector<double> sorted = gaps;
-        std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
-        const double median = sorted[sorted.size() / 2];
-        const double tolerance = 1e-3 + 0.01 * median;   // positions are decimal strings, rounded by their writer
-        for (std::size_t k = 0; k + 1 < n; ++k)
-            if (std::abs(gaps[k] - median) > tolerance) {
-                std::ostringstream m;
-                m << "irregular slice spacing: " << gaps[k] << " mm between " << std::filesystem::path(slices[k].file).filename().string() << " and "
-                  << std::filesystem::path(slices[k + 1].file).filename().string() << ", " << median << " mm between most of its " << n
-                  << " slices (a missing slice?); homotex reads evenly spaced slices";
-                throw Failure{folder, m.str()};
-            }
-        step = extent / double(n - 1);
-        // The positions must advance along the normal: a sideways drift is a gantry tilt.
-        V3 d{slices[n - 1].position[0] - slices[0].position[0], slices[n - 1].position[1] - slices[0].position[1],
-             slices[n - 1].position[2] - slices[0].position[2]};
-        const double along = dot(d, normal), length = std::sqrt(dot(d, d));
-        const double off = std::sqrt(std::max(0.0, length * length - along * along));
-        if (off > 1e-3 + 1e-3 * length) {
-            std::ostringstream m;
-            m << "the slices' positions move " << off << " mm sideways over " << along << " mm along their normal (a gantry tilt of " << std::fixed
-              << std::setprecision(1) << std::atan2(off, along) * 180 / M_PI
-              << " degrees): homotex reads untilted series; resample it first (e.g. 3D Slicer's Resample Scalar Volume)";
-            throw Failure{folder, m.str()};
-        }
-    }
     Ordered o;
     for (const Slice& sl : slices) o.files.push_back(sl.file);
     DicomGeometry& g = o.geometry;
@@ -256,6 +268,31 @@ Ordered order_slices(const std::string& folder, const Series& s, const gdcm::Sca
     g.spacing[2] = step;
     for (int r = 0; r < 3; ++r) g.axes[r] = row[r], g.axes[3 + r] = col[r], g.axes[6 + r] = normal[r], g.origin[r] = slices[0].position[r];
     return o;
+}
+
+// The Image Position Patient of every frame of an enhanced multi-frame file (Per-frame Functional
+// Groups, Plane Position), in frame order; empty when any is missing.
+std::vector<V3> frame_positions(const gdcm::DataSet& ds)
+{
+    const gdcm::Tag per_frame(0x5200, 0x9230), plane_position(0x0020, 0x9113);
+    if (!ds.FindDataElement(per_frame)) return {};
+    const gdcm::SmartPointer<gdcm::SequenceOfItems> frames = ds.GetDataElement(per_frame).GetValueAsSQ();
+    if (!frames) return {};
+    std::vector<V3> out;
+    for (gdcm::SequenceOfItems::SizeType i = 1; i <= frames->GetNumberOfItems(); ++i) {
+        const gdcm::DataSet& item = frames->GetItem(i).GetNestedDataSet();
+        if (!item.FindDataElement(plane_position)) return {};
+        const gdcm::SmartPointer<gdcm::SequenceOfItems> plane = item.GetDataElement(plane_position).GetValueAsSQ();
+        if (!plane || plane->GetNumberOfItems() < 1) return {};
+        const gdcm::DataSet& p = plane->GetItem(1).GetNestedDataSet();
+        if (!p.FindDataElement(position_tag)) return {};
+        gdcm::Attribute<0x0020, 0x0032> ipp;
+        ipp.SetFromDataElement(p.GetDataElement(position_tag));
+        const V3 x{ipp.GetValue(0), ipp.GetValue(1), ipp.GetValue(2)};
+        if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(x[2])) return {};
+        out.push_back(x);
+    }
+    return out;
 }
 
 // The scan of `files` for the tags that group and order them; the files that are DICOM with a
@@ -351,8 +388,24 @@ void read_dicom(const std::string& path, const std::string& wanted, const DicomS
         for (int a = 0; a < 3; ++a) g.spacing[a] = im.GetSpacing(a), g.origin[a] = im.GetOrigin(a);
         const double* dc = im.GetDirectionCosines();
         const V3 row{dc[0], dc[1], dc[2]}, col{dc[3], dc[4], dc[5]}, normal = cross(row, col);
-        for (int r = 0; r < 3; ++r) g.axes[r] = row[r], g.axes[3 + r] = col[r], g.axes[6 + r] = normal[r];
-        g.orientation = "Image Orientation and Position Patient of the frames (LPS), turned into RAS; spacing between slices from the file";
+        V3 k_axis = normal;
+        // The frames' own positions (Enhanced CT, MR ...: Plane Position in the per-frame
+        // functional groups), checked as a series' slices are, give the step and its direction;
+        // else the spacing GDCM reads (Spacing Between Slices).
+        const std::vector<V3> positions = frame_positions(first.reader.GetFile().GetDataSet());
+        if (positions.size() == std::size_t(g.dims[2]) && g.dims[2] > 1) {
+            std::vector<std::string> names;
+            for (std::size_t k = 0; k < positions.size(); ++k) names.push_back("frame " + std::to_string(k + 1));
+            const double step = checked_step(positions, names, normal, s.files[0], "the file");
+            g.spacing[2] = std::abs(step);
+            if (step < 0)
+                for (double& x : k_axis) x = -x;
+            for (int a = 0; a < 3; ++a) g.origin[a] = positions[0][a];
+            g.orientation = "Image Orientation Patient and the frames' Plane Positions (LPS), turned into RAS";
+        } else {
+            g.orientation = "Image Orientation and Position Patient (LPS), turned into RAS; the spacing between frames from the file";
+        }
+        for (int r = 0; r < 3; ++r) g.axes[r] = row[r], g.axes[3 + r] = col[r], g.axes[6 + r] = k_axis[r];
     } else {
         o = order_slices(where, s, *scan);
         decode(o.files[0], first, nullptr);
@@ -458,7 +511,26 @@ void write_file(const std::string& file, const DicomOutput& out, std::int64_t fi
 void write_dicom(const std::string& path, const DicomOutput& out)
 {
     if (out.series_uid.empty() || out.series_uid.size() > 60) throw Failure{path, "a DICOM series UID of 1 to 60 characters is needed"};
-    if (out.multiframe) return write_file(path, out, 0, out.geometry.dims[2], out.series_uid + ".3", 1);
+    if (out.multiframe) {
+        // GDCM places frame k at origin + k * spacing * (row x column): a grid whose third axis
+        // runs the other way is written from its last slice, and a sheared one cannot be.
+        const DicomGeometry& g = out.geometry;
+        const V3 row{g.axes[0], g.axes[1], g.axes[2]}, col{g.axes[3], g.axes[4], g.axes[5]}, k_axis{g.axes[6], g.axes[7], g.axes[8]};
+        const double c = dot(cross(row, col), k_axis);
+        if (std::abs(c) < 1 - 1e-9)
+            throw Failure{path, "a multi-frame DICOM file holds frames along their normal; this grid's slices are sheared (write a series)"};
+        if (c > 0) return write_file(path, out, 0, g.dims[2], out.series_uid + ".3", 1);
+        DicomOutput flipped = out;
+        const std::size_t plane = std::size_t(g.dims[0]) * std::size_t(g.dims[1]), n = std::size_t(g.dims[2]);
+        std::vector<std::int16_t> samples(plane * n);
+        for (std::size_t k = 0; k < n; ++k) std::copy_n(out.samples + plane * (n - 1 - k), plane, samples.begin() + std::ptrdiff_t(plane * k));
+        flipped.samples = samples.data();
+        for (int r = 0; r < 3; ++r) {
+            flipped.geometry.origin[r] = g.origin[r] + double(n - 1) * g.spacing[2] * k_axis[r];
+            flipped.geometry.axes[6 + r] = -k_axis[r];
+        }
+        return write_file(path, flipped, 0, g.dims[2], out.series_uid + ".3", 1);
+    }
     std::error_code ec;
     std::filesystem::create_directories(path, ec);
     if (ec) throw Failure{path, "cannot create the folder: " + ec.message()};

@@ -96,6 +96,33 @@ TEST_CASE("DICOM: a series and a multi-frame file, raw and in every lossless tra
     CHECK(m.format.find("DICOM multi-frame file, series 2.25.") == 0);
     CHECK(m.format.find("(MR, 'one file', 1 file)") != std::string::npos);
 
+    CHECK(m.orientation == "Image Orientation Patient and the frames' Plane Positions (LPS), turned into RAS");
+
+    // A grid whose third axis runs against row x column: DICOM's slices step along the normal, so
+    // it comes back with k reversed, every sample at its place.
+    Volume left = v;
+    left.axes.col(2) = -left.axes.col(2);
+    write_dicom(dir.file("left"), left);
+    write_dicom(dir.file("left.dcm"), left, multi);
+    for (const char* name : {"left", "left.dcm"}) {
+        INFO(name);
+        const Volume r = read_volume(dir.file(name));
+        REQUIRE(r.nz == v.nz);
+        CHECK((r.axes.col(2) + left.axes.col(2)).norm() < 1e-9);
+        double far = 0;
+        for (int k = 0; k < v.nz; ++k)
+            for (int j = 0; j < v.ny; j += 3)
+                for (int i = 0; i < v.nx; i += 3) {
+                    REQUIRE(r.at(i, j, k) == left.at(i, j, v.nz - 1 - k));
+                    far = std::max(far, (r.axes * r.position(i, j, k) - left.axes * left.position(i, j, v.nz - 1 - k)).norm());
+                }
+        CHECK(far < 1e-9);
+    }
+    Volume sheared = v;
+    sheared.axes.col(2) = (v.axes.col(2) + 0.2 * v.axes.col(0)).normalized();
+    CHECK_THROWS_WITH(write_dicom(dir.file("sheared.dcm"), sheared, multi),
+                      dir.file("sheared.dcm") + ": a multi-frame DICOM file holds frames along their normal; this grid's slices are sheared (write a series)");
+
     // The same volume, the same files (the UIDs come from the content).
     write_dicom(dir.file("again"), v);
     for (const auto& e : fs::directory_iterator(dir.file("again")))
@@ -221,4 +248,18 @@ TEST_CASE("bad DICOM input: one line naming the file", "[io][dicom]")
     write_dicom(dir.file("t"), v);
     CHECK(error_of(dir.file("t"), small) == dir.file("t") + ": dims 12x10x7 (840 voxels) exceed the limit of 100 voxels (--max-voxels)");
     CHECK_THROWS_WITH(write_dicom(dir.file("t"), v), dir.file("t") + ": exists: a DICOM series is written into a new folder");
+}
+
+TEST_CASE("GDCM: not linked by the executable, loaded in its module when DICOM is read", "[io][dicom]")
+{
+    CHECK(test::homotex_libraries().find("gdcm") == std::string::npos);
+    test::TempDir dir("dicom_module");
+    const Volume v = ct_like();
+    write_nifti(dir.file("v.nii"), v);
+    const bool before = test::library_loaded("libgdcmMSFF");   // (an earlier test case in this process may have loaded it)
+    read_volume(dir.file("v.nii"));
+    CHECK(test::library_loaded("libgdcmMSFF") == before);
+    write_dicom(dir.file("s"), v);
+    CHECK(test::library_loaded("libgdcmMSFF"));
+    CHECK(test::library_loaded("libhomotex_dicom.so"));
 }

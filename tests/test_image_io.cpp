@@ -15,7 +15,6 @@
 #include <spng.h>
 #include <zlib.h>
 
-#include <link.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -96,17 +95,7 @@ std::vector<unsigned char> spng_file(int colour_type, int bits, bool trns, bool 
     return bytes;
 }
 
-bool oiio_loaded()
-{
-    int found = 0;
-    dl_iterate_phdr(
-        [](dl_phdr_info* info, std::size_t, void* data) {
-            if (info->dlpi_name && std::string(info->dlpi_name).find("libOpenImageIO.so") != std::string::npos) *static_cast<int*>(data) = 1;
-            return 0;
-        },
-        &found);
-    return found != 0;
-}
+bool oiio_loaded() { return test::library_loaded("libOpenImageIO.so"); }
 }   // namespace
 
 TEST_CASE("PNG: libspng reads every colour type and bit depth as OpenImageIO (libpng) does", "[io]")
@@ -284,14 +273,7 @@ TEST_CASE("an image read through OpenImageIO: its header's size checked against 
 TEST_CASE("OpenImageIO: not loaded by PNG and JPEG or by the executable, loaded for TIFF", "[io]")
 {
     // The executable does not link it (its start-up does not pay for its 260 libraries).
-    FILE* p = ::popen(("ldd " + std::string(HOMOTEX_EXE)).c_str(), "r");
-    REQUIRE(p);
-    std::string ldd;
-    char buf[4096];
-    while (std::fgets(buf, sizeof buf, p)) ldd += buf;
-    ::pclose(p);
-    CHECK(ldd.find("libtbb") != std::string::npos);   // ldd did list the libraries
-    CHECK(ldd.find("OpenImageIO") == std::string::npos);
+    CHECK(test::homotex_libraries().find("OpenImageIO") == std::string::npos);
     // In this process: a PNG and a JPEG leave it unloaded (unless an earlier test case in this
     // process loaded it), a TIFF loads it and reads.
     test::TempDir dir("oiio_module");

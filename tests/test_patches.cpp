@@ -350,7 +350,8 @@ TEST_CASE("patches from the CLI: the teapot bakes to a validator-clean asset, cr
          teapot + ": patch 1 needs more than 512 segments along u to stay within a chordal error of 1e-07; raise --max-error"},
         {"bake '" + skin + "' --join-blend 1" + tail, skin + ": --join-blend applies to Bezier patches (.bpt), not to volumes"},
         {"models teapot-volume --size 8" + o, "--size: teapot-volume takes 16 to 1024 samples along its longest side, got 8"},
-        {"models teapot-volume -o '" + dir.file("x.png") + "'", dir.file("x.png") + ": volume models are written as .nii, .nii.gz, .nrrd or .mha"},
+        {"models teapot-volume -o '" + dir.file("x.png") + "'",
+         dir.file("x.png") + ": volume models are written as .nii, .nii.gz, .nrrd, .mha, .dcm (one multi-frame DICOM file) or FOLDER/ (a DICOM series)"},
     };
     test::check_bad_input(cases, dir);
 }

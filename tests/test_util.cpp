@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <link.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -130,6 +131,34 @@ void check_validator_clean(const std::string& file)
     INFO(file << ": " << report.dump());
     CHECK(report["errors"] == 0);
     CHECK(report["warnings"] == 0);
+}
+
+bool library_loaded(const std::string& name)
+{
+    struct Query {
+        const std::string* name;
+        bool found;
+    } q{&name, false};
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, std::size_t, void* data) {
+            auto* q = static_cast<Query*>(data);
+            if (info->dlpi_name && std::string(info->dlpi_name).find(*q->name) != std::string::npos) q->found = true;
+            return 0;
+        },
+        &q);
+    return q.found;
+}
+
+std::string homotex_libraries()
+{
+    FILE* p = ::popen(("ldd " + std::string(HOMOTEX_EXE)).c_str(), "r");
+    REQUIRE(p);
+    std::string ldd;
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p)) ldd += buf;
+    ::pclose(p);
+    REQUIRE(ldd.find("libtbb") != std::string::npos);   // ldd did list the libraries
+    return ldd;
 }
 
 }   // namespace homotex::test

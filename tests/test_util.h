@@ -56,6 +56,11 @@ Volume cube_volume(int n, F&& f)
 // Runs the homotex executable with the given arguments (a shell-quoted string) and optional stdin.
 RunResult run_homotex(const std::string& args, const std::string& stdin_text = "");
 
+// Whether a shared library whose file name contains `name` is loaded in this process.
+bool library_loaded(const std::string& name);
+// What `ldd` lists for the homotex executable (the libraries its start-up loads).
+std::string homotex_libraries();
+
 // Lines in a text (its newlines).
 int count_lines(const std::string& s);
 

@@ -139,6 +139,12 @@ TEST_CASE("OpenVDB: a fog volume, a double grid, a rotated and scaled transform,
     CHECK(error_of(scene, o).rfind(scene + ": no grid 'none' here; the grids are: 'density' ", 0) == 0);
 }
 
+TEST_CASE("OpenVDB: not linked by the executable (its start-up does not pay for it)", "[io][vdb]")
+{
+    // (This test program links OpenVDB to write its grids, so only the executable is asked.)
+    CHECK(test::homotex_libraries().find("openvdb") == std::string::npos);
+}
+
 TEST_CASE("bad OpenVDB input: one line naming the file", "[io][vdb]")
 {
     test::TempDir dir("vdb_bad");
