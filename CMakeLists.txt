@@ -85,6 +85,14 @@ add_subdirectory(models)
 add_subdirectory(cli)
 add_subdirectory(bench)
 
+# cmake --install BUILD --prefix PREFIX: the executable in PREFIX/bin, its modules in
+# PREFIX/lib/homotex (where core/module.h looks, beside the executable's tree), the user's pages in
+# PREFIX/share/doc/homotex.
+install(TARGETS homotex RUNTIME DESTINATION bin)
+install(TARGETS homotex_oiio homotex_dicom homotex_vdb LIBRARY DESTINATION lib/homotex)
+install(FILES README.md DESTINATION share/doc/homotex)
+install(DIRECTORY docs/ DESTINATION share/doc/homotex/docs)
+
 if(HOMOTEX_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()

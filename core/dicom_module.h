@@ -1,7 +1,7 @@
 // The DICOM module's interface: DICOM files and folders are read (and, for the tests and for users
 // converting data, written) by libhomotex_dicom.so through GDCM, loaded by core/dicom.cpp with
 // core/module.h the first time DICOM is read or written. Linked into homotex, GDCM's libraries and
-// dictionary cost every command 27 ms of start-up (docs/measurements.md, 2026-12-22, session 21).
+// dictionary cost every command 32 ms of start-up (docs/measurements.md, 2026-12-22, session 21).
 //
 // The module knows DICOM and nothing of homotex's volumes: it finds the series, orders its slices
 // and decodes their pixels; core/dicom.cpp checks the size, allocates the volume and converts the

@@ -1,6 +1,6 @@
 // The OpenVDB module's interface: .vdb files are read by libhomotex_vdb.so through Debian's
 // libopenvdb, loaded by core/vdb.cpp with core/module.h the first time a .vdb is read. Linked into
-// homotex, OpenVDB and its libraries cost every command 43 ms of start-up (docs/measurements.md,
+// homotex, OpenVDB and its libraries cost every command 48 ms of start-up (docs/measurements.md,
 // 2026-12-22, session 21).
 //
 // As with DICOM, the module knows the file and nothing of homotex's volumes: it picks the grid,

@@ -18,6 +18,8 @@ target_link_libraries(homotex_tests PRIVATE homotex_core homotex_extract homotex
                       nifti::nifti2 openvdb::openvdb PkgConfig::SPNG ZLIB::ZLIB ${CMAKE_DL_LIBS} homotex_warnings)
 target_compile_definitions(homotex_tests PRIVATE
   HOMOTEX_EXE="$<TARGET_FILE:homotex>"
+  HOMOTEX_CMAKE="${CMAKE_COMMAND}"
+  HOMOTEX_BINARY_DIR="${PROJECT_BINARY_DIR}"
   HOMOTEX_MRI_DIR="${HOMOTEX_MRI_DIR}"
   HOMOTEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HOMOTEX_NODE="${HOMOTEX_NODE_PATH}")

@@ -206,6 +206,27 @@ TEST_CASE("the MRI head as NIfTI, as a DICOM series, as NRRD in RAS and in LPS, 
     }
 }
 
+TEST_CASE("cmake --install puts homotex, its modules and its pages in a prefix, and the installed homotex loads its modules from there", "[cli]")
+{
+    TempDir dir("install");
+    const std::string prefix = dir.file("prefix");
+    REQUIRE(std::system(("'" HOMOTEX_CMAKE "' --install '" HOMOTEX_BINARY_DIR "' --prefix '" + prefix + "' > /dev/null").c_str()) == 0);
+    for (const char* f : {"bin/homotex", "lib/homotex/libhomotex_oiio.so", "lib/homotex/libhomotex_dicom.so", "lib/homotex/libhomotex_vdb.so",
+                          "share/doc/homotex/README.md", "share/doc/homotex/docs/cli.md"})
+        CHECK(std::filesystem::exists(prefix + "/" + f));
+    // The installed executable, away from the build tree: a DICOM series and a TIFF go through its
+    // modules (a module that did not load is an error naming it).
+    const std::string exe = "'" + prefix + "/bin/homotex' ";
+    const std::string series = dir.file("ball") + "/", tiff = dir.file("checker.tif");
+    CHECK(std::system((exe + "models ball --size 16 -o '" + series + "' > /dev/null").c_str()) == 0);
+    CHECK(std::system((exe + "info '" + series + "' > '" + dir.file("info.txt") + "'").c_str()) == 0);
+    std::ifstream info(dir.file("info.txt"));
+    const std::string text((std::istreambuf_iterator<char>(info)), {});
+    CHECK(text.find("format       DICOM series ") != std::string::npos);
+    CHECK(std::system((exe + "models checker --size 32 -o '" + tiff + "' > /dev/null").c_str()) == 0);
+    CHECK(std::system((exe + "pattern check '" + tiff + "' > /dev/null").c_str()) == 0);
+}
+
 TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file", "[cli]")
 {
     TempDir dir("badcli");
@@ -214,6 +235,7 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
     {
         std::ofstream(junk) << "not an image";
         std::ofstream(dir.file("junk.nii")) << "not a volume";
+        std::ofstream(dir.file("junk.vdb")) << "not a grid";
         std::filesystem::create_directories(dir.file("no_dicom"));
         std::ofstream(dir.file("no_dicom/readme.txt")) << "not DICOM";
     }
@@ -231,6 +253,8 @@ TEST_CASE("bad input: one line naming the file, a non-zero exit, no output file"
         {"info '" + dir.file("junk.nii") + "'", "", dir.file("junk.nii") + ": truncated: 12 bytes"},
         {"info '" + dir.file("no_dicom") + "'", "", dir.file("no_dicom") + ": no DICOM image files in this folder or below it (1 file looked at)"},
         {"info '" + ball + "' --series 1.2.3", "", ball + ": --series 1.2.3: not DICOM"},
+        {"info '" + dir.file("junk.vdb") + "'", "", dir.file("junk.vdb") + ": cannot read as OpenVDB: not a VDB file"},
+        {"info '" + ball + "' --grid density", "", ball + ": --grid density: not an OpenVDB file"},
         {"info '" + ball + "' --raw-dims 2,2", "", "--raw-dims: expected 3 numbers"},
         {"info '" + ball + "' --raw-dims 40,40,40", "", ball + ": truncated: "},
         {"info '" + ball + "' --raw-dims 30,30,30", "", ball + ": size mismatch: "},
