@@ -129,7 +129,7 @@ TEST_CASE("DICOM: a series and a multi-frame file, raw and in every lossless tra
         CHECK(bytes_of(e.path().string()) == bytes_of(dir.file("series_raw") + "/" + e.path().filename().string()));
 }
 
-TEST_CASE("DICOM: Rescale Slope and Intercept are applied; values that are not whole numbers are written with a rescale", "[io][dicom]")
+TEST_CASE("DICOM: Rescale Slope and Intercept are applied, and values that are not whole numbers are written with a rescale", "[io][dicom]")
 {
     test::TempDir dir("dicom_rescale");
     Volume v = ct_like();
