@@ -243,7 +243,7 @@ Volume read_metaimage(const std::string& path, const ReadOptions& opt)
     v.units = "mm";   // (MetaImage has no units field; ITK's are millimetres)
     set_lps_geometry(v, lps, origin_lps);
     v.format = std::string("MetaImage, ") + (compressed ? "zlib" : "raw") + " data" + (file_is_local(h) ? "" : " in " + h.at("elementdatafile")) +
-        (frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(frames) : "");
+        frame_suffix(frame, frames);
     v.orientation = "TransformMatrix and Offset in LPS, turned into RAS" +
         (h.has("anatomicalorientation") ? " (AnatomicalOrientation " + h.at("anatomicalorientation") + ")" : std::string());
 

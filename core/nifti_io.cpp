@@ -214,7 +214,7 @@ Volume read_nifti(const std::string& path, const ReadOptions& opt)
     v.units = units_name(nim->xyz_units);
     const nifti_dmat44* m = nim->sform_code > 0 ? &nim->sto_xyz : nim->qform_code > 0 ? &nim->qto_xyz : nullptr;
     v.format = std::string(nim->nifti_type == NIFTI_FTYPE_NIFTI2_1 || nim->nifti_type == NIFTI_FTYPE_NIFTI2_2 ? "NIfTI-2" : "NIfTI-1") +
-        (nifti_is_gzfile(nim->iname) ? ", gzip" : "") + (frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(frames) : "");
+        (nifti_is_gzfile(nim->iname) ? ", gzip" : "") + frame_suffix(frame, frames);
     v.orientation = m ? std::string(nim->sform_code > 0 ? "sform (" : "qform (") + xform_name(nim->sform_code > 0 ? nim->sform_code : nim->qform_code) + ")"
                       : "none: pixdim alone";
     if (m) {

@@ -72,6 +72,13 @@ Vec3 space_to_ras(int space)
 // Colour kinds: an axis of them is a colour's channels, not frames.
 bool is_colour(int kind) { return kind == nrrdKindRGBColor || kind == nrrdKindRGBAColor || kind == nrrdKindHSVColor || kind == nrrdKindXYZColor; }
 
+// The refusal of axis `a`, of a kind that cannot be one of the grid's (RGB-color, a 3-vector, ...).
+InputError not_spatial(const std::string& path, int a, int kind)
+{
+    return InputError(
+        path, "axis " + std::to_string(a) + " is of kind " + airEnumStr(nrrdKind, kind) + ", not a spatial axis; homotex reads single 3-D scalar volumes");
+}
+
 // The axis of a 4-D NRRD that is not spatial: a length-1 axis 0, else the one axis whose kind is
 // not a domain kind (time, list, vector ...), else the one axis without a space direction where
 // the others have one. Refuses a colour axis and a file where no single axis is told apart.
@@ -81,10 +88,7 @@ int frame_axis_of(const std::string& path, const Nrrd* n)
     std::vector<int> by_kind, by_direction;
     for (int a = 0; a < 4; ++a) {
         const int kind = n->axis[a].kind;
-        if (is_colour(kind))
-            throw InputError(path,
-                             "axis " + std::to_string(a) + " is of kind " + airEnumStr(nrrdKind, kind) +
-                                 ", not a spatial axis; homotex reads single 3-D scalar volumes");
+        if (is_colour(kind)) throw not_spatial(path, a, kind);
         if (kind == nrrdKindTime || (kind != nrrdKindUnknown && !nrrdKindIsDomain(kind))) by_kind.push_back(a);   // (teem counts time as a domain kind)
         if (n->spaceDim > 0 && !std::isfinite(n->axis[a].spaceDirection[0])) by_direction.push_back(a);
     }
@@ -125,10 +129,7 @@ NrrdGeometry geometry(const std::string& path, const Nrrd* n, bool spacings_give
     for (unsigned a = 0; a < 3; ++a) {
         const NrrdAxisInfo& ax = n->axis[g.spatial[a]];
         g.dims[a] = std::int64_t(ax.size);
-        if (ax.kind != nrrdKindUnknown && !nrrdKindIsDomain(ax.kind))
-            throw InputError(path,
-                             "axis " + std::to_string(g.spatial[a]) + " is of kind " + airEnumStr(nrrdKind, ax.kind) +
-                                 ", not a spatial axis; homotex reads single 3-D scalar volumes");
+        if (ax.kind != nrrdKindUnknown && !nrrdKindIsDomain(ax.kind)) throw not_spatial(path, int(g.spatial[a]), ax.kind);
         if (spacings_given && std::isnan(ax.spacing) && n->spaceDim == 0)
             throw InputError(path, "spacings: axis " + std::to_string(g.spatial[a]) + " has none (nan); give every spatial axis its spacing");
         double sp = 1.0;
@@ -216,8 +217,7 @@ Volume read_nrrd(const std::string& path, const ReadOptions& opt)
     v.axes = g.axes;
     v.origin = g.axes.inverse() * g.scanner_origin;
     v.units = g.units;
-    v.format = std::string("NRRD, ") + nio->encoding->name + " encoding" +
-        (g.frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(g.frames) : "");
+    v.format = std::string("NRRD, ") + nio->encoding->name + " encoding" + frame_suffix(frame, g.frames);
     v.orientation = g.orientation;
     // The frame's samples: a block of them when the frames' axis is the slowest, else gathered
     // at the axis's stride.

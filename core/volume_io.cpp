@@ -151,16 +151,21 @@ void check_header(const std::string& path, const std::int64_t dims[3], const Vec
 
 std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const ReadOptions& opt)
 {
-    const std::string range = frames > 1 ? " (--frame 0 .. " + std::to_string(frames - 1) + ")" : " (--frame 0)";
+    const std::string choices = frames > 1 ? "--frame 0 .. " + std::to_string(frames - 1) : "--frame 0";
     if (!opt.frame) {
-        if (frames > 1)
-            throw InputError(path, "a 4-D volume of " + std::to_string(frames) + " frames: choose one with --frame 0 .. " + std::to_string(frames - 1));
+        if (frames > 1) throw InputError(path, "a 4-D volume of " + std::to_string(frames) + " frames: choose one with " + choices);
         return 0;
     }
     if (*opt.frame >= frames)
         throw InputError(path,
-                         "--frame " + std::to_string(*opt.frame) + ": the file has " + std::to_string(frames) + (frames == 1 ? " frame" : " frames") + range);
+                         "--frame " + std::to_string(*opt.frame) + ": the file has " + std::to_string(frames) + (frames == 1 ? " frame" : " frames") + " (" +
+                             choices + ")");
     return *opt.frame;
+}
+
+std::string frame_suffix(std::uint64_t frame, std::uint64_t frames)
+{
+    return frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(frames) : "";
 }
 
 void check_finite(const std::string& path, const Volume& v)

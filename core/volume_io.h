@@ -88,6 +88,8 @@ void check_header(const std::string& path, const std::int64_t dims[3], const Vec
 // The frame to read of a file with `frames` frames (opt.frame, or 0 for a file of one); refuses
 // a missing or out-of-range --frame, naming how many frames there are.
 std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const ReadOptions& opt);
+// ", frame F of N" for one frame of a 4-D file (the format's last words), else empty.
+std::string frame_suffix(std::uint64_t frame, std::uint64_t frames);
 // The volume's axes and origin from a grid's axes (columns, any length) and origin in LPS.
 void set_lps_geometry(Volume& v, const Mat3& lps_axes, const Vec3& origin_lps);
 // A DICOM file by its name (.dcm, .dicom, .ima) or its Part 10 preamble ("DICM" at byte 128).
