@@ -3,7 +3,6 @@
 #include "core/dicom_module.h"
 #include "core/error.h"
 #include "core/file_util.h"
-#include "core/huge_pages.h"
 #include "core/module.h"
 #include "core/volume_io.h"
 
@@ -12,7 +11,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 
 namespace homotex {
 
@@ -20,12 +18,7 @@ namespace {
 
 const DicomModule& dicom_module(const std::string& path)
 {
-    static std::once_flag once;
-    static const DicomModule* module = nullptr;
-    static std::string why;
-    std::call_once(once, [] { module = static_cast<const DicomModule*>(load_module("libhomotex_dicom.so", "homotex_dicom_api", dicom_module_abi, &why)); });
-    if (!module) throw InputError(path, "DICOM needs GDCM, whose module did not load: " + why);
-    return *module;
+    return module_table<DicomModule>(path, "libhomotex_dicom.so", "homotex_dicom_api", dicom_module_abi, "DICOM needs GDCM");
 }
 
 // A stable Series Instance UID for `v`: "2.25." and a 64-bit FNV-1a hash of its geometry and
@@ -64,17 +57,11 @@ Volume read_dicom(const std::string& path, const ReadOptions& opt)
     Volume v;
     DicomSink sink;
     sink.begin = [&](const DicomGeometry& g) {
-        const Vec3 spacing(g.spacing[0], g.spacing[1], g.spacing[2]);
-        check_header(path, g.dims, spacing, opt);
-        chosen_frame(path, 1, opt);
-        v.nx = int(g.dims[0]), v.ny = int(g.dims[1]), v.nz = int(g.dims[2]);
-        v.spacing = spacing;
+        begin_volume(v, path, g.dims, Vec3(g.spacing[0], g.spacing[1], g.spacing[2]), opt);
         v.units = "mm";   // (DICOM's patient coordinates are millimetres)
         set_lps_geometry(v, Eigen::Map<const Mat3>(g.axes), Vec3(g.origin[0], g.origin[1], g.origin[2]));
         v.format = g.format;
         v.orientation = g.orientation;
-        reserve_huge(v.data, v.size());
-        v.data.resize(v.size());
     };
     sink.samples = [&](std::int64_t first, std::int64_t slices, const void* samples, VoxelType type, double slope, double intercept) {
         const std::size_t plane = std::size_t(v.nx) * std::size_t(v.ny);

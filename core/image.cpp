@@ -11,7 +11,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 
 namespace homotex {
 
@@ -26,16 +25,9 @@ Kind kind_of(const unsigned char* b, std::size_t n)
     return Kind::other;
 }
 
-// The module, loaded once (core/module.h). Throws InputError naming `path` when it cannot be
-// loaded.
 const OiioModule& oiio_module(const std::string& path)
 {
-    static std::once_flag once;
-    static const OiioModule* module = nullptr;
-    static std::string why;
-    std::call_once(once, [] { module = static_cast<const OiioModule*>(load_module("libhomotex_oiio.so", "homotex_oiio_api", oiio_module_abi, &why)); });
-    if (!module) throw InputError(path, "this image format needs OpenImageIO, whose module did not load: " + why);
-    return *module;
+    return module_table<OiioModule>(path, "libhomotex_oiio.so", "homotex_oiio_api", oiio_module_abi, "this image format needs OpenImageIO");
 }
 
 std::vector<unsigned char> read_bytes(const std::string& path)

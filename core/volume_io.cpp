@@ -163,6 +163,16 @@ std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const 
     return *opt.frame;
 }
 
+void begin_volume(Volume& v, const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt)
+{
+    check_header(path, dims, spacing, opt);
+    chosen_frame(path, 1, opt);
+    v.nx = int(dims[0]), v.ny = int(dims[1]), v.nz = int(dims[2]);
+    v.spacing = spacing;
+    reserve_huge(v.data, v.size());
+    v.data.resize(v.size());
+}
+
 std::string frame_suffix(std::uint64_t frame, std::uint64_t frames)
 {
     return frames > 1 ? ", frame " + std::to_string(frame) + " of " + std::to_string(frames) : "";

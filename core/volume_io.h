@@ -90,6 +90,9 @@ void check_header(const std::string& path, const std::int64_t dims[3], const Vec
 std::uint64_t chosen_frame(const std::string& path, std::uint64_t frames, const ReadOptions& opt);
 // ", frame F of N" for one frame of a 4-D file (the format's last words), else empty.
 std::string frame_suffix(std::uint64_t frame, std::uint64_t frames);
+// For a reader handed its grid by a module: checks the header (check_header) and the frame (a
+// 3-D volume's only one), then sets v's dims and spacing and allocates its samples (huge pages).
+void begin_volume(Volume& v, const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt);
 // The volume's axes and origin from a grid's axes (columns, any length) and origin in LPS.
 void set_lps_geometry(Volume& v, const Mat3& lps_axes, const Vec3& origin_lps);
 // A DICOM file by its name (.dcm, .dicom, .ima) or its Part 10 preamble ("DICM" at byte 128).

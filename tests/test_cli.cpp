@@ -220,9 +220,7 @@ TEST_CASE("cmake --install puts homotex, its modules and its pages in a prefix, 
     const std::string series = dir.file("ball") + "/", tiff = dir.file("checker.tif");
     CHECK(std::system((exe + "models ball --size 16 -o '" + series + "' > /dev/null").c_str()) == 0);
     CHECK(std::system((exe + "info '" + series + "' > '" + dir.file("info.txt") + "'").c_str()) == 0);
-    std::ifstream info(dir.file("info.txt"));
-    const std::string text((std::istreambuf_iterator<char>(info)), {});
-    CHECK(text.find("format       DICOM series ") != std::string::npos);
+    CHECK(test::file_bytes(dir.file("info.txt")).find("format       DICOM series ") != std::string::npos);
     CHECK(std::system((exe + "models checker --size 32 -o '" + tiff + "' > /dev/null").c_str()) == 0);
     CHECK(std::system((exe + "pattern check '" + tiff + "' > /dev/null").c_str()) == 0);
 }

@@ -41,22 +41,6 @@ void check_same_grid(const Volume& r, const Volume& v, double tolerance)
     CHECK(r.units == "mm");
 }
 
-std::string bytes_of(const std::string& p)
-{
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
-std::string error_of(const std::string& path, const ReadOptions& opt = {})
-{
-    try {
-        read_volume(path, opt);
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "no error";
-}
-
 }   // namespace
 
 TEST_CASE("DICOM: a series and a multi-frame file, raw and in every lossless transfer syntax, read back as the volume written", "[io][dicom]")
@@ -126,7 +110,7 @@ TEST_CASE("DICOM: a series and a multi-frame file, raw and in every lossless tra
     // The same volume, the same files (the UIDs come from the content).
     write_dicom(dir.file("again"), v);
     for (const auto& e : fs::directory_iterator(dir.file("again")))
-        CHECK(bytes_of(e.path().string()) == bytes_of(dir.file("series_raw") + "/" + e.path().filename().string()));
+        CHECK(test::file_bytes(e.path().string()) == test::file_bytes(dir.file("series_raw") + "/" + e.path().filename().string()));
 }
 
 TEST_CASE("DICOM: Rescale Slope and Intercept are applied, and values that are not whole numbers are written with a rescale", "[io][dicom]")
@@ -161,7 +145,7 @@ TEST_CASE("DICOM: the series of a folder chosen by --series, else the folder's s
     for (const auto& e : fs::directory_iterator(dir.file("b"))) fs::copy_file(e.path(), dir.file("study/b") / e.path().filename());
     std::ofstream(dir.file("study/notes.txt")) << "not DICOM";
     const std::string study = dir.file("study");
-    CHECK(error_of(study) ==
+    CHECK(test::read_error(study) ==
           study +
               ": holds 2 series; choose one with --series UID: 1.2.826.0.1.3680043.2.1125.1 (CT, 'skin', 7 files); "
               "1.2.826.0.1.3680043.2.1125.2 (MR, 'homotex', 3 files)");
@@ -171,18 +155,18 @@ TEST_CASE("DICOM: the series of a folder chosen by --series, else the folder's s
     CHECK(rb.nz == 3);
     CHECK(rb.data == b.data);
     pick.series = "1.2.3";
-    CHECK(error_of(study, pick) ==
+    CHECK(test::read_error(study, pick) ==
           study +
               ": no series 1.2.3 here; the series are: 1.2.826.0.1.3680043.2.1125.1 (CT, 'skin', 7 files); "
               "1.2.826.0.1.3680043.2.1125.2 (MR, 'homotex', 3 files)");
     // A slice stands for its own series; --series for another is refused.
     pick.series = oa.series_uid;
     const std::string slice_b = dir.file("study/b/IM00001.dcm");
-    CHECK(error_of(slice_b, pick) == slice_b + ": --series " + oa.series_uid + ": this file belongs to series " + ob.series_uid);
+    CHECK(test::read_error(slice_b, pick) == slice_b + ": --series " + oa.series_uid + ": this file belongs to series " + ob.series_uid);
     CHECK(read_volume(slice_b).data == b.data);
     // --series on another format.
     write_nifti(dir.file("v.nii"), a);
-    CHECK(error_of(dir.file("v.nii"), pick) == dir.file("v.nii") + ": --series " + oa.series_uid + ": not DICOM (--series chooses a DICOM series)");
+    CHECK(test::read_error(dir.file("v.nii"), pick) == dir.file("v.nii") + ": --series " + oa.series_uid + ": not DICOM (--series chooses a DICOM series)");
 }
 
 TEST_CASE("DICOM: a missing slice, a gantry tilt, repeated positions and mixed orientations are refused in one line", "[io][dicom]")
@@ -191,7 +175,7 @@ TEST_CASE("DICOM: a missing slice, a gantry tilt, repeated positions and mixed o
     const Volume v = ct_like();
     write_dicom(dir.file("gap"), v);
     fs::remove(dir.file("gap/IM00004.dcm"));
-    CHECK(error_of(dir.file("gap")) ==
+    CHECK(test::read_error(dir.file("gap")) ==
           dir.file("gap") +
               ": irregular slice spacing: 5 mm between IM00003.dcm and IM00005.dcm, 2.5 mm between most of its 6 slices "
               "(a missing slice?); homotex reads evenly spaced slices");
@@ -199,13 +183,13 @@ TEST_CASE("DICOM: a missing slice, a gantry tilt, repeated positions and mixed o
     Volume tilted = v;   // the slices' positions step along a direction 12 degrees off their normal
     tilted.axes.col(2) = (v.axes.col(2) + std::tan(12 * M_PI / 180) * v.axes.col(1)).normalized();
     write_dicom(dir.file("tilt"), tilted);
-    const std::string tilt = error_of(dir.file("tilt"));
+    const std::string tilt = test::read_error(dir.file("tilt"));
     CHECK(tilt.rfind(dir.file("tilt") + ": the slices' positions move ", 0) == 0);
     CHECK(tilt.find("(a gantry tilt of 12.0 degrees): homotex reads untilted series; resample it first") != std::string::npos);
 
     write_dicom(dir.file("twice"), v);
     fs::copy_file(dir.file("twice/IM00002.dcm"), dir.file("twice/IM00002b.dcm"));
-    const std::string twice = error_of(dir.file("twice"));
+    const std::string twice = test::read_error(dir.file("twice"));
     INFO(twice);
     CHECK(twice.find(": 2 slices share the position ") != std::string::npos);
     CHECK(twice.find("(several acquisitions, echoes or time points in one series): homotex reads one volume") != std::string::npos);
@@ -217,7 +201,7 @@ TEST_CASE("DICOM: a missing slice, a gantry tilt, repeated positions and mixed o
     turned.axes = Mat3::Identity();
     write_dicom(dir.file("turned"), turned, same);
     fs::copy_file(dir.file("turned/IM00007.dcm"), dir.file("mixed/IM00008.dcm"));
-    CHECK(error_of(dir.file("mixed")) ==
+    CHECK(test::read_error(dir.file("mixed")) ==
           dir.file("mixed/IM00008.dcm") + ": its Image Orientation Patient differs from the series' first slice (" + dir.file("mixed/IM00001.dcm") +
               "): homotex reads series of parallel slices");
 }
@@ -226,19 +210,19 @@ TEST_CASE("bad DICOM input: one line naming the file", "[io][dicom]")
 {
     test::TempDir dir("dicom_bad");
     fs::create_directories(dir.file("empty"));
-    CHECK(error_of(dir.file("empty")) == dir.file("empty") + ": an empty folder: no DICOM files in it or below it");
+    CHECK(test::read_error(dir.file("empty")) == dir.file("empty") + ": an empty folder: no DICOM files in it or below it");
     fs::create_directories(dir.file("text"));
     std::ofstream(dir.file("text/a.txt")) << "hello";
     std::ofstream(dir.file("text/b.txt")) << "world";
-    CHECK(error_of(dir.file("text")) == dir.file("text") + ": no DICOM image files in this folder or below it (2 files looked at)");
+    CHECK(test::read_error(dir.file("text")) == dir.file("text") + ": no DICOM image files in this folder or below it (2 files looked at)");
     std::ofstream(dir.file("junk.dcm")) << "not DICOM at all";
-    CHECK(error_of(dir.file("junk.dcm")) == dir.file("junk.dcm") + ": not a DICOM image file (no Series Instance UID)");
+    CHECK(test::read_error(dir.file("junk.dcm")) == dir.file("junk.dcm") + ": not a DICOM image file (no Series Instance UID)");
 
     const Volume v = ct_like();
     write_dicom(dir.file("s"), v);
-    const std::string slice = bytes_of(dir.file("s/IM00003.dcm"));
+    const std::string slice = test::file_bytes(dir.file("s/IM00003.dcm"));
     std::ofstream(dir.file("s/IM00003.dcm"), std::ios::binary) << slice.substr(0, slice.size() - 100);   // pixel data cut short
-    const std::string cut = error_of(dir.file("s"));
+    const std::string cut = test::read_error(dir.file("s"));
     INFO(cut);
     CHECK(cut.rfind(dir.file("s/IM00003.dcm") + ": ", 0) == 0);
     CHECK(cut.find('\n') == std::string::npos);
@@ -246,7 +230,7 @@ TEST_CASE("bad DICOM input: one line naming the file", "[io][dicom]")
     ReadOptions small;
     small.max_voxels = 100;
     write_dicom(dir.file("t"), v);
-    CHECK(error_of(dir.file("t"), small) == dir.file("t") + ": dims 12x10x7 (840 voxels) exceed the limit of 100 voxels (--max-voxels)");
+    CHECK(test::read_error(dir.file("t"), small) == dir.file("t") + ": dims 12x10x7 (840 voxels) exceed the limit of 100 voxels (--max-voxels)");
     CHECK_THROWS_WITH(write_dicom(dir.file("t"), v), dir.file("t") + ": exists: a DICOM series is written into a new folder");
 }
 

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include "core/error.h"
+
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -131,6 +133,22 @@ void check_validator_clean(const std::string& file)
     INFO(file << ": " << report.dump());
     CHECK(report["errors"] == 0);
     CHECK(report["warnings"] == 0);
+}
+
+std::string file_bytes(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+std::string read_error(const std::string& path, const ReadOptions& opt)
+{
+    try {
+        read_volume(path, opt);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "no error";
 }
 
 bool library_loaded(const std::string& name)

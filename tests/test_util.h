@@ -2,6 +2,7 @@
 #pragma once
 
 #include "core/frame.h"
+#include "core/volume_io.h"
 
 #include <nlohmann/json.hpp>
 
@@ -55,6 +56,11 @@ Volume cube_volume(int n, F&& f)
 
 // Runs the homotex executable with the given arguments (a shell-quoted string) and optional stdin.
 RunResult run_homotex(const std::string& args, const std::string& stdin_text = "");
+
+// A file's bytes (empty when it cannot be read).
+std::string file_bytes(const std::string& path);
+// read_volume's InputError line for `path`, or "no error" when it reads.
+std::string read_error(const std::string& path, const ReadOptions& opt = {});
 
 // Whether a shared library whose file name contains `name` is loaded in this process.
 bool library_loaded(const std::string& name);

@@ -37,16 +37,6 @@ openvdb::FloatGrid::Ptr ball_level_set()
     return g;
 }
 
-std::string error_of(const std::string& path, const ReadOptions& opt = {})
-{
-    try {
-        read_volume(path, opt);
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "no error";
-}
-
 }   // namespace
 
 TEST_CASE("OpenVDB: a level set read dense over its band, negated (inside positive), at its transform", "[io][vdb]")
@@ -109,7 +99,7 @@ TEST_CASE("OpenVDB: a fog volume, a double grid, a rotated and scaled transform,
     write_grids(dir.file("scene.vdb"), {fog, dbl, velocity});
 
     const std::string scene = dir.file("scene.vdb");
-    CHECK(error_of(scene) ==
+    CHECK(test::read_error(scene) ==
           scene + ": holds 2 float or double grids; choose one with --grid NAME: 'density' (fog volume, float, " + std::to_string(fog->activeVoxelCount()) +
               " active voxels); 'temperature' (grid, double, 60 active voxels); 'v' (grid, vec3s, 1 active voxels)");
     ReadOptions o;
@@ -133,10 +123,10 @@ TEST_CASE("OpenVDB: a fog volume, a double grid, a rotated and scaled transform,
     CHECK(t.at(5, 3, 4) == float(100.0 * 4 + 10.0 * 2 + 3 + 0.5));
     CHECK(t.at(0, 0, 0) == 0.0f);   // the background around the active voxels
     o.grid = "v";
-    CHECK(error_of(scene, o) ==
+    CHECK(test::read_error(scene, o) ==
           scene + ": grid 'v' (grid, vec3s, 1 active voxels) holds vec3s values: homotex reads float and double grids (a level set or a fog volume)");
     o.grid = "none";
-    CHECK(error_of(scene, o).rfind(scene + ": no grid 'none' here; the grids are: 'density' ", 0) == 0);
+    CHECK(test::read_error(scene, o).rfind(scene + ": no grid 'none' here; the grids are: 'density' ", 0) == 0);
 }
 
 TEST_CASE("OpenVDB: not linked by the executable (its start-up does not pay for it)", "[io][vdb]")
@@ -149,32 +139,31 @@ TEST_CASE("bad OpenVDB input: one line naming the file", "[io][vdb]")
 {
     test::TempDir dir("vdb_bad");
     std::ofstream(dir.file("text.vdb")) << "not a VDB file";
-    CHECK(error_of(dir.file("text.vdb")) == dir.file("text.vdb") + ": cannot read as OpenVDB: not a VDB file");
+    CHECK(test::read_error(dir.file("text.vdb")) == dir.file("text.vdb") + ": cannot read as OpenVDB: not a VDB file");
     openvdb::initialize();
     auto empty = openvdb::FloatGrid::create(0.0f);
     empty->setName("nothing");
     write_grids(dir.file("empty.vdb"), {empty});
-    CHECK(error_of(dir.file("empty.vdb")) == dir.file("empty.vdb") + ": grid 'nothing' has no active voxels");
+    CHECK(test::read_error(dir.file("empty.vdb")) == dir.file("empty.vdb") + ": grid 'nothing' has no active voxels");
     auto ints = openvdb::Int32Grid::create(0);
     ints->setName("labels");
     ints->tree().setValue(openvdb::Coord(1, 2, 3), 7);
     write_grids(dir.file("ints.vdb"), {ints});
-    CHECK(error_of(dir.file("ints.vdb")) == dir.file("ints.vdb") + ": no float or double grid to read; the grids are: 'labels' (grid, int32, 1 active voxels)");
+    CHECK(test::read_error(dir.file("ints.vdb")) ==
+          dir.file("ints.vdb") + ": no float or double grid to read; the grids are: 'labels' (grid, int32, 1 active voxels)");
     auto frustum = ball_level_set();
     frustum->setTransform(openvdb::math::Transform::createFrustumTransform(openvdb::BBoxd(openvdb::Vec3d(0, 0, 0), openvdb::Vec3d(100, 100, 100)), 0.5, 10, 1));
     write_grids(dir.file("frustum.vdb"), {frustum});
-    CHECK(error_of(dir.file("frustum.vdb")) ==
+    CHECK(test::read_error(dir.file("frustum.vdb")) ==
           dir.file("frustum.vdb") + ": grid 'ball': its transform (NonlinearFrustumMap) is not linear: homotex reads linear grids");
     write_grids(dir.file("ball.vdb"), {ball_level_set()});
     ReadOptions small;
     small.max_voxels = 1000;
-    CHECK(error_of(dir.file("ball.vdb"), small) == dir.file("ball.vdb") + ": dims 67x67x67 (300763 voxels) exceed the limit of 1000 voxels (--max-voxels)");
-    const std::string bytes = [&] {
-        std::ifstream in(dir.file("ball.vdb"), std::ios::binary);
-        return std::string((std::istreambuf_iterator<char>(in)), {});
-    }();
+    CHECK(test::read_error(dir.file("ball.vdb"), small) ==
+          dir.file("ball.vdb") + ": dims 67x67x67 (300763 voxels) exceed the limit of 1000 voxels (--max-voxels)");
+    const std::string bytes = test::file_bytes(dir.file("ball.vdb"));
     std::ofstream(dir.file("cut.vdb"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
-    const std::string cut = error_of(dir.file("cut.vdb"));
+    const std::string cut = test::read_error(dir.file("cut.vdb"));
     CHECK(cut.rfind(dir.file("cut.vdb") + ": cannot read as OpenVDB: ", 0) == 0);
     CHECK(cut.find('\n') == std::string::npos);
 }

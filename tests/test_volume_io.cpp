@@ -32,11 +32,6 @@ Volume small_volume()
     return v;
 }
 
-std::string read_bytes(const std::string& p)
-{
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), {});
-}
 void write_bytes(const std::string& p, const std::string& b)
 {
     std::ofstream out(p, std::ios::binary);
@@ -220,7 +215,7 @@ TEST_CASE("NRRD space: LPS, scanner-xyz, LAS and 3-D right-handed files read as 
     }
     // homotex's own NRRD names its space, so that readers assuming LPS read it right.
     write_nrrd(dir.file("own.nrrd"), v, false);
-    CHECK(read_bytes(dir.file("own.nrrd")).find("\nspace: right-anterior-superior\n") != std::string::npos);
+    CHECK(test::file_bytes(dir.file("own.nrrd")).find("\nspace: right-anterior-superior\n") != std::string::npos);
     const Volume own = read_volume(dir.file("own.nrrd"));
     CHECK((own.axes - v.axes).norm() < 1e-9);
     CHECK((own.origin - v.origin).norm() < 1e-9);
@@ -288,7 +283,7 @@ TEST_CASE("bad MetaImage files: one line naming the file", "[io]")
 {
     test::TempDir dir("bad_metaimage");
     write_metaimage(dir.file("good.mha"), small_volume(), true);
-    const std::string good = read_bytes(dir.file("good.mha"));
+    const std::string good = test::file_bytes(dir.file("good.mha"));
     const std::size_t at = good.find("ElementDataFile = LOCAL\n") + std::strlen("ElementDataFile = LOCAL\n");
     std::string corrupt = good;
     for (std::size_t i = at + 2; i < corrupt.size(); ++i) corrupt[i] = char(corrupt[i] ^ 0x5a);
@@ -438,7 +433,7 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
     test::TempDir dir("bad");
     const Volume v = small_volume();
     write_nifti(dir.file("good.nii"), v);
-    const std::string good = read_bytes(dir.file("good.nii"));
+    const std::string good = test::file_bytes(dir.file("good.nii"));
     write_bytes(dir.file("volume.xyz"), good);
     auto variant = [&](const std::string& name, const std::function<void(std::string&)>& edit) {
         std::string b = good;
@@ -501,7 +496,7 @@ TEST_CASE("bad volume files: one line naming the file and the problem", "[io]")
     for (float& x : noise.data) x = float((state = state * 1664525u + 1013904223u) >> 8);
     write_nifti(dir.file("good.nii.gz"), noise);
     write_nifti(dir.file("good_noise.nii"), noise);
-    const std::string gz = read_bytes(dir.file("good.nii.gz"));
+    const std::string gz = test::file_bytes(dir.file("good.nii.gz"));
     REQUIRE(gz.size() > 100);
     std::string broken = gz, crc = gz, cut = gz;
     for (std::size_t i = gz.size() / 2; i < gz.size() / 2 + 8; ++i) broken[i] = char(~broken[i]);
@@ -567,7 +562,7 @@ TEST_CASE("a volume that needs more memory than is available is refused before i
     // data after it, an NRRD header whose gzip data (where the file's size bounds nothing) is
     // absent, and a raw layout.
     write_nifti(dir.file("good.nii"), small_volume());
-    std::string b = read_bytes(dir.file("good.nii"));
+    std::string b = test::file_bytes(dir.file("good.nii"));
     for (int a = 0; a < 3; ++a) patch<std::int16_t>(b, 42 + 2 * a, 30000);
     b.resize(352);
     write_bytes(dir.file("vast.nii"), b);
