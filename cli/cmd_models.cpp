@@ -19,27 +19,32 @@ struct ModelArgs {
 };
 const char* const volume_outputs = "volume models are written as .nii, .nii.gz, .nrrd, .mha, .dcm (one multi-frame DICOM file) or FOLDER/ (a DICOM series)";
 
-bool is_volume_output(const std::string& out)
+// The volume formats `models` writes, by the output's name.
+enum class VolumeOutput { none, nrrd, nifti, metaimage, dicom_file, dicom_series };
+
+VolumeOutput volume_output(const std::string& out)
 {
-    return ends_with_ci(out, ".nrrd") || ends_with_ci(out, ".nii") || ends_with_ci(out, ".nii.gz") || ends_with_ci(out, ".mha") || ends_with_ci(out, ".dcm") ||
-        (!out.empty() && out.back() == '/');
+    if (ends_with_ci(out, ".nrrd")) return VolumeOutput::nrrd;
+    if (ends_with_ci(out, ".nii") || ends_with_ci(out, ".nii.gz")) return VolumeOutput::nifti;
+    if (ends_with_ci(out, ".mha")) return VolumeOutput::metaimage;
+    if (ends_with_ci(out, ".dcm")) return VolumeOutput::dicom_file;
+    if (!out.empty() && out.back() == '/') return VolumeOutput::dicom_series;
+    return VolumeOutput::none;
 }
 
 void write_volume(const std::string& out, const Volume& v)
 {
-    if (ends_with_ci(out, ".nrrd")) {
-        write_nrrd(out, v, true);
-    } else if (ends_with_ci(out, ".nii") || ends_with_ci(out, ".nii.gz")) {
-        write_nifti(out, v);
-    } else if (ends_with_ci(out, ".mha")) {
-        write_metaimage(out, v, true);
-    } else if (ends_with_ci(out, ".dcm") || (!out.empty() && out.back() == '/')) {
-        DicomWriteOptions o;
-        o.multiframe = out.back() != '/';
-        write_dicom(out, v, o);
-    } else {
-        throw InputError(out, volume_outputs);
+    DicomWriteOptions multiframe;
+    multiframe.multiframe = true;
+    switch (volume_output(out)) {
+    case VolumeOutput::nrrd: return write_nrrd(out, v, true);
+    case VolumeOutput::nifti: return write_nifti(out, v);
+    case VolumeOutput::metaimage: return write_metaimage(out, v, true);
+    case VolumeOutput::dicom_file: return write_dicom(out, v, multiframe);
+    case VolumeOutput::dicom_series: return write_dicom(out, v);
+    case VolumeOutput::none: break;
     }
+    throw InputError(out, volume_outputs);
 }
 
 }   // namespace
@@ -61,7 +66,7 @@ void add_models(CLI::App& app)
         if (a->name == "teapot-volume") {
             const int n = a->size ? a->size : models::default_teapot_volume_size;
             if (n < 16 || n > 1024) throw InputError("--size", "teapot-volume takes 16 to 1024 samples along its longest side, got " + std::to_string(n));
-            if (!is_volume_output(a->out)) throw InputError(a->out, volume_outputs);
+            if (volume_output(a->out) == VolumeOutput::none) throw InputError(a->out, volume_outputs);
             check_output_folder(a->out);
             const Stopwatch clock;
             models::DistanceVolumeStats st;

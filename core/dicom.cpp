@@ -102,8 +102,9 @@ void write_dicom(const std::string& path, const Volume& v, const DicomWriteOptio
 
     DicomGeometry& g = out.geometry;
     g.dims[0] = v.nx, g.dims[1] = v.ny, g.dims[2] = v.nz;
-    const Mat3 lps = detail::lps_to_ras.asDiagonal() * v.axes;
-    const Vec3 origin = detail::lps_to_ras.cwiseProduct(v.axes * v.origin);
+    Mat3 lps;
+    Vec3 origin;
+    detail::lps_geometry(v, lps, origin);
     for (int a = 0; a < 3; ++a) {
         g.spacing[a] = v.spacing[a];
         g.origin[a] = origin[a];

@@ -424,7 +424,6 @@ void read_dicom(const std::string& path, const std::string& wanted, const DicomS
         Decoded d;
         Decoded& slice = k == 0 ? first : d;
         if (k > 0) decode(o.files[k], slice, g.dims);
-        slice.buffer.shrink_to_fit();
         const gdcm::Image& im = *slice.image;
         sink.samples(std::int64_t(k), multiframe ? g.dims[2] : 1, slice.buffer.data(), slice.type, im.GetSlope(), im.GetIntercept());
         if (k == 0) std::vector<char>().swap(first.buffer);

@@ -326,9 +326,9 @@ void write_metaimage(const std::string& path, const Volume& v, bool compressed)
         z.resize(n);
         data.swap(z);
     }
-    auto clean = [](double x) { return x == 0 ? 0.0 : x; };   // (no "-0" in the header)
-    const Mat3 lps = (detail::lps_to_ras.asDiagonal() * v.axes).unaryExpr(clean);
-    const Vec3 origin = detail::lps_to_ras.cwiseProduct(v.axes * v.origin).unaryExpr(clean);
+    Mat3 lps;
+    Vec3 origin;
+    detail::lps_geometry(v, lps, origin);   // (no "-0" in the header)
     std::ostringstream h;
     h.precision(17);
     h << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = " << (std::endian::native == std::endian::big ? "True" : "False")

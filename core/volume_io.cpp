@@ -128,6 +128,13 @@ void set_lps_geometry(Volume& v, const Mat3& lps_axes, const Vec3& origin_lps)
     v.origin = v.axes.inverse() * lps_to_ras.cwiseProduct(origin_lps);
 }
 
+void lps_geometry(const Volume& v, Mat3& lps_axes, Vec3& origin_lps)
+{
+    const auto clean = [](double x) { return x + 0.0; };
+    lps_axes = (lps_to_ras.asDiagonal() * v.axes).unaryExpr(clean);
+    origin_lps = lps_to_ras.cwiseProduct(v.axes * v.origin).unaryExpr(clean);
+}
+
 void check_header(const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt)
 {
     for (int a = 0; a < 3; ++a)

@@ -93,8 +93,10 @@ std::string frame_suffix(std::uint64_t frame, std::uint64_t frames);
 // For a reader handed its grid by a module: checks the header (check_header) and the frame (a
 // 3-D volume's only one), then sets v's dims and spacing and allocates its samples (huge pages).
 void begin_volume(Volume& v, const std::string& path, const std::int64_t dims[3], const Vec3& spacing, const ReadOptions& opt);
-// The volume's axes and origin from a grid's axes (columns, any length) and origin in LPS.
+// The volume's axes and origin from a grid's axes (columns, any length) and origin in LPS, and
+// back: v's axes (unit columns) and its first sample's position in LPS, with no -0 entries.
 void set_lps_geometry(Volume& v, const Mat3& lps_axes, const Vec3& origin_lps);
+void lps_geometry(const Volume& v, Mat3& lps_axes, Vec3& origin_lps);
 // A DICOM file by its name (.dcm, .dicom, .ima) or its Part 10 preamble ("DICM" at byte 128).
 bool is_dicom_file(const std::string& path);
 // Throws if any sample is NaN or Inf, naming the count and the first voxel.
